@@ -1,0 +1,34 @@
+# Flocke: brain-persistence service for spiking-neural-network quadrupeds.
+cmake_minimum_required(VERSION 3.25)
+project(flocke VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FLOCKE_NATIVE "Tune for this machine's CPU (-march=native); off for portable builds" OFF)
+option(FLOCKE_BUILD_TESTS "Build the test suites and benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+if(FLOCKE_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# Every dependency comes from a Debian package (deploy/install-deps.sh).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Protobuf REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+
+enable_testing()
+
+add_subdirectory(proto)
+add_subdirectory(core)
+add_subdirectory(client)
+if(FLOCKE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

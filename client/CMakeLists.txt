@@ -1,0 +1,1 @@
+# Robot-side programs. For now: flocke-demo, a brain driven by synthetic sensors.

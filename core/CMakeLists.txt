@@ -1,0 +1,6 @@
+# The brain: pure C++ and Eigen, no I/O. Links only the proto layer (BrainState).
+file(GLOB FLOCKE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(flocke_core STATIC ${FLOCKE_CORE_SOURCES})
+target_include_directories(flocke_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flocke_core PUBLIC Eigen3::Eigen flocke_proto)
+target_compile_definitions(flocke_core PUBLIC EIGEN_NO_DEBUG)

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every build and test dependency of Flocke from Debian 12 packages.
+# Idempotent: when everything is already installed it only checks and exits (about a second).
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config git
+  libeigen3-dev
+  libmujoco-dev
+  libboost-dev libboost-system-dev
+  libprotobuf-dev protobuf-compiler
+  libsqlite3-dev
+  libgtest-dev libgmock-dev
+  libbenchmark-dev
+  libcli11-dev
+  libspdlog-dev libfmt-dev
+  nlohmann-json3-dev
+  libtomlplusplus-dev
+  libzstd-dev
+  libssl-dev
+  libfftw3-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo_cmd=""
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo_cmd apt-get update -qq
+$sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,8 @@
+# Test suites by layer (ctest -L core|models|storage|server|client|integration) and the
+# benchmark binary flocke-bench.
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+include(GoogleTest)
+
+add_subdirectory(core)
+add_subdirectory(bench)

@@ -1,0 +1,1 @@
+# flocke-bench: Google Benchmark binary. It measures, it never asserts timings.
