@@ -1,0 +1,38 @@
+// Competence gate dynamics and the motor blend.
+#include "core/competence_gate.h"
+
+#include <algorithm>
+
+namespace flocke {
+
+void CompetenceGate::update(float upright, bool fallen) {
+  auto& s = state_;
+  const bool stable = !fallen && upright > config_.upright_threshold;
+  if (stable) {
+    s.stable_streak = std::min(s.stable_streak + 1, config_.ramp_steps);
+  } else {
+    s.stable_streak = std::max(0, s.stable_streak - config_.streak_loss_per_fall);
+  }
+  const float target = static_cast<float>(s.stable_streak) / static_cast<float>(config_.ramp_steps);
+  s.competence += config_.tracking_rate * (target - s.competence);
+  if (fallen) s.competence -= config_.competence_loss_per_fall;
+  s.competence = std::clamp(s.competence, 0.0f, 1.0f);
+}
+
+float CompetenceGate::cpg_weight() const {
+  return std::max(config_.cpg_weight_floor,
+                  config_.cpg_weight_start - config_.cpg_weight_slope * state_.competence);
+}
+
+void blend_motor_command(BlendMode mode, float cpg_weight, const JointArray& cpg,
+                         const JointArray& actor, const JointArray& correction,
+                         const JointArray& reflex, MotorCommand& command) {
+  const float correction_share = mode == BlendMode::kAdditive ? 1.0f : 0.0f;
+  for (int j = 0; j < kMotorCount; ++j) {
+    const float u = cpg_weight * cpg[j] + (1.0f - cpg_weight) * actor[j] +
+                    correction_share * correction[j] + reflex[j];
+    command.u[j] = std::clamp(u, -1.0f, 1.0f);
+  }
+}
+
+}  // namespace flocke

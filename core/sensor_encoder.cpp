@@ -1,0 +1,44 @@
+// 48-channel sensor encoding.
+#include "core/sensor_encoder.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flocke {
+namespace {
+constexpr float kPi = 3.14159265f;
+constexpr float kDegPerRad = 180.0f / kPi;
+}  // namespace
+
+void encode_sensors(const Sensors& sensors, float cpg_phase_rad, InputChannels& channels) {
+  channels.fill(0.0f);
+  for (int j = 0; j < kMotorCount; ++j) {
+    channels[kJointChannels + j] = std::clamp(0.5f + sensors.joint_angle_rad[j] / kPi, 0.0f, 1.0f);
+  }
+  channels[kCpgPhaseSin] = std::sin(cpg_phase_rad);
+  channels[kCpgPhaseCos] = std::cos(cpg_phase_rad);
+  channels[kPitchChannel] = std::clamp(sensors.pitch_rad * kDegPerRad / 180.0f + 0.5f, 0.0f, 1.0f);
+  channels[kRollChannel] = std::clamp(sensors.roll_rad * kDegPerRad / 180.0f + 0.5f, 0.0f, 1.0f);
+  channels[kYawChannel] = std::clamp(sensors.yaw_rad * kDegPerRad / 360.0f + 0.5f, 0.0f, 1.0f);
+  channels[kUprightChannel] = std::clamp(sensors.upright, 0.0f, 1.0f);
+  const float d = sensors.range_m;
+  channels[kUltrasonicChannel] = (d >= 0.0f && d < kRangeMaxM) ? std::sqrt(1.0f - d / kRangeMaxM) : 0.0f;
+  channels[kLightBrightnessChannel] = std::clamp(sensors.light_brightness, 0.0f, 1.0f);
+  const float light_heading = std::clamp(sensors.light_heading, -1.0f, 1.0f) * channels[kLightBrightnessChannel];
+  channels[kLightLeftChannel] = std::max(0.0f, light_heading);
+  channels[kLightRightChannel] = std::max(0.0f, -light_heading);
+  if (sensors.ball_visible) {
+    channels[kBallSalienceChannel] = std::clamp(1.0f - sensors.ball_distance_m / 15.0f, 0.0f, 1.0f);
+    const float ball_heading = std::clamp(sensors.ball_heading, -1.0f, 1.0f);
+    channels[kBallLeftChannel] = std::max(0.0f, ball_heading);
+    channels[kBallRightChannel] = std::max(0.0f, -ball_heading);
+  }
+}
+
+void apply_vision_boost(float task_error, const SensorEncoderConfig& config, InputChannels& channels) {
+  if (task_error <= config.vision_boost_threshold) return;
+  const float gain = 1.0f + config.vision_boost_gain * task_error;
+  for (int c = kFirstEnvironmentChannel; c < kEnvironmentChannelEnd; ++c) channels[c] *= gain;
+}
+
+}  // namespace flocke

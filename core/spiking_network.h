@@ -1,0 +1,88 @@
+// The spiking network: Izhikevich neurons per population, CSR synapses with
+// event-driven spike delivery, NE noise, spike traces and causal eligibility traces for
+// the plastic synapses. One run_step is K substeps of nominally 1 ms.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/random.h"
+#include "core/topology.h"
+
+namespace flocke {
+
+struct SpikingNetworkConfig {
+  int substeps_per_step = 3;       // K (reference trainer default)
+  float trace_decay = 0.95f;       // per substep, pre and post traces alike
+  float eligibility_decay = 0.95f; // per substep
+  float noise_per_ne = 0.1f;       // I += noise_per_ne * NE * N(0, 1)
+  float noise_min_ne = 0.01f;      // no noise below this NE level
+};
+
+// Everything of the network that changes while it runs (weights live in SynapseRows).
+struct SpikingNetworkState {
+  Eigen::ArrayXf v;           // membrane potential, mV
+  Eigen::ArrayXf u;           // recovery variable
+  Eigen::ArrayXf trace;       // spike trace x (pre = post)
+  Eigen::ArrayXf refractory;  // held substeps left; the neuron integrates when <= 0
+  Eigen::ArrayXf spiked;      // 1 where the neuron spiked in the last substep
+  Eigen::ArrayXf eligibility; // one per plastic synapse, in plastic-synapse order
+  std::uint64_t substep_count = 0;
+};
+
+class SpikingNetwork {
+ public:
+  SpikingNetwork(Topology topology, const SpikingNetworkConfig& config = {});
+
+  // Sets every neuron to rest (v = -65, u = b v), clears traces, spikes and eligibility.
+  void reset_state();
+
+  // Per-neuron input current (pre-scale units) that the next run_step adds every
+  // substep: sensor coding, tonic drive, cerebellar drive. The caller writes it.
+  Eigen::ArrayXf& external_current() { return external_; }
+
+  // K substeps. Allocates nothing.
+  void run_step(float norepinephrine, Random& random);
+  // One substep (exposed for tests of single neurons).
+  void substep(float norepinephrine, Random& random);
+
+  // Spikes of each neuron over the last run_step.
+  const Eigen::ArrayXf& step_spike_count() const { return step_spike_count_; }
+  // Fraction of all neurons that spiked in the last substep (the reference's rate).
+  float last_substep_firing_fraction() const;
+
+  const Topology& topology() const { return topology_; }
+  const SpikingNetworkConfig& config() const { return config_; }
+  const SpikingNetworkState& state() const { return state_; }
+  SpikingNetworkState& mutable_state() { return state_; }
+  std::vector<float>& weights() { return topology_.synapses.weight; }
+  const std::vector<float>& weights() const { return topology_.synapses.weight; }
+
+  // Plastic synapses (neither end protected), as indices into the synapse arrays.
+  const std::vector<std::uint32_t>& plastic_synapses() const { return plastic_synapse_; }
+  const std::vector<std::uint32_t>& plastic_pre() const { return plastic_pre_; }
+  const std::vector<std::uint32_t>& plastic_post() const { return plastic_post_; }
+
+  // Rebuilds the spike list from state().spiked after the state was restored.
+  void state_restored();
+
+ private:
+  void deliver_spikes();
+  void update_eligibility();
+
+  Topology topology_;
+  SpikingNetworkConfig config_;
+  SpikingNetworkState state_;
+
+  // Per-neuron constants.
+  Eigen::ArrayXf a_, b_, c_, d_;
+  // Scratch, sized once.
+  Eigen::ArrayXf input_, external_, step_spike_count_;
+  std::vector<std::uint32_t> spike_list_;
+  std::size_t spike_list_size_ = 0;
+
+  std::vector<std::uint32_t> plastic_synapse_, plastic_pre_, plastic_post_;
+};
+
+}  // namespace flocke
