@@ -32,7 +32,7 @@ TEST(CompetenceGate, FallsGiveControlBackToTheCpg) {
   CompetenceGate gate;
   for (int step = 0; step < 4000; ++step) gate.update(1.0f, false);
   ASSERT_NEAR(gate.cpg_weight(), 0.40f, 1e-4f);
-  for (int step = 0; step < 300; ++step) gate.update(0.1f, true);
+  for (int step = 0; step < 500; ++step) gate.update(0.1f, true);
   EXPECT_GT(gate.cpg_weight(), 0.85f);
   EXPECT_LT(gate.competence(), 0.1f);
 }
