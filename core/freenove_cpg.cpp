@@ -1,0 +1,59 @@
+// FreenoveCpg: diagonal-pair foot paths through the Freenove IK.
+#include "core/freenove_cpg.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flocke {
+namespace {
+constexpr float kTwoPi = 6.28318531f;
+constexpr float kPi = 3.14159265f;
+
+float wrap_phase(float phase) {
+  phase = std::fmod(phase, kTwoPi);
+  return phase < 0.0f ? phase + kTwoPi : phase;
+}
+}  // namespace
+
+FreenoveCpg::FreenoveCpg(const FreenoveCpgConfig& config) : config_(config), ik_(config.ik) {
+  reset();
+}
+
+void FreenoveCpg::reset() {
+  state_ = State{};
+  state_.phase_rad = wrap_phase(config_.initial_phase_rad);
+}
+
+FootPointMm FreenoveCpg::foot_target(int leg, const CpgDrive& drive) const {
+  const FreenoveCpgConfig& c = config_;
+  // FL and RR at phi, FR and RL half a cycle later.
+  const bool first_pair = leg == kFrontLeft || leg == kRearRight;
+  const float psi = state_.phase_rad + (first_pair ? 0.0f : kPi);
+  const float intensity =
+      std::max(0.0f, drive.amplitude_scale) * std::clamp(drive.inhibition, 0.0f, 1.0f);
+  const float stride = std::floor(c.stride_mm * c.speed) * intensity;
+  const float lift = std::floor(c.lift_mm * c.speed) * intensity;
+  const float steer = std::clamp(drive.steer, -c.max_steer, c.max_steer);
+  // The reference's (1 + s) on the left is for its + = right steering; ours is + = left.
+  const float side = 1.0f - side_sign(leg) * steer;
+  FootPointMm p = ik_.stand_point(leg);
+  p.x_mm += stride * side * std::cos(psi);
+  p.y_mm = std::min(p.y_mm, p.y_mm + lift * std::sin(psi));
+  return p;
+}
+
+void FreenoveCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
+  const FreenoveCpgConfig& c = config_;
+  const float direction = drive.reverse ? -1.0f : 1.0f;
+  state_.phase_rad = wrap_phase(state_.phase_rad + direction * kTwoPi * c.frequency_hz *
+                                                       c.speed * drive.frequency_scale * dt_s);
+  for (int leg = 0; leg < kLegCount; ++leg) {
+    const FreenoveLegAngles angles = ik_.solve(foot_target(leg, drive));
+    const std::array<float, kJointsPerLeg> offsets = ik_.joint_offsets_rad(leg, angles);
+    for (int kind = 0; kind < kJointsPerLeg; ++kind) {
+      out[joint_index(leg, kind)] = std::clamp(offsets[kind] / c.units.of(kind), -1.0f, 1.0f);
+    }
+  }
+}
+
+}  // namespace flocke

@@ -1,0 +1,55 @@
+// SpinalCpg: steered sine CPG with amplitude maturation.
+#include "core/spinal_cpg.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flocke {
+namespace {
+constexpr float kTwoPi = 6.28318531f;
+
+float wrap_phase(float phase) {
+  phase = std::fmod(phase, kTwoPi);
+  return phase < 0.0f ? phase + kTwoPi : phase;
+}
+}  // namespace
+
+SpinalCpg::SpinalCpg(const SpinalCpgConfig& config) : config_(config) {}
+
+float SpinalCpg::amplitude(const CpgDrive& drive) const {
+  const float maturity =
+      std::min(1.0f, static_cast<float>(state_.maturation_step) /
+                         static_cast<float>(std::max(1, config_.maturation_steps)));
+  const float base = config_.amplitude_start +
+                     (config_.amplitude_mature - config_.amplitude_start) * maturity;
+  const float arousal =
+      config_.norepinephrine_base + config_.norepinephrine_gain * drive.norepinephrine;
+  return base * arousal * std::max(0.0f, drive.amplitude_scale) *
+         std::clamp(drive.inhibition, 0.0f, 1.0f);
+}
+
+void SpinalCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
+  const SpinalCpgConfig& c = config_;
+  const float direction = drive.reverse ? -1.0f : 1.0f;
+  state_.phase_rad = wrap_phase(state_.phase_rad + direction * kTwoPi * c.frequency_hz *
+                                                       drive.frequency_scale * dt_s);
+
+  const float a = amplitude(drive);
+  const float steer = std::clamp(drive.steer, -c.max_steer, c.max_steer);
+  for (int leg = 0; leg < kLegCount; ++leg) {
+    const float psi = state_.phase_rad + kTwoPi * c.phase_offset_cycles[leg];
+    const float s = std::sin(psi);
+    const float co = std::cos(psi);
+    // The reference lengthens the left stride for its + = right steering; ours is + = left.
+    const float stride = 1.0f - side_sign(leg) * steer;
+    // Rearward half (pitch < 0) is the stance push.
+    const float excursion = s > 0.0f ? c.stance_gain : c.swing_gain;
+    out[joint_index(leg, kYaw)] = std::clamp(c.abduction_amplitude * a * s, -1.0f, 1.0f);
+    out[joint_index(leg, kPitch)] =
+        std::clamp(-c.hip_amplitude * a * stride * excursion * s, -1.0f, 1.0f);
+    out[joint_index(leg, kKnee)] = std::clamp(-c.knee_amplitude * a * stride * co, -1.0f, 1.0f);
+  }
+  if (state_.maturation_step < c.maturation_steps) ++state_.maturation_step;
+}
+
+}  // namespace flocke
