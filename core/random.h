@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace flocke {
@@ -45,22 +46,25 @@ class Random {
   }
   bool bernoulli(float p) { return uniform() < p; }
 
-  // Approximately standard normal: the Irwin-Hall sum of four 16-bit uniforms, scaled to
-  // unit variance. One generator call per draw keeps the per-neuron noise of the SNN step
-  // cheap; tails are cut at +-3.46 sigma, which noise injection does not need.
-  float normal() {
-    const std::uint64_t r = next_u64();
-    const float sum = static_cast<float>((r & 0xFFFF) + ((r >> 16) & 0xFFFF) +
-                                         ((r >> 32) & 0xFFFF) + (r >> 48));
-    constexpr float kMean = 2.0f * 65535.0f;
-    constexpr float kScale = 1.7320508f / 65535.0f;  // sqrt(12 / 4) per unit uniform
-    return (sum - kMean) * kScale;
+  // Standard normal by table lookup: 12 random bits pick one of 4,096 equal-probability
+  // quantiles of N(0, 1). Noise injection needs speed, not a continuous distribution;
+  // tails reach +-3.5 sigma.
+  float normal() { return normal_quantile(static_cast<std::uint32_t>(next_u64() >> 52)); }
+
+  // Fills `count` standard normals, five from each 64-bit draw.
+  void fill_normal(float* out, std::size_t count) {
+    std::size_t i = 0;
+    while (i < count) {
+      std::uint64_t bits = next_u64();
+      for (int k = 0; k < 5 && i < count; ++k, bits >>= 12) out[i++] = normal_quantile(bits & 0xFFF);
+    }
   }
 
   const State& state() const { return state_; }
   void set_state(const State& state) { state_ = state; }
 
  private:
+  static float normal_quantile(std::uint64_t index);
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   State state_{};
 };

@@ -2,8 +2,37 @@
 #include "core/spiking_network.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace flocke {
+namespace {
+
+// One substep of every neuron over plain arrays (restrict: they are distinct), which the
+// compiler vectorises: Izhikevich with two half-steps of v (numerical stability) and one
+// of u, v capped at the peak between half-steps so a runaway half-step cannot reach
+// infinity, refractory neurons held at c, spike detection, reset, one held substep.
+void izhikevich_pass(int n, float noise_sd, const float* __restrict input, const float* __restrict noise,
+                     const float* __restrict external, const float* __restrict a, const float* __restrict b,
+                     const float* __restrict c, const float* __restrict d, float* __restrict v,
+                     float* __restrict u, float* __restrict refractory, float* __restrict spiked) {
+  for (int i = 0; i < n; ++i) {
+    const float current = (input[i] + noise_sd * noise[i] + external[i]) * kInputCurrentScale;
+    const float reset = c[i], held = refractory[i];
+    float vi = v[i];
+    float ui = u[i];
+    vi = std::min(vi + 0.5f * (0.04f * vi * vi + 5.0f * vi + 140.0f - ui + current), kSpikePeakMv);
+    vi = std::min(vi + 0.5f * (0.04f * vi * vi + 5.0f * vi + 140.0f - ui + current), kSpikePeakMv);
+    ui += a[i] * (b[i] * vi - ui);
+    vi = held > 0.0f ? reset : vi;
+    const float fired = vi >= kSpikePeakMv ? 1.0f : 0.0f;
+    spiked[i] = fired;
+    v[i] = vi + fired * (reset - vi);
+    u[i] = ui + fired * d[i];
+    refractory[i] = fired + (1.0f - fired) * std::max(held - 1.0f, 0.0f);
+  }
+}
+
+}  // namespace
 
 SpikingNetwork::SpikingNetwork(Topology topology, const SpikingNetworkConfig& config)
     : topology_(std::move(topology)), config_(config) {
@@ -21,20 +50,31 @@ SpikingNetwork::SpikingNetwork(Topology topology, const SpikingNetworkConfig& co
     d_.segment(range.begin, range.size).setConstant(params.d);
   }
   input_ = Eigen::ArrayXf::Zero(n);
+  noise_ = Eigen::ArrayXf::Zero(n);
   external_ = Eigen::ArrayXf::Zero(n);
   step_spike_count_ = Eigen::ArrayXf::Zero(n);
   spike_list_.resize(static_cast<std::size_t>(n));
 
   const auto& rows = topology_.synapses;
+  plastic_row_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
+  std::vector<std::uint32_t> incoming(static_cast<std::size_t>(n), 0);
   for (int pre = 0; pre < n; ++pre) {
+    plastic_row_begin_[pre] = static_cast<std::uint32_t>(plastic_synapse_.size());
     if (topology_.is_protected(pre)) continue;
     for (std::uint32_t s = rows.row_begin[pre]; s < rows.row_begin[pre + 1]; ++s) {
       if (topology_.is_protected(static_cast<int>(rows.post[s]))) continue;
       plastic_synapse_.push_back(s);
       plastic_pre_.push_back(static_cast<std::uint32_t>(pre));
       plastic_post_.push_back(rows.post[s]);
+      ++incoming[rows.post[s]];
     }
   }
+  plastic_row_begin_[n] = static_cast<std::uint32_t>(plastic_synapse_.size());
+  plastic_column_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (int i = 0; i < n; ++i) plastic_column_begin_[i + 1] = plastic_column_begin_[i] + incoming[i];
+  plastic_column_.resize(plastic_synapse_.size());
+  std::vector<std::uint32_t> fill(plastic_column_begin_.begin(), plastic_column_begin_.end() - 1);
+  for (std::uint32_t k = 0; k < plastic_synapse_.size(); ++k) plastic_column_[fill[plastic_post_[k]]++] = k;
   reset_state();
 }
 
@@ -77,18 +117,27 @@ void SpikingNetwork::deliver_spikes() {
   }
 }
 
-// Causal pair STDP: a post spike adds the (earlier) pre trace, a pre spike subtracts the
-// post trace. Uses the traces before this substep's spikes, so simultaneous spikes cancel.
+// Causal pair STDP, event-driven: every eligibility decays, then a post spike adds the
+// (earlier) pre trace and a pre spike subtracts the post trace. Uses the traces before
+// this substep's spikes, so simultaneous spikes cancel.
 void SpikingNetwork::update_eligibility() {
-  const float decay = config_.eligibility_decay;
-  const float* spiked = state_.spiked.data();
-  const float* trace = state_.trace.data();
   float* eligibility = state_.eligibility.data();
-  const std::size_t count = plastic_synapse_.size();
+  const float decay = config_.eligibility_decay, flush = config_.flush_below;
+  const auto count = static_cast<std::size_t>(state_.eligibility.size());
   for (std::size_t k = 0; k < count; ++k) {
-    const std::uint32_t pre = plastic_pre_[k];
-    const std::uint32_t post = plastic_post_[k];
-    eligibility[k] = decay * eligibility[k] + spiked[post] * trace[pre] - spiked[pre] * trace[post];
+    const float decayed = decay * eligibility[k];
+    eligibility[k] = std::abs(decayed) < flush ? 0.0f : decayed;
+  }
+  const float* trace = state_.trace.data();
+  for (std::size_t j = 0; j < spike_list_size_; ++j) {
+    const std::uint32_t neuron = spike_list_[j];
+    for (std::uint32_t c = plastic_column_begin_[neuron]; c < plastic_column_begin_[neuron + 1]; ++c) {
+      const std::uint32_t k = plastic_column_[c];
+      eligibility[k] += trace[plastic_pre_[k]];
+    }
+    for (std::uint32_t k = plastic_row_begin_[neuron]; k < plastic_row_begin_[neuron + 1]; ++k) {
+      eligibility[k] -= trace[plastic_post_[k]];
+    }
   }
 }
 
@@ -97,35 +146,30 @@ void SpikingNetwork::substep(float norepinephrine, Random& random) {
   const int n = topology_.neuron_count;
 
   deliver_spikes();  // 1. I = W^T spikes of the previous substep
-  if (norepinephrine > config_.noise_min_ne) {  // 2. arousal noise
-    const float sd = config_.noise_per_ne * norepinephrine;
-    for (int i = 0; i < n; ++i) input_[i] += sd * random.normal();
-  }
-  // 4. external drive, then the x10 input scale of the reference.
-  input_ = (input_ + external_) * kInputCurrentScale;
+  // 2. arousal noise (drawn for every neuron, so the draw count does not depend on NE)
+  const float noise_sd = norepinephrine > config_.noise_min_ne ? config_.noise_per_ne * norepinephrine : 0.0f;
+  if (noise_sd > 0.0f) random.fill_normal(noise_.data(), static_cast<std::size_t>(n));
 
-  // 5. Izhikevich with two half-steps of v (numerical stability), one of u. v is capped at
-  // the peak between half-steps so a runaway half-step cannot reach infinity.
-  s.v = (s.v + 0.5f * (0.04f * s.v.square() + 5.0f * s.v + 140.0f - s.u + input_)).min(kSpikePeakMv);
-  s.v = (s.v + 0.5f * (0.04f * s.v.square() + 5.0f * s.v + 140.0f - s.u + input_)).min(kSpikePeakMv);
-  s.u += a_ * (b_ * s.v - s.u);
-  s.v = (s.refractory <= 0.0f).select(s.v, c_);  // 3. refractory neurons are held at c
-
-  // Spike detection; the traces before this substep's spikes feed the eligibility.
+  // 3.-6. Izhikevich, refractory hold, spike detection and reset in one vectorised pass.
+  izhikevich_pass(n, noise_sd, input_.data(), noise_.data(), external_.data(), a_.data(), b_.data(), c_.data(),
+                  d_.data(), s.v.data(), s.u.data(), s.refractory.data(), s.spiked.data());
+  const float* spiked = s.spiked.data();
   spike_list_size_ = 0;
   for (int i = 0; i < n; ++i) {
-    const bool fired = s.v[i] >= kSpikePeakMv;
-    s.spiked[i] = fired ? 1.0f : 0.0f;
-    if (fired) spike_list_[spike_list_size_++] = static_cast<std::uint32_t>(i);
+    if (spiked[i] > 0.0f) spike_list_[spike_list_size_++] = static_cast<std::uint32_t>(i);
   }
-  s.v = (s.spiked > 0.0f).select(c_, s.v);
-  s.u += s.spiked * d_;
-  // 6. one held substep after a spike.
-  s.refractory = (s.spiked > 0.0f).select(1.0f, (s.refractory - 1.0f).max(0.0f));
 
-  update_eligibility();  // 7.
-  s.trace = config_.trace_decay * s.trace + s.spiked;
-  step_spike_count_ += s.spiked;
+  update_eligibility();  // 7. on the traces before this substep's spikes
+  float* __restrict trace = s.trace.data();
+  float* __restrict count = step_spike_count_.data();
+  const float decay = config_.trace_decay, flush = config_.flush_below;
+  for (int i = 0; i < n; ++i) {
+    const float x = trace[i];
+    const float product = decay * x;  // computed on both paths so the loop vectorises
+    const float decayed = x < flush ? 0.0f : product;
+    trace[i] = decayed + spiked[i];
+    count[i] += spiked[i];
+  }
   ++s.substep_count;
 }
 

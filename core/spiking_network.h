@@ -18,6 +18,9 @@ struct SpikingNetworkConfig {
   float eligibility_decay = 0.95f; // per substep
   float noise_per_ne = 0.1f;       // I += noise_per_ne * NE * N(0, 1)
   float noise_min_ne = 0.01f;      // no noise below this NE level
+  // Traces and eligibilities below this are set to 0: decaying values would otherwise
+  // turn into denormal floats, which cost x86 cores about 100 cycles per operation.
+  float flush_below = 1e-12f;
 };
 
 // Everything of the network that changes while it runs (weights live in SynapseRows).
@@ -78,11 +81,15 @@ class SpikingNetwork {
   // Per-neuron constants.
   Eigen::ArrayXf a_, b_, c_, d_;
   // Scratch, sized once.
-  Eigen::ArrayXf input_, external_, step_spike_count_;
+  Eigen::ArrayXf input_, noise_, external_, step_spike_count_;
   std::vector<std::uint32_t> spike_list_;
   std::size_t spike_list_size_ = 0;
 
   std::vector<std::uint32_t> plastic_synapse_, plastic_pre_, plastic_post_;
+  // Plastic synapses by presynaptic neuron (a contiguous range of the plastic order) and
+  // by postsynaptic neuron (an index list), for event-driven eligibility updates.
+  std::vector<std::uint32_t> plastic_row_begin_;
+  std::vector<std::uint32_t> plastic_column_begin_, plastic_column_;
 };
 
 }  // namespace flocke

@@ -1,0 +1,229 @@
+// The brain's control step.
+#include "core/brain.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace flocke {
+namespace {
+
+std::pair<Topology, Random> fresh_topology(const BrainConfig& config) {
+  Random random(config.seed);
+  Topology topology = build_topology(preset_by_name(config.preset), random);
+  return {std::move(topology), random};
+}
+
+}  // namespace
+
+std::string_view cpg_kind_name(CpgKind kind) {
+  switch (kind) {
+    case CpgKind::kSine: return "sine";
+    case CpgKind::kFreenove: return "freenove";
+    case CpgKind::kMogli: return "mogli";
+  }
+  return "?";
+}
+
+CpgKind cpg_kind_from_name(std::string_view name) {
+  if (name == "sine") return CpgKind::kSine;
+  if (name == "freenove") return CpgKind::kFreenove;
+  if (name == "mogli") return CpgKind::kMogli;
+  throw std::invalid_argument("unknown CPG '" + std::string(name) + "' (known: sine, freenove, mogli)");
+}
+
+BrainConfig Brain::resolved(BrainConfig config, const Topology& topology) {
+  config.cerebellum.granule_count = topology.range(Population::kGranule).size;
+  config.olive.standing_height_m = config.standing_height_m;
+  config.posture.body_mass_kg = config.body_mass_kg;
+  config.preset = topology.preset.name;
+  return config;
+}
+
+Brain::Brain(const BrainConfig& config) : Brain(config, fresh_topology(config)) {}
+
+Brain::Brain(const BrainConfig& config, std::pair<Topology, Random>&& seeded)
+    : Brain(config, std::move(seeded.first), seeded.second) {}
+
+Brain::Brain(const BrainConfig& config, Topology topology, Random random)
+    : config_(resolved(config, topology)),
+      random_(random),
+      network_(std::move(topology), config_.network),
+      decoder_(config_.decoder),
+      cerebellum_(config_.cerebellum, random_),
+      olive_(config_.olive),
+      gate_(config_.gate),
+      neuromodulators_(config_.neuromodulators),
+      reward_(config_.reward),
+      spinal_cpg_(config_.spinal_cpg),
+      freenove_cpg_(config_.freenove_cpg),
+      mogli_cpg_(config_.mogli_cpg),
+      posture_(config_.posture),
+      obstacle_(config_.obstacle),
+      vor_(config_.vor),
+      phototaxis_(config_.phototaxis),
+      light_memory_(config_.light_memory),
+      run_and_tumble_(config_.run_and_tumble) {
+  if (network_.topology().range(Population::kOutput).size != kMotorCount) {
+    throw std::invalid_argument("topology '" + config_.preset + "' must have 12 output neurons");
+  }
+  if (network_.topology().range(Population::kMossyFibre).size != kInputChannelCount) {
+    throw std::invalid_argument("topology '" + config_.preset + "' must have 48 mossy fibres");
+  }
+}
+
+void Brain::begin_session() { counters_.session_steps = 0; }
+
+void Brain::end_session() { ++counters_.session_count; }
+
+void Brain::reset_episode() {
+  cerebellum_.reset_episode();
+  olive_.reset_episode();
+  posture_.reset();
+  task_error_.reset();
+}
+
+float Brain::cpg_phase_rad() const {
+  switch (config_.cpg) {
+    case CpgKind::kSine: return spinal_cpg_.phase_rad();
+    case CpgKind::kFreenove: return freenove_cpg_.phase_rad();
+    case CpgKind::kMogli: return mogli_cpg_.phase_rad();
+  }
+  return 0.0f;
+}
+
+// Brainstem steering: VOR towards a ball, phototaxis with light memory and
+// run-and-tumble towards a light, and the obstacle turn. > 0 turns left.
+float Brain::steering_command(const Sensors& s) {
+  const float w = gate_.cpg_weight();
+  float steer = vor_.update(s.ball_visible ? s.ball_heading : 0.0f, s.upright, w, olive_.vor_modulation());
+  const bool remembering = light_memory_.update(s.yaw_rad, s.light_heading, s.light_brightness, s.dt_s);
+  if (s.light_brightness > config_.phototaxis.min_brightness) {
+    steer += phototaxis_.update(s.yaw_rad, s.light_heading, s.light_brightness, s.dt_s);
+  } else if (remembering) {
+    steer += phototaxis_.steer_to_yaw(light_memory_.target_yaw(), s.yaw_rad, s.dt_s);
+  } else {
+    steer += phototaxis_.relax();
+  }
+  steer += run_and_tumble_.update(s.light_brightness, s.light_heading);
+  return steer;
+}
+
+// External currents of this step: sensor channels into the mossy fibres, tonic drive on
+// granule and motor-hidden cells, and the cerebellum's Purkinje and DCN state into the
+// SNN's PkC and DCN cells (so their spikes show the cerebellum's activity).
+void Brain::drive_network(const Sensors& s) {
+  encode_sensors(s, cpg_phase_rad(), channels_);
+  apply_vision_boost(loop_.previous_task_error, config_.encoder, channels_);
+
+  const Topology& t = network_.topology();
+  Eigen::ArrayXf& external = network_.external_current();
+  const auto mf = t.range(Population::kMossyFibre);
+  for (int c = 0; c < kInputChannelCount; ++c) external[mf.begin + c] = channel_current(channels_[c], config_.encoder);
+  const auto grc = t.range(Population::kGranule);
+  external.segment(grc.begin, grc.size).setConstant(config_.tonic_current);
+  const auto mh = t.range(Population::kMotorHidden);
+  external.segment(mh.begin, mh.size).setConstant(config_.tonic_current);
+  const auto pkc = t.range(Population::kPurkinje);
+  const auto& purkinje = cerebellum_.state();
+  for (int k = 0; k < pkc.size && k < kPurkinjeCount; ++k) {
+    external[pkc.begin + k] = config_.purkinje_drive * purkinje.v_soma[k];
+  }
+  const auto dcn = t.range(Population::kNuclear);
+  for (int k = 0; k < dcn.size && k < kPurkinjeCount; ++k) {
+    external[dcn.begin + k] = config_.nuclear_drive * purkinje.dcn[k];
+  }
+}
+
+// The obstacle reflex's inhibition, and the DCN -> CPG brake: a rebounding DCN under an
+// obstacle climbing fibre slows the gait (reference §6).
+float Brain::gait_amplitude(float obstacle_amplitude) const {
+  const float obstacle_cf = olive_.state().obstacle_cf;
+  float rebound = 0.0f;
+  for (float b : cerebellum_.rebound()) rebound = std::max(rebound, b);
+  float brake = 1.0f;
+  if (obstacle_cf > config_.olive.cf_threshold && rebound > 0.01f) {
+    brake = 1.0f - std::min(config_.obstacle_brake_max, config_.obstacle_brake_gain * rebound * obstacle_cf);
+  }
+  return std::min(obstacle_amplitude, brake);
+}
+
+void Brain::step_cpg(const CpgDrive& drive, float dt_s) {
+  switch (config_.cpg) {
+    case CpgKind::kSine: spinal_cpg_.step(drive, dt_s, cpg_output_); break;
+    case CpgKind::kFreenove: freenove_cpg_.step(drive, dt_s, cpg_output_); break;
+    case CpgKind::kMogli: mogli_cpg_.step(drive, dt_s, cpg_output_); break;
+  }
+}
+
+void Brain::step(const Sensors& s, MotorCommand& command) {
+  ++counters_.session_steps;
+  const std::uint64_t step_index = counters_.total_steps++;
+  const auto& mod = neuromodulators_.state();
+
+  // Brainstem: obstacle reflex and steering.
+  const ObstacleResponse obstacle = obstacle_.respond(s.range_m);
+  const float steer = steering_command(s) + obstacle.steer;
+
+  // Spiking network and the actor.
+  drive_network(s);
+  network_.run_step(mod.norepinephrine, random_);
+  const Topology& t = network_.topology();
+  const int substeps = config_.network.substeps_per_step;
+  decoder_.decode(network_.step_spike_count().data() + t.range(Population::kOutput).begin, substeps, actor_);
+
+  // Cerebellum on this step's granule activity and the olive's error signals.
+  const ClimbingFibres& cf = olive_.update(s, loop_.previous_command, loop_.previous_steer, step_index, mod.norepinephrine);
+  const auto grc = t.range(Population::kGranule);
+  cerebellum_.update(std::span<const float>(network_.step_spike_count().data() + grc.begin, static_cast<std::size_t>(grc.size)),
+                     substeps, cf, mod.dopamine, s.upright);
+
+  // Pattern generator, reflexes, gate and blend.
+  CpgDrive drive;
+  drive.steer = steer;
+  drive.norepinephrine = mod.norepinephrine;
+  drive.inhibition = gait_amplitude(obstacle.reverse ? obstacle.reverse_speed : obstacle.amplitude);
+  drive.reverse = obstacle.reverse;
+  step_cpg(drive, s.dt_s);
+  reflex_ = posture_.update(s);
+  gate_.update(s.upright, s.fallen);
+  const float cpg_weight = gate_.cpg_weight();
+  blend_motor_command(config_.blend, cpg_weight, cpg_output_, actor_, cerebellum_.correction(), reflex_, command);
+
+  // Reward, errors, neuromodulators and learning.
+  const float reward = reward_.compute(s);
+  const float task_error = task_error_.compute(s.ball_visible, s.ball_distance_m, s.ball_heading);
+  const float prediction_error = s.ball_visible ? task_error : olive_.state().forward_error_mean;
+  if (!loop_.reward_baseline_primed) {
+    loop_.reward_baseline = reward;
+    loop_.reward_baseline_primed = 1;
+  }
+  const float modulation_reward = reward - loop_.reward_baseline;
+  loop_.reward_baseline += config_.reward_baseline_rate * (reward - loop_.reward_baseline);
+  neuromodulators_.update(reward, std::abs(prediction_error) + (1.0f - std::clamp(s.upright, 0.0f, 1.0f)));
+  const RStdpResult learned = apply_rstdp(network_, modulation_reward, prediction_error,
+                                          neuromodulators_.state().acetylcholine, config_.rstdp);
+  if (config_.cpg == CpgKind::kMogli) mogli_cpg_.learn(modulation_reward);
+
+  loop_.previous_command = command;
+  loop_.previous_steer = steer;
+  loop_.previous_task_error = task_error;
+
+  report_.reward = reward;
+  report_.modulation_reward = modulation_reward;
+  report_.prediction_error = prediction_error;
+  report_.task_error = task_error;
+  report_.competence = gate_.competence();
+  report_.cpg_weight = cpg_weight;
+  report_.dopamine = neuromodulators_.state().dopamine;
+  report_.norepinephrine = neuromodulators_.state().norepinephrine;
+  report_.acetylcholine = neuromodulators_.state().acetylcholine;
+  report_.serotonin = neuromodulators_.state().serotonin;
+  report_.firing_fraction = network_.last_substep_firing_fraction();
+  report_.mean_abs_correction = cerebellum_.mean_abs_correction();
+  report_.steer = steer;
+  report_.gait_amplitude = drive.inhibition;
+  report_.synapses_changed = learned.synapses_changed;
+}
+
+}  // namespace flocke

@@ -1,0 +1,197 @@
+// The brain: one control step from Sensors to MotorCommand (DESIGN.md "The brain's
+// step"), composed of the SNN, decoder, cerebellum, CPG, reflexes, steering, gate,
+// reward, neuromodulators and R-STDP. A value type with preallocated state: step()
+// allocates nothing, and everything random comes from its one seeded generator.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+
+#include "core/body_conventions.h"
+#include "core/cerebellum.h"
+#include "core/competence_gate.h"
+#include "core/cpg_drive.h"
+#include "core/freenove_cpg.h"
+#include "core/inferior_olive.h"
+#include "core/mogli_cpg.h"
+#include "core/motor_decoder.h"
+#include "core/neuromodulators.h"
+#include "core/obstacle_reflex.h"
+#include "core/posture_reflexes.h"
+#include "core/random.h"
+#include "core/reward.h"
+#include "core/reward_modulated_stdp.h"
+#include "core/run_and_tumble.h"
+#include "core/sensor_encoder.h"
+#include "core/spinal_cpg.h"
+#include "core/spiking_network.h"
+#include "core/steering.h"
+#include "core/task_error.h"
+#include "core/topology.h"
+
+namespace flocke {
+
+enum class CpgKind : int { kSine = 0, kFreenove = 1, kMogli = 2 };
+std::string_view cpg_kind_name(CpgKind kind);
+// Throws std::invalid_argument naming the known kinds.
+CpgKind cpg_kind_from_name(std::string_view name);
+
+struct BrainConfig {
+  std::string preset = "freenove-560";
+  std::uint64_t seed = 1;
+  CpgKind cpg = CpgKind::kSine;
+  BlendMode blend = BlendMode::kAdditive;
+  float body_mass_kg = 0.532f;        // reflex gain scales with mass
+  float standing_height_m = 0.089f;   // the olive's low-height error
+  float tonic_current = 0.02f;        // on granule and motor-hidden cells
+  float purkinje_drive = 1.0f;        // SNN PkC current per unit of Purkinje soma voltage
+  float nuclear_drive = 1.0f;         // SNN DCN current per unit of DCN output
+  float reward_baseline_rate = 0.01f; // R-STDP learns from reward minus its running mean
+  float obstacle_brake_max = 0.7f;    // DCN rebound x obstacle CF brakes the CPG (§6)
+  float obstacle_brake_gain = 3.0f;
+
+  SpikingNetworkConfig network;
+  RStdpConfig rstdp;
+  SensorEncoderConfig encoder;
+  MotorDecoderConfig decoder;
+  CerebellumConfig cerebellum;   // granule_count is set from the preset
+  InferiorOliveConfig olive;     // standing_height_m is set from above
+  CompetenceGateConfig gate;
+  NeuromodulatorConfig neuromodulators;
+  RewardConfig reward;
+  SpinalCpgConfig spinal_cpg;
+  FreenoveCpgConfig freenove_cpg;
+  MogliCpgConfig mogli_cpg;
+  PostureReflexConfig posture;   // body_mass_kg is set from above
+  ObstacleReflexConfig obstacle;
+  VorSteeringConfig vor;
+  PhototaxisPidConfig phototaxis;
+  LightMemoryConfig light_memory;
+  RunAndTumbleConfig run_and_tumble;
+};
+
+// Counted by the system (decision 10).
+struct BrainCounters {
+  std::uint64_t session_count = 0;
+  std::uint64_t total_steps = 0;
+  std::uint64_t session_steps = 0;
+};
+
+// What the last step did, for metrics and telemetry.
+struct BrainStepReport {
+  float reward = 0.0f;
+  float modulation_reward = 0.0f;  // reward minus its baseline, as R-STDP saw it
+  float prediction_error = 0.0f;
+  float task_error = 0.0f;
+  float competence = 0.0f;
+  float cpg_weight = 0.0f;
+  float dopamine = 0.0f;
+  float norepinephrine = 0.0f;
+  float acetylcholine = 0.0f;
+  float serotonin = 0.0f;
+  float firing_fraction = 0.0f;     // last substep, all neurons (the reference's rate)
+  float mean_abs_correction = 0.0f;
+  float steer = 0.0f;
+  float gait_amplitude = 1.0f;      // obstacle and DCN inhibition of the CPG
+  int synapses_changed = 0;
+};
+
+// The brain's mutable bookkeeping beyond its parts.
+struct BrainLoopState {
+  MotorCommand previous_command{};
+  float previous_steer = 0.0f;
+  float previous_task_error = 0.0f;
+  float reward_baseline = 0.0f;
+  std::int32_t reward_baseline_primed = 0;
+};
+
+class Brain {
+ public:
+  // A fresh brain: the topology and every random initial value come from config.seed.
+  explicit Brain(const BrainConfig& config);
+  // A brain on a given topology (restoring a saved one); `random` continues from there.
+  Brain(const BrainConfig& config, Topology topology, Random random);
+
+  // One control step. Allocates nothing.
+  void step(const Sensors& sensors, MotorCommand& command);
+
+  // Session bookkeeping: a new session restarts session_steps; ending one counts it.
+  void begin_session();
+  void end_session();
+  // After a reset of the body (fall recovery, wall hit): episode state of the
+  // cerebellum, olive and reflexes is cleared; learnt state is kept.
+  void reset_episode();
+
+  const BrainConfig& config() const { return config_; }
+  const BrainCounters& counters() const { return counters_; }
+  BrainCounters& mutable_counters() { return counters_; }
+  const BrainStepReport& report() const { return report_; }
+  float cpg_phase_rad() const;
+
+  // The parts, for persistence, tests and telemetry.
+  SpikingNetwork& network() { return network_; }
+  const SpikingNetwork& network() const { return network_; }
+  Random& random() { return random_; }
+  const Random& random() const { return random_; }
+  Cerebellum& cerebellum() { return cerebellum_; }
+  const Cerebellum& cerebellum() const { return cerebellum_; }
+  InferiorOlive& olive() { return olive_; }
+  const InferiorOlive& olive() const { return olive_; }
+  CompetenceGate& gate() { return gate_; }
+  const CompetenceGate& gate() const { return gate_; }
+  Neuromodulators& neuromodulators() { return neuromodulators_; }
+  const Neuromodulators& neuromodulators() const { return neuromodulators_; }
+  MotorDecoder& decoder() { return decoder_; }
+  RewardFunction& reward_function() { return reward_; }
+  BallTaskError& task_error() { return task_error_; }
+  SpinalCpg& spinal_cpg() { return spinal_cpg_; }
+  FreenoveCpg& freenove_cpg() { return freenove_cpg_; }
+  MogliCpg& mogli_cpg() { return mogli_cpg_; }
+  PostureReflexes& posture() { return posture_; }
+  VorSteering& vor() { return vor_; }
+  PhototaxisPid& phototaxis() { return phototaxis_; }
+  LightMemory& light_memory() { return light_memory_; }
+  RunAndTumble& run_and_tumble() { return run_and_tumble_; }
+  BrainLoopState& loop_state() { return loop_; }
+  const JointArray& actor() const { return actor_; }
+  const JointArray& cpg_output() const { return cpg_output_; }
+
+ private:
+  Brain(const BrainConfig& config, std::pair<Topology, Random>&& seeded);
+  static BrainConfig resolved(BrainConfig config, const Topology& topology);
+  float steering_command(const Sensors& sensors);
+  void drive_network(const Sensors& sensors);
+  float gait_amplitude(float obstacle_amplitude) const;
+  void step_cpg(const CpgDrive& drive, float dt_s);
+
+  BrainConfig config_;
+  Random random_;
+  SpikingNetwork network_;
+  MotorDecoder decoder_;
+  Cerebellum cerebellum_;
+  InferiorOlive olive_;
+  CompetenceGate gate_;
+  Neuromodulators neuromodulators_;
+  RewardFunction reward_;
+  BallTaskError task_error_;
+  SpinalCpg spinal_cpg_;
+  FreenoveCpg freenove_cpg_;
+  MogliCpg mogli_cpg_;
+  PostureReflexes posture_;
+  ObstacleReflex obstacle_;
+  VorSteering vor_;
+  PhototaxisPid phototaxis_;
+  LightMemory light_memory_;
+  RunAndTumble run_and_tumble_;
+
+  BrainCounters counters_;
+  BrainLoopState loop_;
+  BrainStepReport report_;
+
+  // Scratch, sized once.
+  InputChannels channels_{};
+  JointArray actor_{}, cpg_output_{}, reflex_{};
+};
+
+}  // namespace flocke

@@ -1,0 +1,408 @@
+// BrainState codec. Every persisted field is listed once, in a visit_* function that the
+// writer and the reader share, so saving and loading cannot drift apart.
+#include "core/brain_state.h"
+
+#include <cmath>
+#include <span>
+#include <type_traits>
+#include <unordered_map>
+
+namespace flocke {
+namespace {
+
+// Appends named tensors to a BrainState.
+class TensorWriter {
+ public:
+  explicit TensorWriter(proto::BrainState& out) : out_(out) {}
+
+  template <typename T>
+  void operator()(const std::string& name, const T& value) {
+    proto::Tensor& t = *out_.add_tensors();
+    t.set_name(name);
+    write(t, value);
+  }
+
+ private:
+  static void write(proto::Tensor& t, float v) { t.add_floats(v); }
+  static void write(proto::Tensor& t, bool v) { t.add_ints(v ? 1 : 0); }
+  static void write(proto::Tensor& t, std::int32_t v) { t.add_ints(v); }
+  static void write(proto::Tensor& t, std::uint64_t v) { t.add_words(v); }
+  template <typename E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  static void write(proto::Tensor& t, E v) {
+    t.add_ints(static_cast<std::int64_t>(v));
+  }
+  static void write(proto::Tensor& t, const Eigen::ArrayXf& v) {
+    t.mutable_floats()->Add(v.data(), v.data() + v.size());
+  }
+  static void write(proto::Tensor& t, const std::vector<float>& v) {
+    t.mutable_floats()->Add(v.begin(), v.end());
+  }
+  static void write(proto::Tensor& t, const std::vector<std::uint32_t>& v) {
+    for (auto x : v) t.add_ints(x);
+  }
+  template <std::size_t N>
+  static void write(proto::Tensor& t, const std::array<float, N>& v) {
+    t.mutable_floats()->Add(v.begin(), v.end());
+  }
+  template <std::size_t N>
+  static void write(proto::Tensor& t, const std::array<std::int32_t, N>& v) {
+    for (auto x : v) t.add_ints(x);
+  }
+  template <std::size_t N>
+  static void write(proto::Tensor& t, const std::array<std::uint64_t, N>& v) {
+    for (auto x : v) t.add_words(x);
+  }
+
+  proto::BrainState& out_;
+};
+
+// Reads named tensors back, checking presence, kind and size.
+class TensorReader {
+ public:
+  explicit TensorReader(const proto::BrainState& in) {
+    for (const auto& t : in.tensors()) by_name_[t.name()] = &t;
+  }
+
+  template <typename T>
+  void operator()(const std::string& name, T& value) {
+    read(find(name), value);
+  }
+
+ private:
+  const proto::Tensor& find(const std::string& name) const {
+    const auto it = by_name_.find(name);
+    if (it == by_name_.end()) throw BrainStateError("brain state has no tensor '" + name + "'");
+    return *it->second;
+  }
+  static void expect_size(const proto::Tensor& t, std::size_t got, std::size_t want) {
+    if (got != want) {
+      throw BrainStateError("brain state tensor '" + t.name() + "' has " + std::to_string(got) +
+                            " values, expected " + std::to_string(want));
+    }
+  }
+  static void read(const proto::Tensor& t, float& v) {
+    expect_size(t, t.floats_size(), 1);
+    v = t.floats(0);
+  }
+  static void read(const proto::Tensor& t, bool& v) {
+    expect_size(t, t.ints_size(), 1);
+    v = t.ints(0) != 0;
+  }
+  static void read(const proto::Tensor& t, std::int32_t& v) {
+    expect_size(t, t.ints_size(), 1);
+    v = static_cast<std::int32_t>(t.ints(0));
+  }
+  static void read(const proto::Tensor& t, std::uint64_t& v) {
+    expect_size(t, t.words_size(), 1);
+    v = t.words(0);
+  }
+  template <typename E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  static void read(const proto::Tensor& t, E& v) {
+    expect_size(t, t.ints_size(), 1);
+    v = static_cast<E>(t.ints(0));
+  }
+  // Fixed-size state: the restored size must equal the one this brain was built with.
+  static void read(const proto::Tensor& t, Eigen::ArrayXf& v) {
+    expect_size(t, t.floats_size(), static_cast<std::size_t>(v.size()));
+    std::copy(t.floats().begin(), t.floats().end(), v.data());
+  }
+  template <std::size_t N>
+  static void read(const proto::Tensor& t, std::array<float, N>& v) {
+    expect_size(t, t.floats_size(), N);
+    std::copy(t.floats().begin(), t.floats().end(), v.begin());
+  }
+  template <std::size_t N>
+  static void read(const proto::Tensor& t, std::array<std::int32_t, N>& v) {
+    expect_size(t, t.ints_size(), N);
+    for (std::size_t i = 0; i < N; ++i) v[i] = static_cast<std::int32_t>(t.ints(static_cast<int>(i)));
+  }
+  template <std::size_t N>
+  static void read(const proto::Tensor& t, std::array<std::uint64_t, N>& v) {
+    expect_size(t, t.words_size(), N);
+    std::copy(t.words().begin(), t.words().end(), v.begin());
+  }
+  // Structure-sized state (synapse lists): takes the saved size; validated afterwards.
+  static void read(const proto::Tensor& t, std::vector<float>& v) { v.assign(t.floats().begin(), t.floats().end()); }
+  static void read(const proto::Tensor& t, std::vector<std::uint32_t>& v) {
+    v.resize(static_cast<std::size_t>(t.ints_size()));
+    for (int i = 0; i < t.ints_size(); ++i) {
+      if (t.ints(i) < 0 || t.ints(i) > 0xFFFFFFFFll) throw BrainStateError("brain state tensor '" + t.name() + "' has an index out of range");
+      v[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(t.ints(i));
+    }
+  }
+
+  std::unordered_map<std::string, const proto::Tensor*> by_name_;
+};
+
+// Synapse structure and signs: read before the network exists.
+template <typename V, typename T>
+void visit_topology(V& v, T& t) {
+  v("topology.sign", t.sign);
+  v("topology.row_begin", t.synapses.row_begin);
+  v("topology.post", t.synapses.post);
+  v("topology.weight", t.synapses.weight);
+}
+
+template <typename V, typename S>
+void visit_network(V& v, S& s) {
+  v("snn.v", s.v);
+  v("snn.u", s.u);
+  v("snn.trace", s.trace);
+  v("snn.refractory", s.refractory);
+  v("snn.spiked", s.spiked);
+  v("snn.eligibility", s.eligibility);
+  v("snn.substep_count", s.substep_count);
+}
+
+template <typename V, typename S>
+void visit_cerebellum(V& v, S& s) {
+  v("cerebellum.granule_rate", s.granule_rate);
+  v("cerebellum.golgi_bias", s.golgi_bias);
+  v("cerebellum.active_fraction", s.active_fraction);
+  v("cerebellum.granule_threshold", s.granule_threshold);
+  v("cerebellum.synapse_begin", s.synapse_begin);
+  v("cerebellum.synapse_granule", s.synapse_granule);
+  v("cerebellum.pf_weight", s.weight);
+  v("cerebellum.pf_eligibility", s.eligibility);
+  v("cerebellum.apical_input", s.apical_input);
+  v("cerebellum.v_apical", s.v_apical);
+  v("cerebellum.v_basal", s.v_basal);
+  v("cerebellum.calcium", s.calcium);
+  v("cerebellum.v_soma", s.v_soma);
+  v("cerebellum.refractory", s.refractory);
+  v("cerebellum.simple_spike", s.simple_spike);
+  v("cerebellum.activity", s.activity);
+  v("cerebellum.inhibition", s.inhibition);
+  v("cerebellum.rebound", s.rebound);
+  v("cerebellum.dcn", s.dcn);
+  v("cerebellum.ltd", s.ltd);
+  v("cerebellum.ltp", s.ltp);
+  v("cerebellum.correction", s.correction);
+  v("cerebellum.mean_abs_correction", s.mean_abs_correction);
+  v("cerebellum.step", s.step);
+}
+
+template <typename V, typename S>
+void visit_olive(V& v, S& s) {
+  v("olive.climbing_fibre", s.climbing_fibre);
+  v("olive.forward_gain", s.forward_gain);
+  v("olive.previous_joint_angle", s.previous_joint_angle);
+  v("olive.forward_error_mean", s.forward_error_mean);
+  v("olive.previous_angular_velocity", s.previous_angular_velocity);
+  v("olive.angular_acceleration_ema", s.angular_acceleration_ema);
+  v("olive.vestibular_error", s.vestibular_error);
+  v("olive.previous_yaw", s.previous_yaw);
+  v("olive.heading_gain", s.heading_gain);
+  v("olive.navigation_error", s.navigation_error);
+  v("olive.vor_modulation", s.vor_modulation);
+  v("olive.obstacle_cf", s.obstacle_cf);
+  v("olive.primed", s.primed);
+}
+
+template <typename V, typename S>
+void visit_gate(V& v, S& s) {
+  v("gate.competence", s.competence);
+  v("gate.stable_streak", s.stable_streak);
+}
+
+template <typename V, typename S>
+void visit_neuromodulators(V& v, S& s) {
+  v("neuromodulators.dopamine", s.dopamine);
+  v("neuromodulators.serotonin", s.serotonin);
+  v("neuromodulators.norepinephrine", s.norepinephrine);
+  v("neuromodulators.acetylcholine", s.acetylcholine);
+  v("neuromodulators.valence", s.valence);
+  v("neuromodulators.arousal", s.arousal);
+}
+
+template <typename V, typename S>
+void visit_decoder(V& v, S& s) {
+  v("decoder.rate", s.rate);
+  v("decoder.baseline", s.baseline);
+}
+
+template <typename V, typename S>
+void visit_posture(V& v, S& s) {
+  v("posture.posture", s.posture);
+  v("posture.steps_in_posture", s.steps_in_posture);
+  v("posture.total_steps", s.total_steps);
+  v("posture.kick_phase_rad", s.kick_phase_rad);
+  v("posture.roll_direction", s.roll_direction);
+}
+
+template <typename V, typename S>
+void visit_steering(V& v, S& vor, auto& pid, auto& memory, auto& tumble) {
+  v("vor.smoothed_steer", vor.smoothed_steer);
+  v("vor.previous_heading", vor.previous_heading);
+  v("vor.has_previous", vor.has_previous);
+  v("phototaxis.integral", pid.integral);
+  v("phototaxis.previous_error", pid.previous_error);
+  v("phototaxis.has_previous", pid.has_previous);
+  v("phototaxis.smoothed_steer", pid.smoothed_steer);
+  v("light_memory.has_direction", memory.has_direction);
+  v("light_memory.remembering", memory.remembering);
+  v("light_memory.target_yaw_rad", memory.target_yaw_rad);
+  v("light_memory.remaining_s", memory.remaining_s);
+  v("tumble.phase", tumble.phase);
+  v("tumble.steps_in_phase", tumble.steps_in_phase);
+  v("tumble.run_length", tumble.run_length);
+  v("tumble.run_start_brightness", tumble.run_start_brightness);
+  v("tumble.sniff_brightness_sum", tumble.sniff_brightness_sum);
+  v("tumble.sniff_offset_sum", tumble.sniff_offset_sum);
+  v("tumble.tumble_count", tumble.tumble_count);
+}
+
+template <typename V, typename S>
+void visit_loop(V& v, S& s, auto& reward, auto& task) {
+  v("loop.previous_command", s.previous_command.u);
+  v("loop.previous_steer", s.previous_steer);
+  v("loop.previous_task_error", s.previous_task_error);
+  v("loop.reward_baseline", s.reward_baseline);
+  v("loop.reward_baseline_primed", s.reward_baseline_primed);
+  v("reward.previous_upright", reward.previous_upright);
+  v("task_error.previous_distance_m", task.previous_distance_m);
+}
+
+// All three pattern generators are saved, so a brain may change CPG between sessions.
+template <typename V, typename B>
+void visit_cpgs(V& v, B& brain) {
+  auto& spinal = brain.spinal_cpg().mutable_state();
+  v("spinal_cpg.phase_rad", spinal.phase_rad);
+  v("spinal_cpg.maturation_step", spinal.maturation_step);
+  v("freenove_cpg.phase_rad", brain.freenove_cpg().mutable_state().phase_rad);
+  auto& mogli = brain.mogli_cpg().mutable_state();
+  v("mogli.membrane_mv", mogli.membrane_mv);
+  v("mogli.recovery", mogli.recovery);
+  v("mogli.synapse_drive", mogli.synapse_drive);
+  v("mogli.synapse", mogli.synapse);
+  v("mogli.adaptation", mogli.adaptation);
+  v("mogli.rate", mogli.rate);
+  v("mogli.output_ema", mogli.output_ema);
+  v("mogli.hip_integral", mogli.hip_integral);
+  v("mogli.coupling", mogli.coupling);
+  v("mogli.eligibility", mogli.eligibility);
+  v("mogli.substep_carry_ms", mogli.substep_carry_ms);
+  v("mogli.maturation_step", mogli.maturation_step);
+  v("mogli.phase_rad", mogli.phase_rad);
+  v("mogli.half_period_s", mogli.half_period_s);
+  v("mogli.time_in_half_s", mogli.time_in_half_s);
+  v("mogli.fl_hip_flexing", mogli.fl_hip_flexing);
+}
+
+// Everything but the topology, in one place for both directions.
+template <typename V, typename B>
+void visit_brain(V& v, B& brain) {
+  visit_network(v, brain.network().mutable_state());
+  visit_cerebellum(v, brain.cerebellum().mutable_state());
+  visit_olive(v, brain.olive().mutable_state());
+  visit_gate(v, brain.gate().mutable_state());
+  visit_neuromodulators(v, brain.neuromodulators().mutable_state());
+  visit_decoder(v, brain.decoder().mutable_state());
+  visit_posture(v, brain.posture().mutable_state());
+  visit_steering(v, brain.vor().mutable_state(), brain.phototaxis().mutable_state(),
+                 brain.light_memory().mutable_state(), brain.run_and_tumble().mutable_state());
+  visit_loop(v, brain.loop_state(), brain.reward_function().mutable_state(), brain.task_error().mutable_state());
+  visit_cpgs(v, brain);
+  Random::State random_state = brain.random().state();
+  v("random.state", random_state);
+  brain.random().set_state(random_state);  // a no-op when writing
+}
+
+void check_topology(const Topology& t) {
+  const auto n = static_cast<std::size_t>(t.neuron_count);
+  const auto& rows = t.synapses;
+  if (t.sign.size() != n) throw BrainStateError("brain state has " + std::to_string(t.sign.size()) + " neuron signs for " + std::to_string(n) + " neurons");
+  if (rows.row_begin.size() != n + 1 || rows.row_begin.front() != 0 || rows.row_begin.back() != rows.post.size() ||
+      rows.weight.size() != rows.post.size()) {
+    throw BrainStateError("brain state synapse rows are inconsistent");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (rows.row_begin[i + 1] < rows.row_begin[i]) throw BrainStateError("brain state synapse rows are not ordered");
+    if (t.sign[i] != 1.0f && t.sign[i] != -1.0f) throw BrainStateError("brain state neuron sign is not +-1");
+  }
+  for (std::size_t s = 0; s < rows.post.size(); ++s) {
+    if (rows.post[s] >= n) throw BrainStateError("brain state synapse targets a neuron outside the network");
+    if (!std::isfinite(rows.weight[s])) throw BrainStateError("brain state synapse weight is not finite");
+  }
+}
+
+}  // namespace
+
+proto::BrainState save_brain_state(const Brain& const_brain) {
+  // The visitor only reads when writing; one field list serves both directions.
+  Brain& brain = const_cast<Brain&>(const_brain);
+  proto::BrainState out;
+  out.set_format_version(kBrainStateFormatVersion);
+  const Topology& t = brain.network().topology();
+  out.set_topology_preset(t.preset.name);
+  out.set_topology_fingerprint(t.fingerprint);
+  out.set_neuron_count(static_cast<std::uint32_t>(t.neuron_count));
+  out.set_seed(brain.config().seed);
+  out.set_cpg(std::string(cpg_kind_name(brain.config().cpg)));
+  auto* counters = out.mutable_counters();
+  counters->set_session_count(brain.counters().session_count);
+  counters->set_total_steps(brain.counters().total_steps);
+  counters->set_session_steps(brain.counters().session_steps);
+  auto* summary = out.mutable_summary();
+  summary->set_competence(brain.gate().competence());
+  summary->set_cpg_weight(brain.gate().cpg_weight());
+  summary->set_dopamine(brain.neuromodulators().state().dopamine);
+  summary->set_mean_firing_fraction(brain.network().last_substep_firing_fraction());
+  summary->set_plastic_synapses(static_cast<std::uint32_t>(brain.network().plastic_synapses().size()));
+  summary->set_synapses(static_cast<std::uint32_t>(t.synapses.size()));
+
+  TensorWriter writer(out);
+  visit_topology(writer, t);
+  visit_brain(writer, brain);
+  return out;
+}
+
+Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
+  if (state.format_version() != kBrainStateFormatVersion) {
+    throw BrainStateError("brain state format " + std::to_string(state.format_version()) +
+                          " is not supported (this build reads format " + std::to_string(kBrainStateFormatVersion) + ")");
+  }
+  TopologyPreset preset;
+  try {
+    preset = preset_by_name(state.topology_preset());
+  } catch (const std::invalid_argument& e) {
+    throw BrainStateError(std::string("brain state: ") + e.what());
+  }
+  const std::uint64_t expected = topology_fingerprint(preset);
+  if (config.preset != state.topology_preset() || state.topology_fingerprint() != expected) {
+    throw BrainStateError("brain topology mismatch: the brain is '" + state.topology_preset() + "' (fingerprint " +
+                          fingerprint_hex(state.topology_fingerprint()) + "), expected '" + config.preset +
+                          "' (fingerprint " + fingerprint_hex(topology_fingerprint(preset_by_name(config.preset))) + ")");
+  }
+  try {
+    config.cpg = cpg_kind_from_name(state.cpg());
+  } catch (const std::invalid_argument& e) {
+    throw BrainStateError(std::string("brain state: ") + e.what());
+  }
+  config.seed = state.seed();
+
+  TensorReader reader(state);
+  Topology topology = layout_topology(preset);
+  if (state.neuron_count() != static_cast<std::uint32_t>(topology.neuron_count)) {
+    throw BrainStateError("brain state has " + std::to_string(state.neuron_count()) + " neurons, preset '" +
+                          preset.name + "' has " + std::to_string(topology.neuron_count));
+  }
+  visit_topology(reader, topology);
+  check_topology(topology);
+
+  Brain brain(config, std::move(topology), Random(config.seed));
+  visit_brain(reader, brain);
+  if (!brain.cerebellum().state_fits(brain.cerebellum().state())) {
+    throw BrainStateError("brain state cerebellum does not fit the '" + preset.name + "' topology");
+  }
+  brain.network().state_restored();
+  auto& counters = brain.mutable_counters();
+  counters.session_count = state.counters().session_count();
+  counters.total_steps = state.counters().total_steps();
+  counters.session_steps = state.counters().session_steps();
+  return brain;
+}
+
+std::size_t brain_state_bytes(const Brain& brain) { return save_brain_state(brain).ByteSizeLong(); }
+
+}  // namespace flocke

@@ -1,0 +1,229 @@
+// The whole brain: determinism, persistence (bit-identical continuation), topology
+// mismatch errors, counters and the competence hand-over in miniature.
+#include "core/brain.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core/brain_state.h"
+#include "core/synthetic_body.h"
+
+namespace flocke {
+namespace {
+
+BrainConfig config_with(std::uint64_t seed, CpgKind cpg = CpgKind::kSine, std::string preset = "freenove-560") {
+  BrainConfig config;
+  config.seed = seed;
+  config.cpg = cpg;
+  config.preset = std::move(preset);
+  return config;
+}
+
+// Runs `brain` on a synthetic body for `steps`, recording the spike raster (as the
+// indices of spiking neurons per substep-of-step) and the commands.
+struct Trace {
+  std::vector<std::vector<float>> spikes;
+  std::vector<MotorCommand> commands;
+};
+
+Trace run(Brain& brain, SyntheticBody& body, int steps) {
+  Trace trace;
+  MotorCommand command;
+  for (int i = 0; i < steps; ++i) {
+    brain.step(body.sensors(), command);
+    body.apply(command);
+    const auto& counts = brain.network().step_spike_count();
+    trace.spikes.emplace_back(counts.data(), counts.data() + counts.size());
+    trace.commands.push_back(command);
+  }
+  return trace;
+}
+
+// The name of the first part where two saved states differ, or "" when they are equal.
+std::string first_difference(const proto::BrainState& a, const proto::BrainState& b) {
+  proto::BrainState header_a = a, header_b = b;
+  header_a.clear_tensors();
+  header_b.clear_tensors();
+  if (header_a.SerializeAsString() != header_b.SerializeAsString()) return "header";
+  if (a.tensors_size() != b.tensors_size()) return "tensor count";
+  for (int i = 0; i < a.tensors_size(); ++i) {
+    if (a.tensors(i).SerializeAsString() != b.tensors(i).SerializeAsString()) return a.tensors(i).name();
+  }
+  return "";
+}
+
+bool same_commands(const std::vector<MotorCommand>& a, const std::vector<MotorCommand>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].u != b[i].u) return false;
+  }
+  return true;
+}
+
+TEST(BrainDeterminism, SameSeedSameSpikeRaster) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    Brain a(config_with(seed)), b(config_with(seed));
+    SyntheticBody body_a(seed), body_b(seed);
+    const Trace ta = run(a, body_a, 300), tb = run(b, body_b, 300);
+    EXPECT_EQ(ta.spikes, tb.spikes) << "seed " << seed;
+    EXPECT_TRUE(same_commands(ta.commands, tb.commands)) << "seed " << seed;
+  }
+}
+
+TEST(BrainDeterminism, OtherSeedOtherSpikeRaster) {
+  Brain a(config_with(1)), b(config_with(2));
+  SyntheticBody body_a(1), body_b(1);  // same sensors: the brains alone differ
+  const Trace ta = run(a, body_a, 300), tb = run(b, body_b, 300);
+  EXPECT_NE(ta.spikes, tb.spikes);
+  double total = 0;
+  for (const auto& step : ta.spikes) for (float s : step) total += s;
+  EXPECT_GT(total, 1000.0);  // the network is active, not trivially equal-by-silence
+}
+
+class BrainPersistence : public ::testing::TestWithParam<std::tuple<std::string, CpgKind>> {};
+
+TEST_P(BrainPersistence, SaveRestoreContinuesBitIdentically) {
+  const auto [preset, cpg] = GetParam();
+  for (std::uint64_t seed : {5u, 6u}) {
+    Brain uninterrupted(config_with(seed, cpg, preset));
+    SyntheticBody body_a(seed);
+    run(uninterrupted, body_a, 400);
+    const Trace tail_a = run(uninterrupted, body_a, 400);
+
+    Brain first_half(config_with(seed, cpg, preset));
+    SyntheticBody body_b(seed);
+    run(first_half, body_b, 400);
+    const std::string bytes = save_brain_state(first_half).SerializeAsString();
+    proto::BrainState parsed;
+    ASSERT_TRUE(parsed.ParseFromString(bytes));
+    Brain restored = restore_brain(parsed, config_with(999, CpgKind::kSine, preset));
+    const Trace tail_b = run(restored, body_b, 400);
+
+    EXPECT_EQ(tail_a.spikes, tail_b.spikes) << preset << " seed " << seed;
+    EXPECT_TRUE(same_commands(tail_a.commands, tail_b.commands)) << preset << " seed " << seed;
+    EXPECT_EQ(first_difference(save_brain_state(uninterrupted), save_brain_state(restored)), "");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(PresetsAndCpgs, BrainPersistence,
+                         ::testing::Values(std::tuple{std::string("freenove-560"), CpgKind::kSine},
+                                           std::tuple{std::string("freenove-560"), CpgKind::kFreenove},
+                                           std::tuple{std::string("freenove-560"), CpgKind::kMogli},
+                                           std::tuple{std::string("freenove-232"), CpgKind::kSine},
+                                           std::tuple{std::string("go2"), CpgKind::kSine}));
+
+TEST(BrainPersistence, RoundTripIsBitIdentical) {
+  Brain brain(config_with(8));
+  SyntheticBody body(8);
+  run(brain, body, 250);
+  const proto::BrainState saved = save_brain_state(brain);
+  const Brain restored = restore_brain(saved, config_with(8));
+  EXPECT_EQ(first_difference(saved, save_brain_state(restored)), "");
+}
+
+TEST(BrainPersistence, MismatchedTopologyIsAClearError) {
+  const proto::BrainState small = save_brain_state(Brain(config_with(1, CpgKind::kSine, "freenove-232")));
+  try {
+    restore_brain(small, config_with(1));
+    FAIL() << "restored a freenove-232 brain as freenove-560";
+  } catch (const BrainStateError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("freenove-232"), std::string::npos) << message;
+    EXPECT_NE(message.find("freenove-560"), std::string::npos) << message;
+    EXPECT_NE(message.find("fingerprint"), std::string::npos) << message;
+  }
+  proto::BrainState tampered = save_brain_state(Brain(config_with(1)));
+  tampered.set_topology_fingerprint(tampered.topology_fingerprint() ^ 1);
+  EXPECT_THROW(restore_brain(tampered, config_with(1)), BrainStateError);
+}
+
+TEST(BrainPersistence, MissingOrMisshapenTensorsAreClearErrors) {
+  proto::BrainState state = save_brain_state(Brain(config_with(1)));
+  proto::BrainState missing = state;
+  missing.mutable_tensors()->RemoveLast();
+  EXPECT_THROW(restore_brain(missing, config_with(1)), BrainStateError);
+  proto::BrainState misshapen = state;
+  for (auto& t : *misshapen.mutable_tensors()) {
+    if (t.name() == "snn.v") t.mutable_floats()->RemoveLast();
+  }
+  try {
+    restore_brain(misshapen, config_with(1));
+    FAIL() << "restored a brain with a short snn.v";
+  } catch (const BrainStateError& e) {
+    EXPECT_NE(std::string(e.what()).find("snn.v"), std::string::npos);
+  }
+  proto::BrainState bad_target = state;
+  for (auto& t : *bad_target.mutable_tensors()) {
+    if (t.name() == "topology.post") t.set_ints(0, 100000);
+  }
+  EXPECT_THROW(restore_brain(bad_target, config_with(1)), BrainStateError);
+}
+
+TEST(BrainCounters, SessionsAndStepsAccumulateAcrossSaves) {
+  Brain brain(config_with(3));
+  SyntheticBody body(3);
+  brain.begin_session();
+  run(brain, body, 120);
+  brain.end_session();
+  Brain next = restore_brain(save_brain_state(brain), config_with(3));
+  next.begin_session();
+  run(next, body, 80);
+  next.end_session();
+  EXPECT_EQ(next.counters().session_count, 2u);
+  EXPECT_EQ(next.counters().total_steps, 200u);
+  EXPECT_EQ(next.counters().session_steps, 80u);
+}
+
+TEST(BrainGate, FreshBrainStartsOnTheCpgAndALoadedOneKeepsItsCompetence) {
+  Brain fresh(config_with(4));
+  SyntheticBody body(4);
+  MotorCommand command;
+  fresh.step(body.sensors(), command);
+  EXPECT_LT(fresh.report().competence, 0.01f);
+  EXPECT_NEAR(fresh.report().cpg_weight, 0.90f, 0.01f);
+  run(fresh, body, 4000);
+  EXPECT_GE(fresh.gate().competence(), 0.99f);
+
+  Brain loaded = restore_brain(save_brain_state(fresh), config_with(4));
+  loaded.step(body.sensors(), command);
+  EXPECT_GE(loaded.report().competence, 0.99f);
+  EXPECT_NEAR(loaded.report().cpg_weight, 0.40f, 0.01f);
+}
+
+TEST(BrainSteering, LightOnTheLeftTurnsLeftAndOnTheRightTurnsRight) {
+  for (float heading : {0.4f, -0.4f}) {
+    Brain brain(config_with(2));
+    Sensors s;
+    s.light_brightness = 0.8f;
+    s.light_heading = heading;
+    MotorCommand command;
+    for (int i = 0; i < 20; ++i) brain.step(s, command);
+    EXPECT_GT(brain.report().steer * heading, 0.0f) << "heading " << heading;
+  }
+  for (float heading : {0.3f, -0.3f}) {
+    Brain brain(config_with(2));
+    Sensors s;
+    s.ball_visible = true;
+    s.ball_distance_m = 2.0f;
+    s.ball_heading = heading;
+    MotorCommand command;
+    for (int i = 0; i < 20; ++i) brain.step(s, command);
+    EXPECT_GT(brain.report().steer * heading, 0.0f) << "ball heading " << heading;
+  }
+}
+
+TEST(BrainSteering, ObstacleAheadBrakesTheGait) {
+  Brain brain(config_with(2));
+  Sensors s;
+  s.range_m = 0.2f;
+  MotorCommand command;
+  brain.step(s, command);
+  EXPECT_LT(brain.report().gait_amplitude, 1.0f);
+  s.range_m = kRangeMaxM;
+  brain.step(s, command);
+  EXPECT_FLOAT_EQ(brain.report().gait_amplitude, 1.0f);
+}
+
+}  // namespace
+}  // namespace flocke
