@@ -1,0 +1,21 @@
+// Brain files on disk: a serialised BrainState, written atomically (temporary file, then
+// rename) so a crash never leaves half a brain.
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "proto/brain_state.pb.h"
+
+namespace flocke {
+
+// A brain file that cannot be read or written; the message names the file and the problem.
+class BrainFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+proto::BrainState read_brain_file(const std::filesystem::path& path);
+void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state);
+
+}  // namespace flocke
