@@ -6,29 +6,23 @@
 namespace flocke {
 namespace {
 
-constexpr int kQuantileCount = 4096;
-
-// Phi^-1 at the centres of 4,096 equal-probability bins, by bisection on erfc. Built once
-// (a static table, no heap), then only read.
-struct NormalQuantiles {
-  std::array<float, kQuantileCount> value{};
-  NormalQuantiles() {
-    for (int k = 0; k < kQuantileCount; ++k) {
-      const double p = (k + 0.5) / kQuantileCount;
-      double lo = -8.0, hi = 8.0;
-      for (int iteration = 0; iteration < 60; ++iteration) {
-        const double mid = 0.5 * (lo + hi);
-        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
-      }
-      value[k] = static_cast<float>(0.5 * (lo + hi));
+// Bisection on erfc for each bin centre; run once at start-up.
+std::array<float, 4096> normal_quantiles() {
+  std::array<float, 4096> value{};
+  for (std::size_t k = 0; k < value.size(); ++k) {
+    const double p = (static_cast<double>(k) + 0.5) / static_cast<double>(value.size());
+    double lo = -8.0, hi = 8.0;
+    for (int iteration = 0; iteration < 60; ++iteration) {
+      const double mid = 0.5 * (lo + hi);
+      (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
     }
+    value[k] = static_cast<float>(0.5 * (lo + hi));
   }
-};
-
-const NormalQuantiles kQuantiles;
+  return value;
+}
 
 }  // namespace
 
-float Random::normal_quantile(std::uint64_t index) { return kQuantiles.value[index & (kQuantileCount - 1)]; }
+const std::array<float, 4096> kNormalQuantiles = normal_quantiles();
 
 }  // namespace flocke

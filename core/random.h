@@ -8,6 +8,10 @@
 
 namespace flocke {
 
+// Phi^-1 at the centres of 4,096 equal-probability bins (random.cpp; filled during static
+// initialisation, so normal() must not be called from another static initialiser).
+extern const std::array<float, 4096> kNormalQuantiles;
+
 class Random {
  public:
   using State = std::array<std::uint64_t, 4>;
@@ -49,22 +53,26 @@ class Random {
   // Standard normal by table lookup: 12 random bits pick one of 4,096 equal-probability
   // quantiles of N(0, 1). Noise injection needs speed, not a continuous distribution;
   // tails reach +-3.5 sigma.
-  float normal() { return normal_quantile(static_cast<std::uint32_t>(next_u64() >> 52)); }
+  float normal() { return kNormalQuantiles[next_u64() >> 52]; }
 
   // Fills `count` standard normals, five from each 64-bit draw.
   void fill_normal(float* out, std::size_t count) {
     std::size_t i = 0;
-    while (i < count) {
-      std::uint64_t bits = next_u64();
-      for (int k = 0; k < 5 && i < count; ++k, bits >>= 12) out[i++] = normal_quantile(bits & 0xFFF);
+    for (; i + 5 <= count; i += 5) {
+      const std::uint64_t bits = next_u64();
+      out[i] = kNormalQuantiles[bits & 0xFFF];
+      out[i + 1] = kNormalQuantiles[(bits >> 12) & 0xFFF];
+      out[i + 2] = kNormalQuantiles[(bits >> 24) & 0xFFF];
+      out[i + 3] = kNormalQuantiles[(bits >> 36) & 0xFFF];
+      out[i + 4] = kNormalQuantiles[(bits >> 48) & 0xFFF];
     }
+    for (std::uint64_t bits = next_u64(); i < count; ++i, bits >>= 12) out[i] = kNormalQuantiles[bits & 0xFFF];
   }
 
   const State& state() const { return state_; }
   void set_state(const State& state) { state_ = state; }
 
  private:
-  static float normal_quantile(std::uint64_t index);
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   State state_{};
 };

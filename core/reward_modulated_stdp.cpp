@@ -13,6 +13,18 @@ float rstdp_modulation(float reward, float prediction_error, const RStdpConfig& 
   return reward;
 }
 
+namespace {
+
+// One synapse: the eligibility-weighted step, clamped, applied within the weight bounds.
+inline float updated_weight(float weight, float eligibility, float gain, float lo, float hi,
+                            const RStdpConfig& config) {
+  const float e = std::clamp(eligibility, -config.eligibility_clip, config.eligibility_clip);
+  const float dw = std::clamp(gain * e, -config.max_weight_step, config.max_weight_step);
+  return std::clamp(weight + dw, lo, hi);
+}
+
+}  // namespace
+
 RStdpResult apply_rstdp(SpikingNetwork& network, float reward, float prediction_error,
                         float acetylcholine, const RStdpConfig& config) {
   RStdpResult result;
@@ -20,29 +32,36 @@ RStdpResult apply_rstdp(SpikingNetwork& network, float reward, float prediction_
   const bool skip = std::abs(reward) <= config.min_reward &&
                     std::abs(prediction_error) <= config.min_error;
   if (!skip) {
-    const float modulation = rstdp_modulation(reward, prediction_error, config);
-    const float rate = config.base_rate * (1.0f + acetylcholine);
-    const auto& synapse = network.plastic_synapses();
-    const auto& pre = network.plastic_pre();
-    const auto& sign = network.topology().sign;
-    auto& weight = network.weights();
-    double total_change = 0.0;
-    for (std::size_t k = 0; k < synapse.size(); ++k) {
-      const float e = std::clamp(eligibility[static_cast<Eigen::Index>(k)], -config.eligibility_clip,
-                                 config.eligibility_clip);
-      const float dw = std::clamp(rate * modulation * e, -config.max_weight_step, config.max_weight_step);
-      if (dw == 0.0f) continue;
-      float& w = weight[synapse[k]];
-      const float before = w;
-      w = sign[pre[k]] > 0.0f ? std::clamp(w + dw, 0.0f, 1.0f) : std::clamp(w + dw, -1.0f, 0.0f);
-      if (w != before) {
-        ++result.synapses_changed;
-        total_change += std::abs(w - before);
+    const float gain = config.base_rate * (1.0f + acetylcholine) * rstdp_modulation(reward, prediction_error, config);
+    const float* __restrict e = eligibility.data();
+    const float* __restrict lo = network.plastic_weight_min().data();
+    const float* __restrict hi = network.plastic_weight_max().data();
+    const std::size_t count = network.plastic_synapses().size();
+    int changed = 0;
+    float total_change = 0.0f;
+    if (network.plastic_first_synapse() >= 0) {
+      // The usual case: a contiguous run, which the compiler vectorises.
+      float* __restrict w = network.weights().data() + network.plastic_first_synapse();
+      for (std::size_t k = 0; k < count; ++k) {
+        const float before = w[k];
+        const float after = updated_weight(before, e[k], gain, lo[k], hi[k], config);
+        w[k] = after;
+        changed += after != before ? 1 : 0;
+        total_change += std::abs(after - before);
+      }
+    } else {
+      const auto& synapse = network.plastic_synapses();
+      auto& w = network.weights();
+      for (std::size_t k = 0; k < count; ++k) {
+        const float before = w[synapse[k]];
+        const float after = updated_weight(before, e[k], gain, lo[k], hi[k], config);
+        w[synapse[k]] = after;
+        changed += after != before ? 1 : 0;
+        total_change += std::abs(after - before);
       }
     }
-    if (result.synapses_changed > 0) {
-      result.mean_abs_change = static_cast<float>(total_change / result.synapses_changed);
-    }
+    result.synapses_changed = changed;
+    if (changed > 0) result.mean_abs_change = total_change / static_cast<float>(changed);
   }
   eligibility *= config.eligibility_keep;
   return result;

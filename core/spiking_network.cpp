@@ -70,6 +70,15 @@ SpikingNetwork::SpikingNetwork(Topology topology, const SpikingNetworkConfig& co
     }
   }
   plastic_row_begin_[n] = static_cast<std::uint32_t>(plastic_synapse_.size());
+  for (std::uint32_t pre : plastic_pre_) {
+    const bool excitatory = topology_.sign[pre] > 0.0f;
+    plastic_weight_min_.push_back(excitatory ? 0.0f : -1.0f);
+    plastic_weight_max_.push_back(excitatory ? 1.0f : 0.0f);
+  }
+  if (!plastic_synapse_.empty() &&
+      plastic_synapse_.back() - plastic_synapse_.front() + 1 == plastic_synapse_.size()) {
+    plastic_first_synapse_ = plastic_synapse_.front();
+  }
   plastic_column_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
   for (int i = 0; i < n; ++i) plastic_column_begin_[i + 1] = plastic_column_begin_[i] + incoming[i];
   plastic_column_.resize(plastic_synapse_.size());

@@ -66,6 +66,12 @@ class SpikingNetwork {
   const std::vector<std::uint32_t>& plastic_synapses() const { return plastic_synapse_; }
   const std::vector<std::uint32_t>& plastic_pre() const { return plastic_pre_; }
   const std::vector<std::uint32_t>& plastic_post() const { return plastic_post_; }
+  // Each plastic synapse's weight bounds: [0, 1] from an excitatory source, [-1, 0] else.
+  const std::vector<float>& plastic_weight_min() const { return plastic_weight_min_; }
+  const std::vector<float>& plastic_weight_max() const { return plastic_weight_max_; }
+  // When the plastic synapses are one contiguous run of the synapse arrays (true for
+  // every preset: they are the motor-hidden rows), the index of its first synapse, else -1.
+  long plastic_first_synapse() const { return plastic_first_synapse_; }
 
   // Rebuilds the spike list from state().spiked after the state was restored.
   void state_restored();
@@ -86,6 +92,8 @@ class SpikingNetwork {
   std::size_t spike_list_size_ = 0;
 
   std::vector<std::uint32_t> plastic_synapse_, plastic_pre_, plastic_post_;
+  std::vector<float> plastic_weight_min_, plastic_weight_max_;
+  long plastic_first_synapse_ = -1;
   // Plastic synapses by presynaptic neuron (a contiguous range of the plastic order) and
   // by postsynaptic neuron (an index list), for event-driven eligibility updates.
   std::vector<std::uint32_t> plastic_row_begin_;
