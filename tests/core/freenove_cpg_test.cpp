@@ -8,28 +8,15 @@
 #include <cmath>
 #include <vector>
 
+#include "test_statistics.h"
+
 namespace flocke {
 namespace {
 
 constexpr float kTwoPi = 6.28318531f;
 constexpr float kDt = 0.02f;  // the bridge's 50 Hz loop
 
-double pearson(const std::vector<float>& x, const std::vector<float>& y) {
-  double mx = 0.0, my = 0.0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    mx += x[i];
-    my += y[i];
-  }
-  mx /= x.size();
-  my /= y.size();
-  double sxy = 0.0, sxx = 0.0, syy = 0.0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    sxy += (x[i] - mx) * (y[i] - my);
-    sxx += (x[i] - mx) * (x[i] - mx);
-    syy += (y[i] - my) * (y[i] - my);
-  }
-  return sxy / std::sqrt(sxx * syy);
-}
+using testing::pearson;
 
 // Per joint, the commands of `steps` control steps.
 std::vector<std::vector<float>> run(FreenoveCpg& cpg, const CpgDrive& drive, int steps,

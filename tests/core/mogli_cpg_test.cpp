@@ -8,28 +8,15 @@
 #include <cmath>
 #include <vector>
 
+#include "test_statistics.h"
+
 namespace flocke {
 namespace {
 
 constexpr float kDt = 0.005f;     // one control step
 constexpr int kTenSeconds = 2000;
 
-double pearson(const std::vector<float>& x, const std::vector<float>& y) {
-  double mx = 0.0, my = 0.0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    mx += x[i];
-    my += y[i];
-  }
-  mx /= x.size();
-  my /= y.size();
-  double sxy = 0.0, sxx = 0.0, syy = 0.0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    sxy += (x[i] - mx) * (y[i] - my);
-    sxx += (x[i] - mx) * (x[i] - mx);
-    syy += (y[i] - my) * (y[i] - my);
-  }
-  return sxy / std::sqrt(sxx * syy);
-}
+using testing::pearson;
 
 struct Trace {
   std::vector<std::vector<float>> joint = std::vector<std::vector<float>>(kMotorCount);
