@@ -1,5 +1,6 @@
-// Brain files on disk: a serialised BrainState, written atomically (temporary file, then
-// rename) so a crash never leaves half a brain.
+// Brain files on disk: a serialised BrainState, written atomically and durably (temporary
+// file, fsync, rename, fsync of the folder) so a crash or power cut never leaves half a
+// brain: the old file or the new one.
 #pragma once
 
 #include <filesystem>

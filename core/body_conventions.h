@@ -52,8 +52,10 @@ struct Sensors {
   bool fallen = false;   // the body's fall detector (height or tilt)
 
   float height_m = std::numeric_limits<float>::quiet_NaN();  // NaN where unknown (hardware)
-  float forward_velocity_m_s = 0.0f;  // along the body heading; 0 where unknown
-  float lateral_velocity_m_s = 0.0f;  // + = to the left
+  // Along the body heading, and sideways (+ = to the left); NaN where unknown (hardware),
+  // so no error signal is made from a velocity nobody measured.
+  float forward_velocity_m_s = std::numeric_limits<float>::quiet_NaN();
+  float lateral_velocity_m_s = std::numeric_limits<float>::quiet_NaN();
   float forward_progress_m = 0.0f;    // displacement along the heading during this step
 
   float range_m = kRangeMaxM;  // ultrasonic; >= kRangeMaxM or < 0 means nothing in range
@@ -83,6 +85,10 @@ struct JointUnits {
     return kind == kYaw ? yaw_rad : kind == kPitch ? pitch_rad : knee_rad;
   }
 };
+
+// True when every reading a body must give is finite (height and velocities may be NaN:
+// unknown). Brain::step requires it.
+bool sensors_are_valid(const Sensors& sensors);
 
 // IMU upright measure: 1 - tilt / 45 degrees, floored at 0.
 float upright_from_tilt(float pitch_rad, float roll_rad);

@@ -2,6 +2,7 @@
 #include "core/brain.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <stdexcept>
 
@@ -72,6 +73,23 @@ Brain::Brain(const BrainConfig& config, Topology topology, Random random)
   }
 }
 
+// Spiking fraction of the last substep over the cells that take part in the network
+// (MF, OUT, GrC, GoC, MH): PkC and DCN only mirror the cerebellum's state, so counting
+// their tonic firing would hide what the network does.
+float Brain::network_firing_fraction() const {
+  const Topology& t = network_.topology();
+  const auto& spiked = network_.state().spiked;
+  float spikes = 0.0f;
+  int neurons = 0;
+  for (Population p : {Population::kMossyFibre, Population::kOutput, Population::kGranule, Population::kGolgi,
+                       Population::kMotorHidden}) {
+    const auto r = t.range(p);
+    spikes += spiked.segment(r.begin, r.size).sum();
+    neurons += r.size;
+  }
+  return neurons > 0 ? spikes / static_cast<float>(neurons) : 0.0f;
+}
+
 void Brain::begin_session() { counters_.session_steps = 0; }
 
 void Brain::end_session() { ++counters_.session_count; }
@@ -96,7 +114,7 @@ float Brain::cpg_phase_rad() const {
 // run-and-tumble towards a light, and the obstacle turn. > 0 turns left.
 float Brain::steering_command(const Sensors& s) {
   const float w = gate_.cpg_weight();
-  float steer = vor_.update(s.ball_visible ? s.ball_heading : 0.0f, s.upright, w, olive_.vor_modulation());
+  float steer = s.ball_visible ? vor_.update(s.ball_heading, s.upright, w, olive_.vor_modulation()) : vor_.relax();
   const bool remembering = light_memory_.update(s.yaw_rad, s.light_heading, s.light_brightness, s.dt_s);
   if (s.light_brightness > config_.phototaxis.min_brightness) {
     steer += phototaxis_.update(s.yaw_rad, s.light_heading, s.light_brightness, s.dt_s);
@@ -120,8 +138,12 @@ void Brain::drive_network(const Sensors& s) {
   Eigen::ArrayXf& external = network_.external_current();
   const auto mf = t.range(Population::kMossyFibre);
   for (int c = 0; c < kInputChannelCount; ++c) external[mf.begin + c] = channel_current(channels_[c], config_.encoder);
+  // Golgi feedback: a raised granule threshold (too many active granule cells) becomes an
+  // inhibitory bias, so the Golgi controller sets the sparseness of the Izhikevich GrC.
   const auto grc = t.range(Population::kGranule);
-  external.segment(grc.begin, grc.size).setConstant(config_.tonic_current);
+  const float golgi_bias = config_.golgi_inhibition *
+                           (cerebellum_.granule_threshold() - config_.cerebellum.granule_threshold_base);
+  external.segment(grc.begin, grc.size).setConstant(config_.tonic_current - golgi_bias);
   const auto mh = t.range(Population::kMotorHidden);
   external.segment(mh.begin, mh.size).setConstant(config_.tonic_current);
   const auto pkc = t.range(Population::kPurkinje);
@@ -157,6 +179,7 @@ void Brain::step_cpg(const CpgDrive& drive, float dt_s) {
 }
 
 void Brain::step(const Sensors& s, MotorCommand& command) {
+  assert(sensors_are_valid(s) && "Brain::step needs finite sensor readings");
   ++counters_.session_steps;
   const std::uint64_t step_index = counters_.total_steps++;
   const auto& mod = neuromodulators_.state();
@@ -182,7 +205,7 @@ void Brain::step(const Sensors& s, MotorCommand& command) {
   CpgDrive drive;
   drive.steer = steer;
   drive.norepinephrine = mod.norepinephrine;
-  drive.inhibition = gait_amplitude(obstacle.reverse ? obstacle.reverse_speed : obstacle.amplitude);
+  drive.inhibition = gait_amplitude(obstacle.amplitude);
   drive.reverse = obstacle.reverse;
   step_cpg(drive, s.dt_s);
   reflex_ = posture_.update(s);
@@ -219,7 +242,7 @@ void Brain::step(const Sensors& s, MotorCommand& command) {
   report_.norepinephrine = neuromodulators_.state().norepinephrine;
   report_.acetylcholine = neuromodulators_.state().acetylcholine;
   report_.serotonin = neuromodulators_.state().serotonin;
-  report_.firing_fraction = network_.last_substep_firing_fraction();
+  report_.firing_fraction = network_firing_fraction();
   report_.mean_abs_correction = cerebellum_.mean_abs_correction();
   report_.steer = steer;
   report_.gait_amplitude = drive.inhibition;

@@ -47,6 +47,7 @@ struct BrainConfig {
   float tonic_current = 0.02f;        // on granule and motor-hidden cells
   float purkinje_drive = 1.0f;        // SNN PkC current per unit of Purkinje soma voltage
   float nuclear_drive = 1.0f;         // SNN DCN current per unit of DCN output
+  float golgi_inhibition = 0.5f;      // GrC current per unit of Golgi threshold above base
   float reward_baseline_rate = 0.01f; // R-STDP learns from reward minus its running mean
   float obstacle_brake_max = 0.7f;    // DCN rebound x obstacle CF brakes the CPG (§6)
   float obstacle_brake_gain = 3.0f;
@@ -90,7 +91,7 @@ struct BrainStepReport {
   float norepinephrine = 0.0f;
   float acetylcholine = 0.0f;
   float serotonin = 0.0f;
-  float firing_fraction = 0.0f;     // last substep, all neurons (the reference's rate)
+  float firing_fraction = 0.0f;     // last substep, MF/OUT/GrC/GoC/MH (network_firing_fraction)
   float mean_abs_correction = 0.0f;
   float steer = 0.0f;
   float gait_amplitude = 1.0f;      // obstacle and DCN inhibition of the CPG
@@ -128,6 +129,8 @@ class Brain {
   BrainCounters& mutable_counters() { return counters_; }
   const BrainStepReport& report() const { return report_; }
   float cpg_phase_rad() const;
+  // Spiking fraction of the last substep over MF, OUT, GrC, GoC and MH.
+  float network_firing_fraction() const;
 
   // The parts, for persistence, tests and telemetry.
   SpikingNetwork& network() { return network_; }

@@ -2,7 +2,10 @@
 // writer and the reader share, so saving and loading cannot drift apart.
 #include "core/brain_state.h"
 
+#include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <span>
 #include <type_traits>
 #include <unordered_map>
@@ -13,6 +16,7 @@ namespace {
 // Appends named tensors to a BrainState.
 class TensorWriter {
  public:
+  static constexpr bool kReads = false;
   explicit TensorWriter(proto::BrainState& out) : out_(out) {}
 
   template <typename T>
@@ -59,6 +63,7 @@ class TensorWriter {
 // Reads named tensors back, checking presence, kind and size.
 class TensorReader {
  public:
+  static constexpr bool kReads = true;
   explicit TensorReader(const proto::BrainState& in) {
     for (const auto& t : in.tensors()) by_name_[t.name()] = &t;
   }
@@ -80,8 +85,19 @@ class TensorReader {
                             " values, expected " + std::to_string(want));
     }
   }
+  // Every float of a brain is finite; a NaN or infinity would reach the servos.
+  static void expect_finite(const proto::Tensor& t) {
+    for (float x : t.floats()) {
+      if (!std::isfinite(x)) throw BrainStateError("brain state tensor '" + t.name() + "' holds a non-finite value");
+    }
+  }
+  static std::int32_t to_int32(const proto::Tensor& t, std::int64_t x) {
+    if (x < INT32_MIN || x > INT32_MAX) throw BrainStateError("brain state tensor '" + t.name() + "' holds an integer out of range");
+    return static_cast<std::int32_t>(x);
+  }
   static void read(const proto::Tensor& t, float& v) {
     expect_size(t, t.floats_size(), 1);
+    expect_finite(t);
     v = t.floats(0);
   }
   static void read(const proto::Tensor& t, bool& v) {
@@ -90,7 +106,7 @@ class TensorReader {
   }
   static void read(const proto::Tensor& t, std::int32_t& v) {
     expect_size(t, t.ints_size(), 1);
-    v = static_cast<std::int32_t>(t.ints(0));
+    v = to_int32(t, t.ints(0));
   }
   static void read(const proto::Tensor& t, std::uint64_t& v) {
     expect_size(t, t.words_size(), 1);
@@ -99,22 +115,24 @@ class TensorReader {
   template <typename E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
   static void read(const proto::Tensor& t, E& v) {
     expect_size(t, t.ints_size(), 1);
-    v = static_cast<E>(t.ints(0));
+    v = static_cast<E>(to_int32(t, t.ints(0)));  // the range of each enum is checked afterwards
   }
   // Fixed-size state: the restored size must equal the one this brain was built with.
   static void read(const proto::Tensor& t, Eigen::ArrayXf& v) {
     expect_size(t, t.floats_size(), static_cast<std::size_t>(v.size()));
+    expect_finite(t);
     std::copy(t.floats().begin(), t.floats().end(), v.data());
   }
   template <std::size_t N>
   static void read(const proto::Tensor& t, std::array<float, N>& v) {
     expect_size(t, t.floats_size(), N);
+    expect_finite(t);
     std::copy(t.floats().begin(), t.floats().end(), v.begin());
   }
   template <std::size_t N>
   static void read(const proto::Tensor& t, std::array<std::int32_t, N>& v) {
     expect_size(t, t.ints_size(), N);
-    for (std::size_t i = 0; i < N; ++i) v[i] = static_cast<std::int32_t>(t.ints(static_cast<int>(i)));
+    for (std::size_t i = 0; i < N; ++i) v[i] = to_int32(t, t.ints(static_cast<int>(i)));
   }
   template <std::size_t N>
   static void read(const proto::Tensor& t, std::array<std::uint64_t, N>& v) {
@@ -122,7 +140,10 @@ class TensorReader {
     std::copy(t.words().begin(), t.words().end(), v.begin());
   }
   // Structure-sized state (synapse lists): takes the saved size; validated afterwards.
-  static void read(const proto::Tensor& t, std::vector<float>& v) { v.assign(t.floats().begin(), t.floats().end()); }
+  static void read(const proto::Tensor& t, std::vector<float>& v) {
+    expect_finite(t);
+    v.assign(t.floats().begin(), t.floats().end());
+  }
   static void read(const proto::Tensor& t, std::vector<std::uint32_t>& v) {
     v.resize(static_cast<std::size_t>(t.ints_size()));
     for (int i = 0; i < t.ints_size(); ++i) {
@@ -305,7 +326,7 @@ void visit_brain(V& v, B& brain) {
   visit_cpgs(v, brain);
   Random::State random_state = brain.random().state();
   v("random.state", random_state);
-  brain.random().set_state(random_state);  // a no-op when writing
+  if constexpr (V::kReads) brain.random().set_state(random_state);
 }
 
 void check_topology(const Topology& t) {
@@ -326,10 +347,53 @@ void check_topology(const Topology& t) {
   }
 }
 
+void expect_range(bool ok, const char* what) {
+  if (!ok) throw BrainStateError(std::string("brain state '") + what + "' is out of range");
+}
+
+bool all_binary(const Eigen::ArrayXf& x) { return ((x == 0.0f) || (x == 1.0f)).all(); }
+
+// Values the field readers cannot judge alone: enums, counters, flags and levels that the
+// step relies on staying in range (a crafted file must not overflow or invert a gait).
+void check_ranges(Brain& brain) {
+  const auto& snn = brain.network().state();
+  expect_range(all_binary(snn.spiked), "snn.spiked");
+  expect_range((snn.refractory >= 0.0f).all() && (snn.refractory <= 1.0f).all(), "snn.refractory");
+  expect_range((snn.trace >= 0.0f).all(), "snn.trace");
+  const auto& gate = brain.gate().state();
+  expect_range(gate.competence >= 0.0f && gate.competence <= 1.0f, "gate.competence");
+  expect_range(gate.stable_streak >= 0 && gate.stable_streak <= brain.config().gate.ramp_steps, "gate.stable_streak");
+  const auto& mod = brain.neuromodulators().state();
+  for (float level : {mod.dopamine, mod.serotonin, mod.norepinephrine, mod.acetylcholine}) {
+    expect_range(level >= 0.0f && level <= 1.0f, "neuromodulators");
+  }
+  const auto& posture = brain.posture().mutable_state();
+  expect_range(static_cast<int>(posture.posture) >= 0 && static_cast<int>(posture.posture) <= static_cast<int>(Posture::kDestabilized), "posture.posture");
+  expect_range(posture.steps_in_posture >= 0 && posture.total_steps >= 0, "posture steps");
+  const auto& tumble = brain.run_and_tumble().mutable_state();
+  expect_range(static_cast<int>(tumble.phase) >= 0 && static_cast<int>(tumble.phase) <= static_cast<int>(TumblePhase::kTumble), "tumble.phase");
+  const auto& tumble_config = brain.config().run_and_tumble;
+  const int longest_phase = std::max({tumble_config.max_run_steps, tumble_config.sniff_steps, tumble_config.tumble_steps});
+  expect_range(tumble.steps_in_phase >= 0 && tumble.steps_in_phase <= longest_phase, "tumble.steps_in_phase");
+  expect_range(tumble.run_length >= 1 && tumble.run_length <= tumble_config.max_run_steps, "tumble.run_length");
+  expect_range(tumble.tumble_count >= 0, "tumble.tumble_count");
+  expect_range(brain.light_memory().mutable_state().remaining_s >= 0.0f, "light_memory.remaining_s");
+  expect_range(brain.spinal_cpg().mutable_state().maturation_step >= 0, "spinal_cpg.maturation_step");
+  const auto& mogli = brain.mogli_cpg().mutable_state();
+  expect_range(mogli.maturation_step >= 0, "mogli.maturation_step");
+  expect_range(mogli.substep_carry_ms >= 0.0f && mogli.substep_carry_ms < 1000.0f, "mogli.substep_carry_ms");
+  expect_range(mogli.half_period_s > 0.0f && mogli.half_period_s < 100.0f && mogli.time_in_half_s >= 0.0f, "mogli half period");
+  expect_range(mogli.fl_hip_flexing == 0 || mogli.fl_hip_flexing == 1, "mogli.fl_hip_flexing");
+  expect_range(brain.olive().state().primed == 0 || brain.olive().state().primed == 1, "olive.primed");
+  expect_range(brain.loop_state().reward_baseline_primed == 0 || brain.loop_state().reward_baseline_primed == 1,
+               "loop.reward_baseline_primed");
+}
+
 }  // namespace
 
 proto::BrainState save_brain_state(const Brain& const_brain) {
-  // The visitor only reads when writing; one field list serves both directions.
+  // One field list serves both directions; the writer only reads through it, and the
+  // only write in the list is guarded by V::kReads.
   Brain& brain = const_cast<Brain&>(const_brain);
   proto::BrainState out;
   out.set_format_version(kBrainStateFormatVersion);
@@ -347,7 +411,7 @@ proto::BrainState save_brain_state(const Brain& const_brain) {
   summary->set_competence(brain.gate().competence());
   summary->set_cpg_weight(brain.gate().cpg_weight());
   summary->set_dopamine(brain.neuromodulators().state().dopamine);
-  summary->set_mean_firing_fraction(brain.network().last_substep_firing_fraction());
+  summary->set_mean_firing_fraction(brain.network_firing_fraction());
   summary->set_plastic_synapses(static_cast<std::uint32_t>(brain.network().plastic_synapses().size()));
   summary->set_synapses(static_cast<std::uint32_t>(t.synapses.size()));
 
@@ -368,11 +432,16 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   } catch (const std::invalid_argument& e) {
     throw BrainStateError(std::string("brain state: ") + e.what());
   }
-  const std::uint64_t expected = topology_fingerprint(preset);
-  if (config.preset != state.topology_preset() || state.topology_fingerprint() != expected) {
+  std::uint64_t wanted_fingerprint = 0;
+  try {
+    wanted_fingerprint = topology_fingerprint(preset_by_name(config.preset));
+  } catch (const std::invalid_argument& e) {
+    throw BrainStateError(std::string("brain configuration: ") + e.what());
+  }
+  if (config.preset != state.topology_preset() || state.topology_fingerprint() != topology_fingerprint(preset)) {
     throw BrainStateError("brain topology mismatch: the brain is '" + state.topology_preset() + "' (fingerprint " +
                           fingerprint_hex(state.topology_fingerprint()) + "), expected '" + config.preset +
-                          "' (fingerprint " + fingerprint_hex(topology_fingerprint(preset_by_name(config.preset))) + ")");
+                          "' (fingerprint " + fingerprint_hex(wanted_fingerprint) + ")");
   }
   try {
     config.cpg = cpg_kind_from_name(state.cpg());
@@ -395,6 +464,7 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   if (!brain.cerebellum().state_fits(brain.cerebellum().state())) {
     throw BrainStateError("brain state cerebellum does not fit the '" + preset.name + "' topology");
   }
+  check_ranges(brain);
   brain.network().state_restored();
   auto& counters = brain.mutable_counters();
   counters.session_count = state.counters().session_count();

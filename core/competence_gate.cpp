@@ -2,6 +2,7 @@
 #include "core/competence_gate.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace flocke {
 
@@ -31,7 +32,8 @@ void blend_motor_command(BlendMode mode, float cpg_weight, const JointArray& cpg
   for (int j = 0; j < kMotorCount; ++j) {
     const float u = cpg_weight * cpg[j] + (1.0f - cpg_weight) * actor[j] +
                     correction_share * correction[j] + reflex[j];
-    command.u[j] = std::clamp(u, -1.0f, 1.0f);
+    // A servo never gets NaN: a non-finite sum (a broken input upstream) commands stand.
+    command.u[j] = std::isfinite(u) ? std::clamp(u, -1.0f, 1.0f) : 0.0f;
   }
 }
 

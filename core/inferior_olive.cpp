@@ -89,7 +89,9 @@ const ClimbingFibres& InferiorOlive::update(const Sensors& sensors,
     balance(sensors);
   }
 
-  if (c.velocity_period > 0 && step % static_cast<std::uint64_t>(c.velocity_period) == 0) {
+  // An unknown velocity (NaN, hardware without odometry) teaches nothing.
+  if (c.velocity_period > 0 && std::isfinite(sensors.forward_velocity_m_s) &&
+      step % static_cast<std::uint64_t>(c.velocity_period) == 0) {
     const float desired =
         std::max(c.desired_velocity_min, c.desired_velocity_per_ne * norepinephrine);
     const float error = clampf(1.0f - sensors.forward_velocity_m_s / desired, 0.0f, 1.0f);
@@ -149,7 +151,9 @@ void InferiorOlive::balance(const Sensors& sensors) {
     }
   }
 
-  const float lateral = clip1(sensors.lateral_velocity_m_s / c.lateral_scale);
+  const float lateral = std::isfinite(sensors.lateral_velocity_m_s)
+                            ? clip1(sensors.lateral_velocity_m_s / c.lateral_scale)
+                            : 0.0f;
   if (std::fabs(lateral) > c.cf_threshold) {
     for (int leg = 0; leg < kLegCount; ++leg) {
       add_pair(cf, joint_index(leg, kYaw), lateral_sign(leg) * lateral * c.lateral_gain);

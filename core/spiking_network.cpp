@@ -155,7 +155,7 @@ void SpikingNetwork::substep(float norepinephrine, Random& random) {
   const int n = topology_.neuron_count;
 
   deliver_spikes();  // 1. I = W^T spikes of the previous substep
-  // 2. arousal noise (drawn for every neuron, so the draw count does not depend on NE)
+  // 2. arousal noise, one draw per neuron while NE is above its minimum
   const float noise_sd = norepinephrine > config_.noise_min_ne ? config_.noise_per_ne * norepinephrine : 0.0f;
   if (noise_sd > 0.0f) random.fill_normal(noise_.data(), static_cast<std::size_t>(n));
 

@@ -34,6 +34,12 @@ float VorSteering::update(float heading, float upright, float cpg_weight, float 
   return s.smoothed_steer;
 }
 
+float VorSteering::relax() {
+  state_.has_previous = false;
+  state_.smoothed_steer *= config_.smoothing;
+  return state_.smoothed_steer;
+}
+
 float PhototaxisPid::light_offset(const Config& c, float heading, float brightness) {
   const float o = std::clamp(heading, -1.0f, 1.0f) * brightness;
   return std::fabs(o) < c.offset_dead_zone ? 0.0f : o;

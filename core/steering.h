@@ -44,6 +44,9 @@ class VorSteering {
   // heading in [-1, 1] (> 0 = target left), upright in [0, 1], cpg_weight = the gate's w,
   // gain_modulation = c of a cerebellar gain (1 + c), 0 = none. Returns the steer.
   float update(float heading, float upright, float cpg_weight, float gain_modulation = 0.0f);
+  // No target in sight: the output decays to 0 and the heading history is dropped, so a
+  // target that reappears gives no derivative kick.
+  float relax();
 
   float steer() const { return state_.smoothed_steer; }
   void reset() { state_ = State{}; }

@@ -30,6 +30,8 @@ void SyntheticBody::apply(const MotorCommand& command) {
   sensors_.forward_velocity_m_s = progress / dt;
   sensors_.pitch_rad = config_.wobble_rad * (random_.uniform() - 0.5f) + 0.2f * stride;
   sensors_.roll_rad = config_.wobble_rad * (random_.uniform() - 0.5f);
+  sensors_.gyro_x_rad_s = 0.2f * (random_.uniform() - 0.5f);
+  sensors_.gyro_y_rad_s = 0.2f * (random_.uniform() - 0.5f);
   sensors_.gyro_z_rad_s = 0.05f * (random_.uniform() - 0.5f);
   sensors_.yaw_rad += sensors_.gyro_z_rad_s * dt;
   sensors_.upright = upright_from_tilt(sensors_.pitch_rad, sensors_.roll_rad);

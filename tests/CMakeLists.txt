@@ -5,4 +5,5 @@ find_package(benchmark REQUIRED)
 include(GoogleTest)
 
 add_subdirectory(core)
+add_subdirectory(client)
 add_subdirectory(bench)

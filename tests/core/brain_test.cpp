@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <vector>
 
 #include "core/brain_state.h"
 #include "core/synthetic_body.h"
+#include "scripted_sensors.h"
 
 namespace flocke {
 namespace {
@@ -53,6 +55,22 @@ std::string first_difference(const proto::BrainState& a, const proto::BrainState
   return "";
 }
 
+// The same recording on the scripted stream (ball, light, obstacles, falls), with an
+// episode reset at `reset_at` steps from the start of the stream.
+Trace run_scripted(Brain& brain, testing::ScriptedSensors& sensors, int first, int steps, int reset_at) {
+  Trace trace;
+  MotorCommand command;
+  for (int i = first; i < first + steps; ++i) {
+    if (i == reset_at) brain.reset_episode();
+    brain.step(sensors.at(i), command);
+    sensors.apply(command);
+    const auto& counts = brain.network().step_spike_count();
+    trace.spikes.emplace_back(counts.data(), counts.data() + counts.size());
+    trace.commands.push_back(command);
+  }
+  return trace;
+}
+
 bool same_commands(const std::vector<MotorCommand>& a, const std::vector<MotorCommand>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -83,22 +101,27 @@ TEST(BrainDeterminism, OtherSeedOtherSpikeRaster) {
 
 class BrainPersistence : public ::testing::TestWithParam<std::tuple<std::string, CpgKind>> {};
 
+// Saved on a stream that shows a ball, loses and finds a light, meets obstacles, falls on
+// its side and then onto its back, and is reset after that: at step 3,515 the righting
+// reflex is kicking on its back, at 3,540 it is rolling over. Every path's state must
+// carry over.
 TEST_P(BrainPersistence, SaveRestoreContinuesBitIdentically) {
   const auto [preset, cpg] = GetParam();
-  for (std::uint64_t seed : {5u, 6u}) {
+  constexpr int kTail = 1300, kResetAt = 4200;
+  for (const auto [seed, kSaveAt] : {std::pair{5u, 3515}, std::pair{6u, 3540}}) {
     Brain uninterrupted(config_with(seed, cpg, preset));
-    SyntheticBody body_a(seed);
-    run(uninterrupted, body_a, 400);
-    const Trace tail_a = run(uninterrupted, body_a, 400);
+    testing::ScriptedSensors sensors_a(seed);
+    run_scripted(uninterrupted, sensors_a, 0, kSaveAt, kResetAt);
+    const Trace tail_a = run_scripted(uninterrupted, sensors_a, kSaveAt, kTail, kResetAt);
 
     Brain first_half(config_with(seed, cpg, preset));
-    SyntheticBody body_b(seed);
-    run(first_half, body_b, 400);
+    testing::ScriptedSensors sensors_b(seed);
+    run_scripted(first_half, sensors_b, 0, kSaveAt, kResetAt);
     const std::string bytes = save_brain_state(first_half).SerializeAsString();
     proto::BrainState parsed;
     ASSERT_TRUE(parsed.ParseFromString(bytes));
     Brain restored = restore_brain(parsed, config_with(999, CpgKind::kSine, preset));
-    const Trace tail_b = run(restored, body_b, 400);
+    const Trace tail_b = run_scripted(restored, sensors_b, kSaveAt, kTail, kResetAt);
 
     EXPECT_EQ(tail_a.spikes, tail_b.spikes) << preset << " seed " << seed;
     EXPECT_TRUE(same_commands(tail_a.commands, tail_b.commands)) << preset << " seed " << seed;
@@ -158,6 +181,46 @@ TEST(BrainPersistence, MissingOrMisshapenTensorsAreClearErrors) {
     if (t.name() == "topology.post") t.set_ints(0, 100000);
   }
   EXPECT_THROW(restore_brain(bad_target, config_with(1)), BrainStateError);
+}
+
+// A crafted or damaged file is refused with BrainStateError, never loaded into a brain
+// that would command NaN, overflow a counter or run an inverted gait.
+TEST(BrainPersistence, OutOfRangeValuesAreRefused) {
+  const proto::BrainState good = save_brain_state(Brain(config_with(1)));
+  auto with = [&](const std::string& name, auto change) {
+    proto::BrainState bad = good;
+    bool found = false;
+    for (auto& t : *bad.mutable_tensors()) {
+      if (t.name() == name) {
+        change(t);
+        found = true;
+      }
+    }
+    EXPECT_TRUE(found) << name;
+    return bad;
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<proto::BrainState> hostile = {
+      with("cerebellum.v_apical", [&](proto::Tensor& t) { t.set_floats(0, nan); }),
+      with("gate.competence", [&](proto::Tensor& t) { t.set_floats(0, std::numeric_limits<float>::infinity()); }),
+      with("snn.v", [&](proto::Tensor& t) { t.set_floats(3, nan); }),
+      with("gate.stable_streak", [](proto::Tensor& t) { t.set_ints(0, 2147483647); }),
+      with("gate.stable_streak", [](proto::Tensor& t) { t.set_ints(0, 5000000000ll); }),
+      with("tumble.phase", [](proto::Tensor& t) { t.set_ints(0, 7); }),
+      with("posture.posture", [](proto::Tensor& t) { t.set_ints(0, -1); }),
+      with("mogli.substep_carry_ms", [](proto::Tensor& t) { t.set_floats(0, 1e30f); }),
+      with("spinal_cpg.maturation_step", [](proto::Tensor& t) { t.set_ints(0, -5); }),
+      with("snn.spiked", [](proto::Tensor& t) { t.set_floats(0, 0.5f); }),
+  };
+  for (std::size_t i = 0; i < hostile.size(); ++i) {
+    EXPECT_THROW(restore_brain(hostile[i], config_with(1)), BrainStateError) << "case " << i;
+  }
+  EXPECT_NO_THROW(restore_brain(good, config_with(1)));
+}
+
+TEST(BrainPersistence, UnknownConfiguredPresetIsABrainStateError) {
+  const proto::BrainState state = save_brain_state(Brain(config_with(1)));
+  EXPECT_THROW(restore_brain(state, config_with(1, CpgKind::kSine, "freenove-999")), BrainStateError);
 }
 
 TEST(BrainCounters, SessionsAndStepsAccumulateAcrossSaves) {

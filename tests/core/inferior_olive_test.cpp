@@ -240,6 +240,14 @@ TEST(InferiorOlive, VelocityErrorEveryHundredStepsScaledByNorepinephrine) {
   EXPECT_NEAR(aroused[0], c.velocity_push_gain * (1.0f - 0.3f / 0.45f), 1e-5f);
 }
 
+TEST(InferiorOlive, UnknownVelocityTeachesNothing) {
+  Sensors s = calm();
+  s.forward_velocity_m_s = std::numeric_limits<float>::quiet_NaN();  // hardware: no odometry
+  s.lateral_velocity_m_s = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_TRUE(all_zero(olive_at(s, 100)));
+  EXPECT_TRUE(all_zero(olive_at(s, 50)));
+}
+
 TEST(InferiorOlive, ForwardModelGainConvergesToTheJointResponse) {
   InferiorOlive olive;
   Sensors s = calm();

@@ -140,20 +140,27 @@ TEST(SpikingNetwork, StepCountsSpikesOverItsSubsteps) {
   EXPECT_GT(total, 20.0f);
 }
 
+// The arousal noise spreads the membrane potential of a sub-threshold neuron, more at
+// high NE than at low, and not at all below the NE minimum.
 TEST(SpikingNetwork, NoiseScalesWithNorepinephrine) {
-  auto spikes_with_ne = [](float ne) {
+  auto membrane_spread = [](float ne, std::uint64_t seed) {
     SpikingNetwork network(single_neuron(kRegularSpiking));
-    network.external_current()[0] = 0.3f;  // sub-threshold alone
-    Random random(11);
-    int spikes = 0;
-    for (int t = 0; t < 3000; ++t) {
+    network.external_current()[0] = 0.2f;  // sub-threshold alone
+    Random random(seed);
+    for (int t = 0; t < 1000; ++t) network.substep(ne, random);  // settle
+    double sum = 0, sum_sq = 0;
+    const int n = 2000;
+    for (int t = 0; t < n; ++t) {
       network.substep(ne, random);
-      spikes += network.state().spiked[0] > 0.0f;
+      sum += network.state().v[0];
+      sum_sq += network.state().v[0] * network.state().v[0];
     }
-    return spikes;
+    return sum_sq / n - (sum / n) * (sum / n);
   };
-  EXPECT_EQ(spikes_with_ne(0.0f), 0);
-  EXPECT_GT(spikes_with_ne(0.9f), spikes_with_ne(0.2f));
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    EXPECT_LT(membrane_spread(0.005f, seed), 1e-3) << seed;  // only the slow settling drift
+    EXPECT_GT(membrane_spread(0.9f, seed), 2.0 * membrane_spread(0.2f, seed)) << seed;
+  }
 }
 
 }  // namespace

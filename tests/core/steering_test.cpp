@@ -71,6 +71,17 @@ TEST(VorSteering, OffWhenNotUpright) {
   EXPECT_LT(vor.steer(), 1e-6f);
 }
 
+TEST(VorSteering, LostTargetDecaysAndAReturningOneGivesNoDerivativeKick) {
+  VorSteering vor;
+  for (int i = 0; i < 50; ++i) vor.update(0.1f, 1.0f, 0.9f);
+  for (int i = 0; i < 100; ++i) vor.relax();
+  EXPECT_LT(std::fabs(vor.steer()), 1e-6f);
+  // The ball reappears far to the left: the first command is the plain proportional one,
+  // not boosted or reversed by a jump from the old heading.
+  VorSteering fresh;
+  EXPECT_FLOAT_EQ(vor.update(0.6f, 1.0f, 0.9f), fresh.update(0.6f, 1.0f, 0.9f));
+}
+
 TEST(VorSteering, OutputIsClippedToMax) {
   EXPECT_FLOAT_EQ(settle_vor(1.0f, 0.3f), 0.55f);
   EXPECT_FLOAT_EQ(settle_vor(-1.0f, 0.3f), -0.55f);

@@ -1,43 +1,61 @@
-// Brain::step allocates nothing: every heap allocation in this process is counted by a
-// replaced global operator new, and the count must not change across steps of every
-// preset and CPG. A separate binary, since it replaces operator new for the process.
+// Brain::step allocates nothing: every heap allocation in this process is counted by
+// interposed malloc and friends, and the count must not change across steps of every
+// preset and CPG. A separate binary, since it replaces the allocator for the process.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "core/brain.h"
-#include "core/synthetic_body.h"
+#include "scripted_sensors.h"
 
-// The replaced operators pair malloc with free themselves; GCC cannot see that.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// Every heap allocation of the process goes through malloc, calloc, realloc or the aligned
+// variants (operator new and Eigen's allocator call them), so interposing them counts all.
+// glibc exports its own implementations as __libc_*.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
 
 namespace {
 std::atomic<long> allocations{0};
 }
 
-void* operator new(std::size_t size) {
-  ++allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
+extern "C" {
+void* malloc(std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
 }
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, std::align_val_t align) {
-  ++allocations;
-  const auto a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
+void* calloc(std::size_t count, std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(count, size);
 }
-void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void* realloc(void* p, std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  *out = __libc_memalign(alignment, size);
+  return *out ? 0 : 12;  // ENOMEM
+}
+void free(void* p) { __libc_free(p); }
+}
 
 namespace flocke {
 namespace {
@@ -49,24 +67,26 @@ TEST_P(StepAllocation, BrainStepAllocatesNothing) {
   config.preset = std::get<0>(GetParam());
   config.cpg = std::get<1>(GetParam());
   Brain brain(config);
-  SyntheticBody body(1);
+  testing::ScriptedSensors sensors(1);
   MotorCommand command;
-  // Sensors that exercise every path: light, ball, obstacle, tilt.
-  for (int i = 0; i < 2000; ++i) {
-    Sensors s = body.sensors();
-    s.ball_visible = (i / 200) % 2 == 0;
-    s.ball_distance_m = 0.3f + 0.002f * static_cast<float>(i % 1000);
-    s.ball_heading = 0.3f;
-    s.light_brightness = (i / 300) % 2 == 0 ? 0.6f : 0.0f;
-    s.range_m = (i / 100) % 3 == 0 ? 0.04f + 0.001f * static_cast<float>(i % 100) : kRangeMaxM;
-    s.roll_rad = (i / 500) % 2 == 0 ? 0.0f : 1.2f;
-    s.upright = upright_from_tilt(s.pitch_rad, s.roll_rad);
-    s.fallen = s.upright < 0.3f;
+  for (int i = 0; i < 4000; ++i) {
+    const Sensors s = sensors.at(i);
+    if (i == 2500) brain.reset_episode();  // outside the counted step, as a body reset is
     const long before = allocations.load();
     brain.step(s, command);
-    ASSERT_EQ(allocations.load(), before) << "step " << i << " allocated";
-    body.apply(command);
+    const long after = allocations.load();
+    ASSERT_EQ(after, before) << "step " << i << " allocated";
+    sensors.apply(command);
   }
+}
+
+// The counter itself works: an Eigen temporary and a std::vector are both seen.
+TEST(StepAllocation, CounterSeesEigenAndStandardAllocations) {
+  const long before = allocations.load();
+  Eigen::ArrayXf scratch = Eigen::ArrayXf::Zero(1000);
+  std::vector<int> numbers(10);
+  EXPECT_GE(allocations.load() - before, 2);
+  EXPECT_EQ(scratch.size() + static_cast<long>(numbers.size()), 1010);
 }
 
 INSTANTIATE_TEST_SUITE_P(PresetsAndCpgs, StepAllocation,
