@@ -108,7 +108,7 @@ class BrainPersistence : public ::testing::TestWithParam<std::tuple<std::string,
 TEST_P(BrainPersistence, SaveRestoreContinuesBitIdentically) {
   const auto [preset, cpg] = GetParam();
   constexpr int kTail = 1300, kResetAt = 4200;
-  for (const auto [seed, kSaveAt] : {std::pair{5u, 3515}, std::pair{6u, 3540}}) {
+  for (const auto& [seed, kSaveAt] : {std::pair{5u, 3515}, std::pair{6u, 3540}}) {
     Brain uninterrupted(config_with(seed, cpg, preset));
     testing::ScriptedSensors sensors_a(seed);
     run_scripted(uninterrupted, sensors_a, 0, kSaveAt, kResetAt);
