@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev
-  libmujoco-dev
+  libmujoco-dev libqhull-dev  # Debian's mujoco CMake config names libqhull_r's headers
   libboost-dev libboost-system-dev
   libprotobuf-dev protobuf-compiler
   libsqlite3-dev

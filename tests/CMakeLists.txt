@@ -6,4 +6,5 @@ include(GoogleTest)
 
 add_subdirectory(core)
 add_subdirectory(client)
+add_subdirectory(models)
 add_subdirectory(bench)

@@ -1,0 +1,47 @@
+// What the MuJoCo binding needs to know about a body: its file, the names of its joints,
+// actuators and sensors in the brain's actuator order, how joint angles map to the
+// brain's anatomical offsets, and its fall thresholds.
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+
+#include "core/body_conventions.h"
+
+namespace flocke {
+
+enum class DriveKind {
+  kPositionServo,  // MJCF position actuators take the target angle (Freenove)
+};
+
+struct BodyDescription {
+  std::string name;        // "freenove"
+  std::string file;        // relative to models_directory()
+  std::array<std::string, kMotorCount> joints;     // brain actuator order
+  std::array<std::string, kMotorCount> actuators;  // brain actuator order
+  // anatomical offset = sign * (q - home); a command u targets home + sign * u * unit.
+  std::array<float, kMotorCount> joint_sign{};
+  std::array<float, kMotorCount> joint_home{};
+  JointUnits units;
+  DriveKind drive = DriveKind::kPositionServo;
+
+  std::string root_joint = "root";
+  std::string base_body = "base";
+  std::string orientation_sensor = "imu_quat";  // framequat of the IMU site
+  std::string gyro_sensor = "imu_gyro";
+  std::string velocity_sensor = "imu_velocity";
+  std::string range_sensor = "ultrasonic";      // "" for none
+  std::array<std::string, kLegCount> foot_touch_sensors;
+
+  float mass_kg = 0.0f;
+  float stand_height_m = 0.0f;  // base height standing, for resets and the olive
+  float fall_height_m = 0.0f;   // fallen below this ...
+  float fall_vertical = 0.3f;   // ... or when the body's z axis has R_zz below this
+};
+
+BodyDescription freenove_description();
+// Throws std::invalid_argument naming the known bodies.
+BodyDescription body_description_by_name(std::string_view name);
+
+}  // namespace flocke

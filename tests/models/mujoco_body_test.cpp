@@ -1,0 +1,216 @@
+// The Freenove MJCF and the MuJoCo binding: it loads on MuJoCo 2.2.2 with the published
+// mass, stands, reads joints by name, maps commands with the anatomical signs, matches the
+// kit's IK stand pose, detects falls, ranges, drifts, and refuses bad files clearly.
+#include "models/mujoco_body.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "models/world.h"
+
+namespace flocke {
+namespace {
+
+std::filesystem::path models() { return models_directory(); }
+
+MujocoBody freenove_in(const char* scene) {
+  const BodyDescription d = freenove_description();
+  return MujocoBody(World::load(models() / d.file, models() / "scenes" / scene), d);
+}
+
+void settle(MujocoBody& body, int steps) {
+  MotorCommand stand;
+  for (int i = 0; i < steps; ++i) {
+    body.apply(stand);
+    body.step();
+  }
+}
+
+// A site's position in the base frame.
+std::array<double, 3> in_base_frame(const MujocoBody& body, const char* site) {
+  const mjModel* m = body.world().model();
+  const mjData* d = body.world().data();
+  const int s = mj_name2id(m, mjOBJ_SITE, site);
+  const int b = mj_name2id(m, mjOBJ_BODY, "base");
+  std::array<double, 3> world{}, local{};
+  for (int i = 0; i < 3; ++i) world[i] = d->site_xpos[3 * s + i] - d->xpos[3 * b + i];
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) local[r] += d->xmat[9 * b + 3 * c + r] * world[c];  // R^T v
+  }
+  return local;
+}
+
+TEST(FreenoveModel, LoadsWithThePublishedMassAndTimestep) {
+  MujocoBody body = freenove_in("flat.xml");
+  const mjModel* m = body.world().model();
+  double mass = 0.0;
+  for (int b = 0; b < m->nbody; ++b) mass += m->body_mass[b];
+  EXPECT_GE(mass, 0.53);
+  EXPECT_LE(mass, 0.62);
+  EXPECT_DOUBLE_EQ(m->opt.timestep, 0.005);
+  EXPECT_EQ(m->nu, 12);
+}
+
+TEST(FreenoveModel, StandsOnFourFeetUnderTheStandCommand) {
+  MujocoBody body = freenove_in("flat.xml");
+  settle(body, 600);  // 3 s
+  Sensors s;
+  body.read(s);
+  EXPECT_FALSE(s.fallen);
+  EXPECT_GT(s.upright, 0.95f);
+  EXPECT_NEAR(body.height(), freenove_description().stand_height_m, 0.01);
+  EXPECT_EQ(body.feet_in_contact(), 4);
+  for (float q : s.joint_angle_rad) EXPECT_LT(std::abs(q), 0.15f);
+}
+
+TEST(FreenoveModel, StandPoseIsTheKitsIkStandFootPoint) {
+  MujocoBody body = freenove_in("flat.xml");
+  // Foot relative to its hip, in the kit's IK frame: 10 mm forward, 99 mm down, 10 mm out.
+  const auto fl = in_base_frame(body, "FL_foot");
+  const auto fr = in_base_frame(body, "FR_foot");
+  EXPECT_NEAR(fl[0] - 0.068, 0.010, 0.001);
+  EXPECT_NEAR(fl[1] - 0.038, 0.010, 0.001);
+  EXPECT_NEAR(-(fl[2] + 0.005), 0.099, 0.001);
+  EXPECT_NEAR(fr[1] + 0.038, -0.010, 0.001);
+}
+
+TEST(FreenoveModel, JointsAreReadByNameNotByQposOffset) {
+  MujocoBody body = freenove_in("flat.xml");
+  const mjModel* m = body.world().model();
+  mjData* d = body.world().data();
+  d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "head_pan")]] = 0.5;  // before the legs in qpos
+  d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "RL_knee")]] = 0.3;
+  mj_forward(m, d);
+  Sensors s;
+  body.read(s);
+  for (int j = 0; j < kMotorCount; ++j) {
+    EXPECT_FLOAT_EQ(s.joint_angle_rad[j], j == joint_index(kRearLeft, kKnee) ? 0.3f : 0.0f) << j;
+  }
+}
+
+TEST(FreenoveModel, CommandsFollowTheAnatomicalSigns) {
+  MujocoBody body = freenove_in("flat.xml");
+  const auto fl0 = in_base_frame(body, "FL_foot");
+  const auto fr0 = in_base_frame(body, "FR_foot");
+  const mjModel* m = body.world().model();
+  mjData* d = body.world().data();
+  auto set = [&](const char* joint, double q) { d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, joint)]] = q; };
+  set("FL_pitch", 0.3);  // swings forward
+  set("FR_yaw", 0.2);    // foot outward (to the right, -y)
+  set("FL_yaw", 0.2);    // foot outward (to the left, +y)
+  mj_forward(m, d);
+  const auto fl1 = in_base_frame(body, "FL_foot");
+  const auto fr1 = in_base_frame(body, "FR_foot");
+  EXPECT_GT(fl1[0], fl0[0] + 0.01);
+  EXPECT_GT(fl1[1], fl0[1] + 0.01);
+  EXPECT_LT(fr1[1], fr0[1] - 0.01);
+  set("FL_pitch", 0.0);
+  set("FL_knee", 0.4);  // more flexion: the foot comes up towards the hip
+  mj_forward(m, d);
+  EXPECT_GT(in_base_frame(body, "FL_foot")[2], fl0[2] + 0.005);
+}
+
+TEST(FreenoveModel, ServoTracksTheCommandedOffset) {
+  MujocoBody body = freenove_in("flat.xml");
+  MotorCommand command;
+  command.u[joint_index(kFrontRight, kPitch)] = 0.3f;
+  for (int i = 0; i < 400; ++i) {
+    body.apply(command);
+    body.step();
+  }
+  Sensors s;
+  body.read(s);
+  EXPECT_NEAR(s.joint_angle_rad[joint_index(kFrontRight, kPitch)], 0.3f * JointUnits{}.pitch_rad, 0.08f);
+}
+
+TEST(FreenoveModel, LyingOnItsSideIsFallen) {
+  MujocoBody body = freenove_in("flat.xml");
+  settle(body, 100);
+  Sensors s;
+  body.read(s);
+  ASSERT_FALSE(s.fallen);
+  mjData* d = body.world().data();
+  d->qpos[3] = std::cos(0.5 * 1.6);  // rolled 92 degrees onto its right side
+  d->qpos[4] = std::sin(0.5 * 1.6);
+  d->qpos[5] = d->qpos[6] = 0.0;
+  settle(body, 200);
+  body.read(s);
+  EXPECT_TRUE(s.fallen);
+  EXPECT_GT(s.roll_rad, 1.0f);  // right side down is roll +
+  EXPECT_LT(s.upright, 0.1f);
+}
+
+TEST(FreenoveModel, UltrasonicSeesTheWallAheadAndNothingBehind) {
+  MujocoBody body = freenove_in("wall.xml");
+  Sensors s;
+  body.read(s);
+  // Wall face at x 0.8, sensor at about x 0.091.
+  EXPECT_NEAR(s.range_m, 0.8f - 0.091f, 0.02f);
+  body.reset(0.0f, 0.0f, 3.14159f);
+  body.read(s);
+  EXPECT_FLOAT_EQ(s.range_m, kRangeMaxM);
+}
+
+TEST(FreenoveModel, ProgressCountsDisplacementAlongTheHeading) {
+  MujocoBody body = freenove_in("flat.xml");
+  body.reset(0.0f, 0.0f, 1.5708f);  // facing +y
+  mjData* d = body.world().data();
+  d->qvel[1] = 0.2;  // moving along +y, i.e. forward
+  body.step();
+  Sensors s;
+  body.read(s);
+  EXPECT_GT(s.forward_progress_m, 0.0005f);
+  EXPECT_NEAR(s.yaw_rad, 1.5708f, 0.01f);
+}
+
+TEST(FreenoveModel, YawDriftProfileTurnsAStandingRobot) {
+  DriftProfile drift;
+  drift.enabled = true;
+  drift.yaw_rate_deg_per_s = -1.5f;
+  drift.yaw_noise_std_deg_per_s = 0.5f;
+  drift.yaw_max_rate_deg_per_s = 2.0f;
+  MujocoBody drifting = freenove_in("flat.xml");
+  drifting.set_drift(drift, 1);
+  MujocoBody steady = freenove_in("flat.xml");
+  settle(drifting, 1000);
+  settle(steady, 1000);
+  EXPECT_LT(drifting.yaw(), -0.05f);  // clockwise, as the measured unit drifts
+  EXPECT_LT(std::abs(steady.yaw()), 0.01f);
+}
+
+TEST(World, MissingOrMalformedFilesAreOneLineErrorsNamingTheFile) {
+  const auto scene = models() / "scenes" / "flat.xml";
+  try {
+    World::load("/no/such/body.xml", scene);
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("/no/such/body.xml"), std::string::npos);
+  }
+  const std::filesystem::path broken = std::filesystem::path(FLOCKE_TEST_TMP) / "broken.xml";
+  std::ofstream(broken) << "<mujoco><worldbody><body><geom type='sphere'</worldbody></mujoco>";
+  try {
+    World::load(broken, scene);
+    FAIL();
+  } catch (const ModelError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("broken.xml"), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+TEST(World, BodyWithoutTheNamedJointsIsRefusedNamingTheJoint) {
+  const std::filesystem::path other = std::filesystem::path(FLOCKE_TEST_TMP) / "no_legs.xml";
+  std::ofstream(other) << "<mujoco><worldbody><body name='base'><freejoint name='root'/>"
+                          "<geom type='sphere' size='0.1'/></body></worldbody></mujoco>";
+  try {
+    MujocoBody body(World::load(other, models() / "scenes" / "flat.xml"), freenove_description());
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("FL_yaw"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace flocke
