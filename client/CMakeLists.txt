@@ -5,3 +5,7 @@ target_link_libraries(flocke_client PUBLIC flocke_proto)
 
 add_executable(flocke-demo flocke_demo.cpp)
 target_link_libraries(flocke-demo PRIVATE flocke_client flocke_core CLI11::CLI11 fmt::fmt)
+
+# flocke-train: simulation training (needs MuJoCo, so never part of the Pi build).
+add_executable(flocke-train flocke_train.cpp)
+target_link_libraries(flocke-train PRIVATE flocke_client flocke_models CLI11::CLI11 fmt::fmt)

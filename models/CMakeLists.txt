@@ -1,7 +1,7 @@
 # Bodies and worlds: the MJCF files (bodies/, scenes/) and the MuJoCo 2.2.2 binding.
 find_package(mujoco REQUIRED)
 find_package(nlohmann_json REQUIRED)
-add_library(flocke_models STATIC world.cpp body_description.cpp mujoco_body.cpp drift_profile.cpp)
+add_library(flocke_models STATIC world.cpp body_description.cpp mujoco_body.cpp drift_profile.cpp training.cpp)
 target_include_directories(flocke_models PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flocke_models PUBLIC flocke_core mujoco::mujoco PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(flocke_models PRIVATE FLOCKE_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,0 +1,156 @@
+// flocke-train: a brain trained in a MuJoCo world for N steps, printing a summary (text or
+// one JSON object). --bench measures physics alone against the full loop.
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <vector>
+
+#include "client/brain_file.h"
+#include "core/brain.h"
+#include "core/brain_state.h"
+#include "models/mujoco_body.h"
+#include "models/training.h"
+
+namespace {
+
+using flocke::TrainingSummary;
+
+void print_progress_bar(long step, long steps, const TrainingSummary& s, const flocke::Brain& brain) {
+  const int width = 30;
+  const int filled = static_cast<int>(width * step / std::max(1L, steps));
+  fmt::print(stderr, "\r[{:<{}}] {:>3}%  step {}/{}  distance {:.2f} m  falls {}  competence {:.2f}  CPG {:.0f}%",
+             std::string(static_cast<std::size_t>(filled), '#'), width, 100 * step / std::max(1L, steps), step, steps,
+             s.distance_m, s.falls, brain.gate().competence(), 100.0f * brain.gate().cpg_weight());
+  std::fflush(stderr);
+}
+
+std::string json_summary(const TrainingSummary& s) {
+  return fmt::format(
+      "{{\"distance_m\":{:.4f},\"falls\":{},\"upright_streak\":{},\"competence\":{:.4f},\"cpg_weight\":{:.4f},"
+      "\"mean_da\":{:.4f},\"peak_firing_rate\":{:.4f},\"targets_reached\":{},\"wall_hits\":[{},{},{},{}],"
+      "\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
+      "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f}}}",
+      s.distance_m, s.falls, s.upright_streak, s.competence, s.cpg_weight, s.mean_da, s.peak_firing_rate,
+      s.targets_reached, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.tumble_events,
+      s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second);
+}
+
+// Physics alone (the same model stepping the recorded commands) against brain + physics.
+int run_bench(flocke::Brain& brain, flocke::MujocoBody& body, long steps) {
+  std::vector<flocke::MotorCommand> commands(static_cast<std::size_t>(steps));
+  flocke::Sensors sensors;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long i = 0; i < steps; ++i) {
+    body.read(sensors);
+    brain.step(sensors, commands[static_cast<std::size_t>(i)]);
+    body.apply(commands[static_cast<std::size_t>(i)]);
+    body.step();
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  body.reset();
+  for (long i = 0; i < steps; ++i) {
+    body.read(sensors);
+    body.apply(commands[static_cast<std::size_t>(i)]);
+    body.step();
+  }
+  const auto t2 = std::chrono::steady_clock::now();
+  const double full = steps / std::chrono::duration<double>(t1 - t0).count();
+  const double physics = steps / std::chrono::duration<double>(t2 - t1).count();
+  fmt::print("physics only: {:.0f} steps/s\nfull loop (brain + physics): {:.0f} steps/s ({:.0f} % of physics only)\n",
+             physics, full, 100.0 * full / physics);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flocke-train: train a spiking brain in a MuJoCo world and print what it did"};
+  std::string body_name = "freenove", scene = "flat", cpg = "sine", preset = "freenove-560", brain_path, save_path,
+      drift_path;
+  long steps = 10000;
+  std::uint64_t seed = 1;
+  bool json = false, bench = false;
+  app.add_option("--body", body_name, "body: freenove")->capture_default_str();
+  app.add_option("--scene", scene, "scene: flat, wall, light, ball")->capture_default_str();
+  app.add_option("--steps", steps, "control steps of 5 ms")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "seed of a fresh brain and of the drift noise")->capture_default_str();
+  app.add_option("--brain", brain_path, "continue from this brain file instead of a fresh brain");
+  app.add_option("--save", save_path, "write the trained brain here");
+  app.add_option("--preset", preset, "topology of a fresh brain (a loaded one must match): freenove-232, freenove-560")
+      ->capture_default_str();
+  app.add_option("--cpg", cpg, "pattern generator of a fresh brain: sine, freenove, mogli")->capture_default_str();
+  app.add_option("--drift", drift_path, "hardware drift profile (JSON)");
+  app.add_flag("--json", json, "print one JSON object instead of text");
+  app.add_flag("--bench", bench, "measure physics alone against the full loop, then exit");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const flocke::BodyDescription description = flocke::body_description_by_name(body_name);
+    const flocke::SceneKind scene_kind = flocke::scene_from_name(scene);
+    flocke::TrainingConfig config;
+    config.scene = scene_kind;
+    config.steps = steps;
+    config.seed = seed;
+    if (!drift_path.empty()) config.drift = flocke::load_drift_profile(drift_path);
+
+    const auto models = flocke::models_directory();
+    flocke::MujocoBody body(flocke::World::load(models / description.file, models / flocke::scene_file(scene_kind)),
+                            description);
+    flocke::BrainConfig brain_config;
+    flocke::preset_by_name(preset);  // a clear error for an unknown name
+    brain_config.preset = preset;
+    brain_config.seed = seed;
+    brain_config.cpg = flocke::cpg_kind_from_name(cpg);
+    brain_config.body_mass_kg = description.mass_kg;
+    brain_config.standing_height_m = description.stand_height_m;
+    std::optional<flocke::Brain> loaded;
+    if (!brain_path.empty()) {
+      loaded.emplace(flocke::restore_brain(flocke::read_brain_file(brain_path), brain_config));
+    } else {
+      loaded.emplace(brain_config);
+    }
+    flocke::Brain& brain = *loaded;
+    if (bench) return run_bench(brain, body, steps);
+
+    brain.begin_session();
+    const bool bar = !json && ::isatty(STDERR_FILENO);
+    const TrainingSummary summary = flocke::run_training(
+        brain, body, config, [&](long step, long total, const TrainingSummary& so_far) {
+          if (bar) print_progress_bar(step, total, so_far, brain);
+        });
+    if (bar) fmt::print(stderr, "\n");
+    brain.end_session();
+    if (!save_path.empty()) flocke::write_brain_file(save_path, flocke::save_brain_state(brain));
+
+    if (json) {
+      fmt::print("{}\n", json_summary(summary));
+    } else {
+      fmt::print("{} on {} ({} CPG), {} steps in {:.1f} s ({:.0f} steps/s)\n", body_name, scene, cpg, summary.steps,
+                 summary.seconds, summary.steps_per_second);
+      fmt::print("  distance {:.2f} m, falls {}, longest upright streak {}, resets {}\n", summary.distance_m,
+                 summary.falls, summary.upright_streak, summary.resets);
+      fmt::print("  competence {:.3f}, CPG weight {:.1f}%, mean DA {:.3f}, peak firing {:.3f}, mean |corr| {:.4f}\n",
+                 summary.competence, 100.0f * summary.cpg_weight, summary.mean_da, summary.peak_firing_rate,
+                 summary.mean_correction);
+      if (scene_kind == flocke::SceneKind::kLight) {
+        fmt::print("  light targets reached {}, run-and-tumble events {}\n", summary.targets_reached, summary.tumble_events);
+      }
+      if (scene_kind == flocke::SceneKind::kWall) {
+        fmt::print("  wall hits per quarter {} {} {} {}\n", summary.wall_hits[0], summary.wall_hits[1],
+                   summary.wall_hits[2], summary.wall_hits[3]);
+      }
+      if (scene_kind == flocke::SceneKind::kBall) {
+        fmt::print("  closest to the ball {:.2f} m, curriculum stage {}\n", summary.min_ball_distance_m,
+                   summary.curriculum_stage + 1);
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "flocke-train: {}\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,212 @@
+// The training loop and its scene logic (reference sections 6 and 12).
+#include "models/training.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace flocke {
+namespace {
+
+constexpr float kPi = 3.14159265f;
+
+float wrap(float angle) {
+  while (angle > kPi) angle -= 2.0f * kPi;
+  while (angle < -kPi) angle += 2.0f * kPi;
+  return angle;
+}
+
+// Heading of a point from the body, (angle - yaw) / pi, > 0 = on the left.
+float heading_to(const MujocoBody& body, float x, float y) {
+  return wrap(std::atan2(y - body.y(), x - body.x()) - body.yaw()) / kPi;
+}
+
+// The light task: a lamp placed ahead of the robot, reached within 2 m, then placed again.
+class LightTask {
+ public:
+  explicit LightTask(MujocoBody& body) : body_(body) {
+    lamp_ = body.world().model()->body_mocapid[body.world().id_of(mjOBJ_BODY, "lamp", "body")];
+    place_next();
+  }
+  // Returns true when the lamp was reached this step.
+  bool update(Sensors& s) {
+    const float d = distance();
+    const bool reached = d < 2.0f;
+    if (reached || d > 4.5f + 3.5f) place_next();
+    const float now = distance();
+    s.light_brightness = std::min(1.0f, 3.0f / ((0.5f + now) * (0.5f + now)));
+    s.light_heading = heading_to(body_, lamp_x_, lamp_y_);
+    return reached;
+  }
+
+ private:
+  // Waypoints relative to the robot: 3.5 m ahead in x, a cycling lateral offset.
+  void place_next() {
+    static constexpr float kOffsets[] = {0.5f, -0.8f, 1.0f, -1.0f, 0.5f, -0.5f, 0.8f, -0.8f};
+    lamp_x_ = body_.x() + 3.5f;
+    lamp_y_ = body_.y() + kOffsets[next_++ % 8];
+    double* pos = body_.world().data()->mocap_pos + 3 * lamp_;
+    pos[0] = lamp_x_;
+    pos[1] = lamp_y_;
+  }
+  float distance() const { return std::hypot(lamp_x_ - body_.x(), lamp_y_ - body_.y()); }
+
+  MujocoBody& body_;
+  int lamp_ = 0;
+  int next_ = 0;
+  float lamp_x_ = 0.0f, lamp_y_ = 0.0f;
+};
+
+// The ball task: a curriculum of five start positions; a stage is passed when the robot
+// came within 0.5 m of the ball; an episode ends when the ball is lost (> 8 m) after the
+// first 5,000 steps.
+class BallTask {
+ public:
+  explicit BallTask(MujocoBody& body) : body_(body) {
+    const mjModel* m = body.world().model();
+    const int joint = body.world().id_of(mjOBJ_JOINT, "ball", "joint");
+    qpos_ = m->jnt_qposadr[joint];
+    dof_ = m->jnt_dofadr[joint];
+    place();
+  }
+  void update(Sensors& s, long step, TrainingSummary& summary) {
+    const float d = distance();
+    episode_min_ = std::min(episode_min_, d);
+    if (summary.min_ball_distance_m < 0.0 || d < summary.min_ball_distance_m) summary.min_ball_distance_m = d;
+    if (step > 5000 && d > 8.0f) {
+      if (episode_min_ < 0.5f && stage_ < 4) ++stage_;
+      body_.reset();
+      place();
+      ++summary.resets;
+    } else if (episode_min_ < 0.5f && stage_ < 4 && d > 1.5f) {
+      ++stage_;  // reached and moved on: the next, harder start
+      place();
+    }
+    summary.curriculum_stage = std::max(summary.curriculum_stage, stage_);
+    s.ball_visible = true;
+    s.ball_distance_m = distance();
+    s.ball_heading = heading_to(body_, ball_x(), ball_y());
+  }
+
+ private:
+  void place() {
+    static constexpr float kStages[5][2] = {{1.5f, 0.0f}, {2.0f, 0.5f}, {2.5f, 1.0f}, {3.0f, 1.5f}, {3.0f, 2.0f}};
+    mjData* d = body_.world().data();
+    d->qpos[qpos_] = body_.x() + kStages[stage_][0];
+    d->qpos[qpos_ + 1] = body_.y() + kStages[stage_][1];
+    d->qpos[qpos_ + 2] = 0.1;
+    d->qpos[qpos_ + 3] = 1.0;
+    d->qpos[qpos_ + 4] = d->qpos[qpos_ + 5] = d->qpos[qpos_ + 6] = 0.0;
+    for (int i = 0; i < 6; ++i) d->qvel[dof_ + i] = 0.0;
+    mj_forward(body_.world().model(), d);
+    episode_min_ = distance();
+  }
+  float ball_x() const { return static_cast<float>(body_.world().data()->qpos[qpos_]); }
+  float ball_y() const { return static_cast<float>(body_.world().data()->qpos[qpos_ + 1]); }
+  float distance() const { return std::hypot(ball_x() - body_.x(), ball_y() - body_.y()); }
+
+  MujocoBody& body_;
+  int qpos_ = 0, dof_ = 0, stage_ = 0;
+  float episode_min_ = 1e9f;
+};
+
+}  // namespace
+
+std::string_view scene_name(SceneKind scene) {
+  switch (scene) {
+    case SceneKind::kFlat: return "flat";
+    case SceneKind::kWall: return "wall";
+    case SceneKind::kLight: return "light";
+    case SceneKind::kBall: return "ball";
+  }
+  return "?";
+}
+
+SceneKind scene_from_name(std::string_view name) {
+  if (name == "flat") return SceneKind::kFlat;
+  if (name == "wall") return SceneKind::kWall;
+  if (name == "light") return SceneKind::kLight;
+  if (name == "ball") return SceneKind::kBall;
+  throw std::invalid_argument("unknown scene '" + std::string(name) + "' (known: flat, wall, light, ball)");
+}
+
+std::string scene_file(SceneKind scene) { return "scenes/" + std::string(scene_name(scene)) + ".xml"; }
+
+TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfig& config,
+                             const TrainingProgress& progress) {
+  TrainingSummary summary;
+  if (config.drift) body.set_drift(*config.drift, config.seed);
+  std::optional<LightTask> light;
+  std::optional<BallTask> ball;
+  if (config.scene == SceneKind::kLight) light.emplace(body);
+  if (config.scene == SceneKind::kBall) ball.emplace(body);
+
+  Sensors sensors;
+  MotorCommand command, stand;
+  bool was_fallen = false;
+  int fallen_steps = 0, stuck_steps = 0, pause_steps = 0;
+  long streak = 0;
+  double da_sum = 0.0, correction_sum = 0.0;
+  const int tumbles_before = brain.run_and_tumble().tumble_count();
+  const long report_every = std::max(1L, config.steps / 100);
+  const auto start = std::chrono::steady_clock::now();
+
+  for (long step = 0; step < config.steps; ++step) {
+    body.read(sensors);
+    if (light && light->update(sensors)) ++summary.targets_reached;
+    if (ball) ball->update(sensors, step, summary);
+
+    brain.step(sensors, command);
+    body.apply(pause_steps > 0 ? stand : command);
+    if (pause_steps > 0) --pause_steps;
+    body.step();
+
+    const auto& report = brain.report();
+    da_sum += report.dopamine;
+    correction_sum += report.mean_abs_correction;
+    summary.peak_firing_rate = std::max(summary.peak_firing_rate, report.firing_fraction);
+    summary.distance_m += sensors.forward_progress_m;
+
+    const bool fallen = body.fallen();
+    if (fallen && !was_fallen) ++summary.falls;
+    was_fallen = fallen;
+    streak = fallen ? 0 : streak + 1;
+    summary.upright_streak = std::max(summary.upright_streak, streak);
+    fallen_steps = fallen ? fallen_steps + 1 : 0;
+    const bool slow_and_tilted = std::abs(sensors.forward_progress_m) < 0.005f * sensors.dt_s && sensors.upright < 0.7f;
+    stuck_steps = slow_and_tilted ? stuck_steps + 1 : 0;
+
+    bool reset = fallen_steps >= config.reset_after_fallen_steps || stuck_steps >= config.stuck_steps;
+    if (config.scene == SceneKind::kWall && step > config.wall_grace_steps && sensors.range_m < 0.10f) {
+      ++summary.wall_hits[std::min(3L, 4 * step / std::max(1L, config.steps))];
+      pause_steps = config.wall_pause_steps;
+      reset = true;
+      body.reset();  // back to the start, facing the wall
+    } else if (reset) {
+      body.reset(body.x(), body.y(), body.yaw());
+    }
+    if (reset) {
+      brain.reset_episode();
+      ++summary.resets;
+      fallen_steps = stuck_steps = 0;
+      was_fallen = false;
+    }
+    if (progress && (step + 1) % report_every == 0) {
+      summary.steps = step + 1;
+      progress(step + 1, config.steps, summary);
+    }
+  }
+
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.steps = config.steps;
+  summary.steps_per_second = summary.seconds > 0.0 ? config.steps / summary.seconds : 0.0;
+  summary.competence = brain.gate().competence();
+  summary.cpg_weight = brain.gate().cpg_weight();
+  summary.mean_da = config.steps > 0 ? da_sum / config.steps : 0.0;
+  summary.mean_correction = config.steps > 0 ? correction_sum / config.steps : 0.0;
+  summary.tumble_events = brain.run_and_tumble().tumble_count() - tumbles_before;
+  return summary;
+}
+
+}  // namespace flocke

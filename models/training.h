@@ -1,0 +1,63 @@
+// The training loop: a brain in a world for N control steps, with the scene's logic
+// (phototaxis waypoints, wall episodes, ball curriculum), auto-resets and metrics. Server
+// jobs and flocke-train call it; it returns the summary, and the brain keeps what it learnt.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "core/brain.h"
+#include "models/drift_profile.h"
+#include "models/mujoco_body.h"
+
+namespace flocke {
+
+enum class SceneKind { kFlat, kWall, kLight, kBall };
+std::string_view scene_name(SceneKind scene);
+// Throws std::invalid_argument naming the known scenes.
+SceneKind scene_from_name(std::string_view name);
+// The scene's MJCF file, relative to models_directory().
+std::string scene_file(SceneKind scene);
+
+struct TrainingConfig {
+  SceneKind scene = SceneKind::kFlat;
+  long steps = 10000;
+  std::uint64_t seed = 1;
+  int reset_after_fallen_steps = 500;  // auto-reset after this many consecutive fallen steps
+  int stuck_steps = 200;               // slow and tilted this long: reset
+  int wall_pause_steps = 50;           // standing still after a wall hit
+  int wall_grace_steps = 500;          // hits before this step do not count
+  std::optional<DriftProfile> drift;
+};
+
+struct TrainingSummary {
+  long steps = 0;
+  double distance_m = 0.0;    // net forward travel: the sum of per-step progress along the heading
+  int falls = 0;              // transitions into fallen
+  long upright_streak = 0;    // longest run of steps not fallen
+  float competence = 0.0f;    // at the end
+  float cpg_weight = 0.0f;    // at the end
+  double mean_da = 0.0;
+  float peak_firing_rate = 0.0f;
+  double mean_correction = 0.0;
+  int targets_reached = 0;    // light waypoints
+  std::array<int, 4> wall_hits{};  // per quarter of the run
+  int tumble_events = 0;
+  double min_ball_distance_m = -1.0;  // < 0: no ball
+  int curriculum_stage = 0;   // ball stage reached (0-based)
+  int resets = 0;
+  double seconds = 0.0;
+  double steps_per_second = 0.0;
+};
+
+using TrainingProgress = std::function<void(long step, long steps, const TrainingSummary& so_far)>;
+
+// Runs `brain` in `body` (whose world must be the scene's) for config.steps control steps.
+TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfig& config,
+                             const TrainingProgress& progress = {});
+
+}  // namespace flocke
