@@ -28,15 +28,25 @@ void print_progress_bar(long step, long steps, const TrainingSummary& s, const f
   std::fflush(stderr);
 }
 
+std::string json_gait(const flocke::GaitMetrics& g) {
+  return fmt::format(
+      ",\"lr_correlation\":{:.4f},\"diagonal_correlation\":{:.4f},\"spectral_entropy_bits\":{:.4f},"
+      "\"fundamental_energy\":{:.4f},\"gait_frequency_hz\":{:.4f},\"periodicity_deviation\":{:.4f},"
+      "\"joint_variance\":{:.6f},\"diagonal_asymmetry\":{:.5f}",
+      g.lr_correlation, g.diagonal_correlation, g.spectral_entropy_bits, g.fundamental_energy, g.gait_frequency_hz,
+      g.periodicity_deviation, g.joint_variance, g.diagonal_asymmetry);
+}
+
 std::string json_summary(const TrainingSummary& s) {
+  const std::string gait = s.gait ? json_gait(*s.gait) : "";
   return fmt::format(
       "{{\"distance_m\":{:.4f},\"falls\":{},\"upright_streak\":{},\"competence\":{:.4f},\"cpg_weight\":{:.4f},"
       "\"mean_da\":{:.4f},\"peak_firing_rate\":{:.4f},\"targets_reached\":{},\"wall_hits\":[{},{},{},{}],"
       "\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
-      "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f}}}",
+      "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f}{}}}",
       s.distance_m, s.falls, s.upright_streak, s.competence, s.cpg_weight, s.mean_da, s.peak_firing_rate,
       s.targets_reached, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.tumble_events,
-      s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second);
+      s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second, gait);
 }
 
 // Physics alone (the same model stepping the recorded commands) against brain + physics.
@@ -73,7 +83,7 @@ int main(int argc, char** argv) {
       drift_path;
   long steps = 10000;
   std::uint64_t seed = 1;
-  bool json = false, bench = false;
+  bool json = false, bench = false, gait = false;
   app.add_option("--body", body_name, "body: freenove")->capture_default_str();
   app.add_option("--scene", scene, "scene: flat, wall, light, ball")->capture_default_str();
   app.add_option("--steps", steps, "control steps of 5 ms")->capture_default_str()->check(CLI::PositiveNumber);
@@ -85,6 +95,7 @@ int main(int argc, char** argv) {
   app.add_option("--cpg", cpg, "pattern generator of a fresh brain: sine, freenove, mogli")->capture_default_str();
   app.add_option("--drift", drift_path, "hardware drift profile (JSON)");
   app.add_flag("--json", json, "print one JSON object instead of text");
+  app.add_flag("--gait", gait, "add gait analysis of the last 8,192 steps to the summary");
   app.add_flag("--bench", bench, "measure physics alone against the full loop, then exit");
   CLI11_PARSE(app, argc, argv);
 
@@ -95,6 +106,7 @@ int main(int argc, char** argv) {
     config.scene = scene_kind;
     config.steps = steps;
     config.seed = seed;
+    config.analyze_gait = gait;
     if (!drift_path.empty()) config.drift = flocke::load_drift_profile(drift_path);
 
     const auto models = flocke::models_directory();
@@ -136,6 +148,13 @@ int main(int argc, char** argv) {
       fmt::print("  competence {:.3f}, CPG weight {:.1f}%, mean DA {:.3f}, peak firing {:.3f}, mean |corr| {:.4f}\n",
                  summary.competence, 100.0f * summary.cpg_weight, summary.mean_da, summary.peak_firing_rate,
                  summary.mean_correction);
+      if (summary.gait) {
+        const auto& g = *summary.gait;
+        fmt::print("  gait: L/R r {:+.2f}, diagonal r {:+.2f}, {:.2f} Hz, spectral entropy {:.2f} bits, fundamental {:.1f}%,\n"
+                   "        periodicity CV {:.3f}, joint variance {:.4f}, diagonal asymmetry {:.4f}\n",
+                   g.lr_correlation, g.diagonal_correlation, g.gait_frequency_hz, g.spectral_entropy_bits,
+                   100.0 * g.fundamental_energy, g.periodicity_deviation, g.joint_variance, g.diagonal_asymmetry);
+      }
       if (scene_kind == flocke::SceneKind::kLight) {
         fmt::print("  light targets reached {}, run-and-tumble events {}\n", summary.targets_reached, summary.tumble_events);
       }

@@ -58,9 +58,9 @@ class LightTask {
   float lamp_x_ = 0.0f, lamp_y_ = 0.0f;
 };
 
-// The ball task: a curriculum of five start positions; a stage is passed when the robot
-// came within 0.5 m of the ball; an episode ends when the ball is lost (> 8 m) after the
-// first 5,000 steps.
+// The ball task: a curriculum of five start positions relative to the robot; a stage is
+// passed when the robot comes within 0.5 m of the ball, and the ball is placed at the
+// next stage's start; an episode ends when the ball is lost (> 8 m) after step 5,000.
 class BallTask {
  public:
   explicit BallTask(MujocoBody& body) : body_(body) {
@@ -74,14 +74,14 @@ class BallTask {
     const float d = distance();
     episode_min_ = std::min(episode_min_, d);
     if (summary.min_ball_distance_m < 0.0 || d < summary.min_ball_distance_m) summary.min_ball_distance_m = d;
-    if (step > 5000 && d > 8.0f) {
-      if (episode_min_ < 0.5f && stage_ < 4) ++stage_;
-      body_.reset();
+    if (d < 0.5f) {
+      ++reached_;  // reached: the next, harder start (the last stage repeats)
+      if (stage_ < 4) ++stage_;
+      place();
+    } else if (step > 5000 && d > 8.0f) {
+      body_.reset();  // lost the ball: the episode starts again at this stage
       place();
       ++summary.resets;
-    } else if (episode_min_ < 0.5f && stage_ < 4 && d > 1.5f) {
-      ++stage_;  // reached and moved on: the next, harder start
-      place();
     }
     summary.curriculum_stage = std::max(summary.curriculum_stage, stage_);
     s.ball_visible = true;
@@ -107,7 +107,7 @@ class BallTask {
   float distance() const { return std::hypot(ball_x() - body_.x(), ball_y() - body_.y()); }
 
   MujocoBody& body_;
-  int qpos_ = 0, dof_ = 0, stage_ = 0;
+  int qpos_ = 0, dof_ = 0, stage_ = 0, reached_ = 0;
   float episode_min_ = 1e9f;
 };
 
@@ -150,6 +150,8 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   double da_sum = 0.0, correction_sum = 0.0;
   const int tumbles_before = brain.run_and_tumble().tumble_count();
   const long report_every = std::max(1L, config.steps / 100);
+  std::vector<JointArray> gait_trace;
+  if (config.analyze_gait) gait_trace.reserve(static_cast<std::size_t>(std::min(config.steps, config.gait_window)));
   const auto start = std::chrono::steady_clock::now();
 
   for (long step = 0; step < config.steps; ++step) {
@@ -167,6 +169,7 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     correction_sum += report.mean_abs_correction;
     summary.peak_firing_rate = std::max(summary.peak_firing_rate, report.firing_fraction);
     summary.distance_m += sensors.forward_progress_m;
+    if (config.analyze_gait && step >= config.steps - config.gait_window) gait_trace.push_back(sensors.joint_angle_rad);
 
     const bool fallen = body.fallen();
     if (fallen && !was_fallen) ++summary.falls;
@@ -206,6 +209,7 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   summary.mean_da = config.steps > 0 ? da_sum / config.steps : 0.0;
   summary.mean_correction = config.steps > 0 ? correction_sum / config.steps : 0.0;
   summary.tumble_events = brain.run_and_tumble().tumble_count() - tumbles_before;
+  if (config.analyze_gait) summary.gait = analyze_gait(gait_trace, sensors.dt_s);
   return summary;
 }
 

@@ -12,6 +12,7 @@
 
 #include "core/brain.h"
 #include "models/drift_profile.h"
+#include "models/gait_analysis.h"
 #include "models/mujoco_body.h"
 
 namespace flocke {
@@ -32,6 +33,8 @@ struct TrainingConfig {
   int wall_pause_steps = 50;           // standing still after a wall hit
   int wall_grace_steps = 500;          // hits before this step do not count
   std::optional<DriftProfile> drift;
+  bool analyze_gait = false;  // gait metrics over the last gait_window steps
+  long gait_window = 8192;
 };
 
 struct TrainingSummary {
@@ -52,6 +55,7 @@ struct TrainingSummary {
   int resets = 0;
   double seconds = 0.0;
   double steps_per_second = 0.0;
+  std::optional<GaitMetrics> gait;
 };
 
 using TrainingProgress = std::function<void(long step, long steps, const TrainingSummary& so_far)>;
