@@ -1,5 +1,5 @@
 # Robot-side code: brain files, and for now flocke-demo (a brain on a synthetic body).
-add_library(flocke_client STATIC brain_file.cpp)
+add_library(flocke_client STATIC brain_file.cpp frame_file.cpp)
 target_include_directories(flocke_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flocke_client PUBLIC flocke_proto)
 

@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "client/brain_file.h"
+#include "client/frame_file.h"
+#include "core/telemetry_frame.h"
 #include "core/brain.h"
 #include "core/brain_state.h"
 #include "models/mujoco_body.h"
@@ -80,7 +82,7 @@ int run_bench(flocke::Brain& brain, flocke::MujocoBody& body, long steps) {
 int main(int argc, char** argv) {
   CLI::App app{"flocke-train: train a spiking brain in a MuJoCo world and print what it did"};
   std::string body_name = "freenove", scene = "flat", cpg = "sine", preset = "freenove-560", brain_path, save_path,
-      drift_path;
+      drift_path, telemetry_path;
   long steps = 10000;
   std::uint64_t seed = 1;
   bool json = false, bench = false, gait = false;
@@ -95,6 +97,7 @@ int main(int argc, char** argv) {
   app.add_option("--cpg", cpg, "pattern generator of a fresh brain: sine, freenove, mogli")->capture_default_str();
   app.add_option("--drift", drift_path, "hardware drift profile (JSON)");
   app.add_flag("--json", json, "print one JSON object instead of text");
+  app.add_option("--telemetry", telemetry_path, "write every step's Frame to this file (FrameBatch records)");
   app.add_flag("--gait", gait, "add gait analysis of the last 8,192 steps to the summary");
   app.add_flag("--bench", bench, "measure physics alone against the full loop, then exit");
   CLI11_PARSE(app, argc, argv);
@@ -128,6 +131,18 @@ int main(int argc, char** argv) {
     flocke::Brain& brain = *loaded;
     if (bench) return run_bench(brain, body, steps);
 
+    std::optional<flocke::FrameFileWriter> telemetry;
+    flocke::proto::Frame frame;
+    if (!telemetry_path.empty()) {
+      telemetry.emplace(telemetry_path);
+      config.observer = [&](long step, const flocke::Sensors& s, const flocke::MotorCommand& command,
+                            const flocke::Brain& b, const flocke::MujocoBody& m) {
+        flocke::fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(), frame);
+        frame.set_x_m(m.x());
+        frame.set_y_m(m.y());
+        telemetry->add(frame);
+      };
+    }
     brain.begin_session();
     const bool bar = !json && ::isatty(STDERR_FILENO);
     const TrainingSummary summary = flocke::run_training(
@@ -135,6 +150,7 @@ int main(int argc, char** argv) {
           if (bar) print_progress_bar(step, total, so_far, brain);
         });
     if (bar) fmt::print(stderr, "\n");
+    if (telemetry) telemetry->close();
     brain.end_session();
     if (!save_path.empty()) flocke::write_brain_file(save_path, flocke::save_brain_state(brain));
 

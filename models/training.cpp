@@ -163,6 +163,7 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     body.apply(pause_steps > 0 ? stand : command);
     if (pause_steps > 0) --pause_steps;
     body.step();
+    if (config.observer) config.observer(step, sensors, command, brain, body);
 
     const auto& report = brain.report();
     da_sum += report.dopamine;

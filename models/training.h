@@ -24,6 +24,11 @@ SceneKind scene_from_name(std::string_view name);
 // The scene's MJCF file, relative to models_directory().
 std::string scene_file(SceneKind scene);
 
+class MujocoBody;
+// Called after every control step with what the brain saw and commanded (telemetry).
+using StepObserver = std::function<void(long step, const Sensors& sensors, const MotorCommand& command,
+                                        const Brain& brain, const MujocoBody& body)>;
+
 struct TrainingConfig {
   SceneKind scene = SceneKind::kFlat;
   long steps = 10000;
@@ -33,6 +38,7 @@ struct TrainingConfig {
   int wall_pause_steps = 50;           // standing still after a wall hit
   int wall_grace_steps = 500;          // hits before this step do not count
   std::optional<DriftProfile> drift;
+  StepObserver observer;      // optional, per step
   bool analyze_gait = false;  // gait metrics over the last gait_window steps
   long gait_window = 8192;
 };
