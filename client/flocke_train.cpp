@@ -81,19 +81,19 @@ int run_bench(flocke::Brain& brain, flocke::MujocoBody& body, long steps) {
 
 int main(int argc, char** argv) {
   CLI::App app{"flocke-train: train a spiking brain in a MuJoCo world and print what it did"};
-  std::string body_name = "freenove", scene = "flat", cpg = "sine", preset = "freenove-560", brain_path, save_path,
+  std::string body_name = "freenove", scene = "flat", cpg = "sine", preset, brain_path, save_path,
       drift_path, telemetry_path;
   long steps = 10000;
   std::uint64_t seed = 1;
   bool json = false, bench = false, gait = false;
-  app.add_option("--body", body_name, "body: freenove")->capture_default_str();
+  app.add_option("--body", body_name, "body: freenove, go2")->capture_default_str();
   app.add_option("--scene", scene, "scene: flat, wall, light, ball")->capture_default_str();
   app.add_option("--steps", steps, "control steps of 5 ms")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed of a fresh brain and of the drift noise")->capture_default_str();
   app.add_option("--brain", brain_path, "continue from this brain file instead of a fresh brain");
   app.add_option("--save", save_path, "write the trained brain here");
-  app.add_option("--preset", preset, "topology of a fresh brain (a loaded one must match): freenove-232, freenove-560")
-      ->capture_default_str();
+  app.add_option("--preset", preset,
+                 "topology of a fresh brain (a loaded one must match); default freenove-560, go2 for the Go2");
   app.add_option("--cpg", cpg, "pattern generator of a fresh brain: sine, freenove, mogli")->capture_default_str();
   app.add_option("--drift", drift_path, "hardware drift profile (JSON)");
   app.add_flag("--json", json, "print one JSON object instead of text");
@@ -116,6 +116,7 @@ int main(int argc, char** argv) {
     flocke::MujocoBody body(flocke::World::load(models / description.file, models / flocke::scene_file(scene_kind)),
                             description);
     flocke::BrainConfig brain_config;
+    if (preset.empty()) preset = body_name == "go2" ? "go2" : "freenove-560";
     flocke::preset_by_name(preset);  // a clear error for an unknown name
     brain_config.preset = preset;
     brain_config.seed = seed;

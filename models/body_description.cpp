@@ -28,9 +28,42 @@ BodyDescription freenove_description() {
   return d;
 }
 
+// The Go2 stand-in: Menagerie joint names and zero; the stand pose is hip 0, thigh 0.9,
+// calf -1.8. Abduction + is outward on the left (+y) and so -1 on the right; the thigh's +
+// swings the foot back and the calf's + extends, so both are -1 for the anatomical sense.
+// A unit of command is 0.8 rad of thigh or calf and 0.4 rad of abduction (the reference PD
+// layer's k of 0.4 moved it 6 cm in 50,000 steps; 0.8 trots at 0.11 m per 1,000 steps).
+BodyDescription go2_description() {
+  BodyDescription d;
+  d.name = "go2";
+  d.file = "bodies/go2.xml";
+  static constexpr const char* kLegs[] = {"FL", "FR", "RL", "RR"};
+  static constexpr const char* kKinds[] = {"hip", "thigh", "calf"};
+  static constexpr float kHome[] = {0.0f, 0.9f, -1.8f};
+  for (int leg = 0; leg < kLegCount; ++leg) {
+    for (int kind = 0; kind < kJointsPerLeg; ++kind) {
+      const int j = joint_index(leg, kind);
+      d.joints[j] = std::string(kLegs[leg]) + "_" + kKinds[kind] + "_joint";
+      d.actuators[j] = std::string(kLegs[leg]) + "_" + kKinds[kind];
+      d.joint_home[j] = kHome[kind];
+      d.joint_sign[j] = kind == kYaw ? side_sign(leg) : -1.0f;
+    }
+    d.foot_touch_sensors[leg] = std::string(kLegs[leg]) + "_touch";
+  }
+  d.units = JointUnits{0.4f, 0.8f, 0.8f};
+  d.drive = DriveKind::kTorquePd;
+  d.pd_kp = {60.0f, 60.0f, 80.0f};
+  d.pd_kd = {2.0f, 2.0f, 3.0f};
+  d.mass_kg = 15.21f;
+  d.stand_height_m = 0.27f;
+  d.fall_height_m = 0.16f;
+  return d;
+}
+
 BodyDescription body_description_by_name(std::string_view name) {
   if (name == "freenove") return freenove_description();
-  throw std::invalid_argument("unknown body '" + std::string(name) + "' (known: freenove)");
+  if (name == "go2") return go2_description();
+  throw std::invalid_argument("unknown body '" + std::string(name) + "' (known: freenove, go2)");
 }
 
 }  // namespace flocke

@@ -13,6 +13,7 @@ namespace flocke {
 
 enum class DriveKind {
   kPositionServo,  // MJCF position actuators take the target angle (Freenove)
+  kTorquePd,       // MJCF motors; the binding closes tau = kp (q* - q) - kd dq each step (Go2)
 };
 
 struct BodyDescription {
@@ -25,6 +26,8 @@ struct BodyDescription {
   std::array<float, kMotorCount> joint_home{};
   JointUnits units;
   DriveKind drive = DriveKind::kPositionServo;
+  std::array<float, kJointsPerLeg> pd_kp{};  // per joint kind, kTorquePd only
+  std::array<float, kJointsPerLeg> pd_kd{};
 
   std::string root_joint = "root";
   std::string base_body = "base";
@@ -41,6 +44,7 @@ struct BodyDescription {
 };
 
 BodyDescription freenove_description();
+BodyDescription go2_description();
 // Throws std::invalid_argument naming the known bodies.
 BodyDescription body_description_by_name(std::string_view name);
 

@@ -56,7 +56,8 @@ void MujocoBody::reset(float x, float y, float yaw_rad) {
   root[6] = std::sin(0.5 * yaw_rad);
   for (int j = 0; j < kMotorCount; ++j) {
     d->qpos[qpos_adr_[j]] = description_.joint_home[j];
-    d->ctrl[actuator_[j]] = description_.joint_home[j];
+    target_[j] = description_.joint_home[j];
+    d->ctrl[actuator_[j]] = description_.drive == DriveKind::kPositionServo ? description_.joint_home[j] : 0.0;
   }
   mj_forward(m, d);
   previous_x_ = x;
@@ -69,10 +70,26 @@ void MujocoBody::apply(const MotorCommand& command) {
   mjData* d = world_.data();
   for (int j = 0; j < kMotorCount; ++j) {
     const float u = std::isfinite(command.u[j]) ? std::clamp(command.u[j], -1.0f, 1.0f) : 0.0f;
+    target_[j] = description_.joint_home[j] + description_.joint_sign[j] * u * description_.units.of(j % kJointsPerLeg);
+    if (description_.drive == DriveKind::kPositionServo) {
+      const int a = actuator_[j];
+      double target = target_[j];
+      if (m->actuator_ctrllimited[a]) target = std::clamp(target, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+      d->ctrl[a] = target;
+    }
+  }
+}
+
+// The PD layer of torque-driven bodies, evaluated at every physics step.
+void MujocoBody::apply_pd() {
+  const mjModel* m = world_.model();
+  mjData* d = world_.data();
+  for (int j = 0; j < kMotorCount; ++j) {
+    const int kind = j % kJointsPerLeg;
     const int a = actuator_[j];
-    double target = description_.joint_home[j] + description_.joint_sign[j] * u * description_.units.of(j % kJointsPerLeg);
-    if (m->actuator_ctrllimited[a]) target = std::clamp(target, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
-    d->ctrl[a] = target;
+    double torque = description_.pd_kp[kind] * (target_[j] - d->qpos[qpos_adr_[j]]) - description_.pd_kd[kind] * d->qvel[dof_adr_[j]];
+    if (m->actuator_ctrllimited[a]) torque = std::clamp(torque, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+    d->ctrl[a] = torque;
   }
 }
 
@@ -90,6 +107,7 @@ void MujocoBody::apply_drift() {
 
 void MujocoBody::step() {
   apply_drift();
+  if (description_.drive == DriveKind::kTorquePd) apply_pd();
   mj_step(world_.model(), world_.data());
   const float heading = yaw();
   progress_m_ = (x() - previous_x_) * std::cos(heading) + (y() - previous_y_) * std::sin(heading);

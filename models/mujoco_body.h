@@ -45,10 +45,12 @@ class MujocoBody {
  private:
   float sensor(int adr) const { return static_cast<float>(world_.data()->sensordata[adr]); }
   void apply_drift();
+  void apply_pd();
 
   World world_;
   BodyDescription description_;
   std::array<int, kMotorCount> qpos_adr_{}, dof_adr_{}, actuator_{};
+  std::array<double, kMotorCount> target_{};  // joint targets of the last command
   int root_qpos_ = 0, root_dof_ = 0, base_body_ = 0;
   int orientation_adr_ = 0, gyro_adr_ = 0, velocity_adr_ = 0, range_adr_ = -1;
   std::array<int, kLegCount> touch_adr_{};

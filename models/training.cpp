@@ -74,8 +74,9 @@ class BallTask {
     const float d = distance();
     episode_min_ = std::min(episode_min_, d);
     if (summary.min_ball_distance_m < 0.0 || d < summary.min_ball_distance_m) summary.min_ball_distance_m = d;
-    if (d < 0.5f) {
-      ++reached_;  // reached: the next, harder start (the last stage repeats)
+    if (d < 0.5f && linger_ < 0) linger_ = kLingerSteps;  // reached: stay with the ball a while
+    if (linger_ > 0 && --linger_ == 0) {
+      linger_ = -1;  // then the next, harder start (the last stage repeats)
       if (stage_ < 4) ++stage_;
       place();
     } else if (step > 5000 && d > 8.0f) {
@@ -107,7 +108,9 @@ class BallTask {
   float distance() const { return std::hypot(ball_x() - body_.x(), ball_y() - body_.y()); }
 
   MujocoBody& body_;
-  int qpos_ = 0, dof_ = 0, stage_ = 0, reached_ = 0;
+  static constexpr int kLingerSteps = 400;  // 2 s at the ball before the next stage
+  int qpos_ = 0, dof_ = 0, stage_ = 0;
+  int linger_ = -1;  // steps left at a reached ball, -1 while approaching
   float episode_min_ = 1e9f;
 };
 

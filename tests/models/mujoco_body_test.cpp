@@ -214,3 +214,60 @@ TEST(World, BodyWithoutTheNamedJointsIsRefusedNamingTheJoint) {
 
 }  // namespace
 }  // namespace flocke
+
+namespace flocke {
+namespace {
+
+MujocoBody go2_in(const char* scene) {
+  const BodyDescription d = go2_description();
+  return MujocoBody(World::load(models() / d.file, models() / "scenes" / scene), d);
+}
+
+TEST(Go2Model, PrimitiveStandInHasThePublishedMassAndNoMeshes) {
+  MujocoBody body = go2_in("flat.xml");
+  const mjModel* m = body.world().model();
+  double mass = 0.0;
+  for (int b = 0; b < m->nbody; ++b) mass += m->body_mass[b];
+  EXPECT_NEAR(mass, 15.21, 0.1);
+  EXPECT_EQ(m->nmesh, 0);
+}
+
+TEST(Go2Model, StandsUnderThePdLayer) {
+  MujocoBody body = go2_in("flat.xml");
+  settle(body, 600);
+  Sensors s;
+  body.read(s);
+  EXPECT_FALSE(s.fallen);
+  EXPECT_GT(s.upright, 0.95f);
+  EXPECT_NEAR(body.height(), 0.26, 0.03);
+  EXPECT_EQ(body.feet_in_contact(), 4);
+  // Near home, anatomically 0: the PD layer sags a little under 15 kg (kp 60 / 80).
+  for (float q : s.joint_angle_rad) EXPECT_LT(std::abs(q), 0.15f);
+}
+
+TEST(Go2Model, AnatomicalCommandsMoveTheFeetTheRightWay) {
+  MujocoBody body = go2_in("flat.xml");
+  const auto fl0 = in_base_frame(body, "FL_foot");
+  const auto fr0 = in_base_frame(body, "FR_foot");
+  const mjModel* m = body.world().model();
+  mjData* d = body.world().data();
+  const BodyDescription desc = go2_description();
+  auto set = [&](int j, float anatomical) {
+    d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, desc.joints[j].c_str())]] =
+        desc.joint_home[j] + desc.joint_sign[j] * anatomical;
+  };
+  set(joint_index(kFrontLeft, kPitch), 0.3f);
+  set(joint_index(kFrontLeft, kYaw), 0.2f);
+  set(joint_index(kFrontRight, kYaw), 0.2f);
+  mj_forward(m, d);
+  EXPECT_GT(in_base_frame(body, "FL_foot")[0], fl0[0] + 0.02);  // swung forward
+  EXPECT_GT(in_base_frame(body, "FL_foot")[1], fl0[1] + 0.02);  // outward, left
+  EXPECT_LT(in_base_frame(body, "FR_foot")[1], fr0[1] - 0.02);  // outward, right
+  set(joint_index(kFrontLeft, kPitch), 0.0f);
+  set(joint_index(kFrontLeft, kKnee), 0.3f);  // more flexion lifts the foot
+  mj_forward(m, d);
+  EXPECT_GT(in_base_frame(body, "FL_foot")[2], fl0[2] + 0.02);
+}
+
+}  // namespace
+}  // namespace flocke
