@@ -15,7 +15,9 @@
     <default class="freenove">
       <joint type="hinge" armature="0.005" damping="0.3" limited="true"/>
       <geom friction="0.7" rgba="0.2 0.4 0.8 1" condim="3"/>
-      <position kp="3" forcerange="-0.3 0.3"/>
+      <!-- No force limit, as the reference MJCF: a 0.3 N m limit slew-limited the hips so
+           that the Mogli gait walked backwards. -->
+      <position kp="3"/>
       <default class="yaw">
         <joint range="-30 30"/>
         <position ctrlrange="-0.524 0.524"/>
