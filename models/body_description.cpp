@@ -23,6 +23,9 @@ BodyDescription freenove_description() {
   d.joint_sign.fill(1.0f);
   d.joint_home.fill(0.0f);
   d.mass_kg = 0.572f;
+  // The reference's 0.05 N m per deg/s spun the walking Freenove at -15 deg/s for a -1.5
+  // deg/s profile; a tenth of it gives about the profile's rate.
+  d.drift_torque_per_deg_s = 0.005f;
   d.stand_height_m = 0.110f;
   d.fall_height_m = 0.066f;  // 60 % of standing, as the reference's 0.054 of 0.089
   return d;

@@ -37,6 +37,9 @@ struct BodyDescription {
   std::string range_sensor = "ultrasonic";      // "" for none
   std::array<std::string, kLegCount> foot_touch_sensors;
 
+  // Yaw torque per deg/s of a drift profile's rate, calibrated so that the body walking
+  // straight without steering turns at about the profile's rate.
+  float drift_torque_per_deg_s = 0.05f;
   float mass_kg = 0.0f;
   float stand_height_m = 0.0f;  // base height standing, for resets and the olive
   float fall_height_m = 0.0f;   // fallen below this ...

@@ -93,16 +93,17 @@ void MujocoBody::apply_pd() {
   }
 }
 
-// Before each physics step: a yaw torque of 0.05 x clip(rate + N(0, sd), +-max) N m and a
-// lateral force of 0.5 x 9.81 x sin(roll bias + noise) N on the base (reference section 8).
+// Before each physics step: a yaw torque of k x clip(rate + N(0, sd), +-max) N m (the
+// reference's k = 0.05, calibrated per body) and the lateral pull of gravity on a body
+// tilted by the roll bias, m g sin(roll + noise) (the reference's 0.5 kg x g).
 void MujocoBody::apply_drift() {
   double* force = world_.data()->xfrc_applied + 6 * base_body_;
   if (!drift_.enabled) return;
   const float rate = drift_.yaw_rate_deg_per_s + drift_.yaw_noise_std_deg_per_s * drift_random_.normal();
   const float limit = drift_.yaw_max_rate_deg_per_s;
-  force[5] = 0.05 * std::clamp(rate, -limit, limit);
+  force[5] = description_.drift_torque_per_deg_s * std::clamp(rate, -limit, limit);
   const float roll = (drift_.roll_mean_deg + drift_.roll_noise_std_deg * drift_random_.normal()) * kDegToRad;
-  force[1] = 0.5 * 9.81 * std::sin(roll);
+  force[1] = description_.mass_kg * 9.81 * std::sin(roll);
 }
 
 void MujocoBody::step() {

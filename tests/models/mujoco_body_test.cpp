@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "core/spinal_cpg.h"
 #include "models/world.h"
 
 namespace flocke {
@@ -165,19 +166,34 @@ TEST(FreenoveModel, ProgressCountsDisplacementAlongTheHeading) {
   EXPECT_NEAR(s.yaw_rad, 1.5708f, 0.01f);
 }
 
-TEST(FreenoveModel, YawDriftProfileTurnsAStandingRobot) {
+// Walking straight with no steering for 20 s, the measured unit's profile (-1.5 deg/s)
+// turns the robot clockwise at about its rate; without the profile it keeps its heading.
+TEST(FreenoveModel, YawDriftProfileTurnsAWalkingRobotAtAboutItsRate) {
   DriftProfile drift;
   drift.enabled = true;
   drift.yaw_rate_deg_per_s = -1.5f;
   drift.yaw_noise_std_deg_per_s = 0.5f;
   drift.yaw_max_rate_deg_per_s = 2.0f;
+  auto walk = [](MujocoBody& body) {
+    SpinalCpg cpg;
+    CpgDrive drive;
+    MotorCommand command;
+    for (int i = 0; i < 4000; ++i) {
+      cpg.step(drive, 0.005f, command.u);
+      for (float& u : command.u) u *= 0.5f;  // the gait at the gate's mid weight
+      body.apply(command);
+      body.step();
+    }
+    return body.yaw() * 57.2958f / 20.0f;  // deg/s
+  };
   MujocoBody drifting = freenove_in("flat.xml");
   drifting.set_drift(drift, 1);
   MujocoBody steady = freenove_in("flat.xml");
-  settle(drifting, 1000);
-  settle(steady, 1000);
-  EXPECT_LT(drifting.yaw(), -0.05f);  // clockwise, as the measured unit drifts
-  EXPECT_LT(std::abs(steady.yaw()), 0.01f);
+  const float drift_rate = walk(drifting);
+  const float steady_rate = walk(steady);
+  EXPECT_LT(drift_rate, -0.5f);
+  EXPECT_GT(drift_rate, -4.5f);
+  EXPECT_LT(std::abs(steady_rate), 0.3f);
 }
 
 TEST(World, MissingOrMalformedFilesAreOneLineErrorsNamingTheFile) {
