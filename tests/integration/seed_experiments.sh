@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The full seed experiments of issue 3 (minutes, not part of ctest): every experiment over
+# several seeds, one JSON summary per run. Usage: tests/integration/seed_experiments.sh [build-dir]
+set -euo pipefail
+build=${1:-build}
+train="$build/client/flocke-train"
+drift=$(mktemp --suffix=.json)
+trap 'rm -f "$drift"' EXIT
+cat > "$drift" <<'JSON'
+{"yaw_drift": {"rate_deg_per_s": -1.5, "noise_std_deg_per_s": 0.5, "accelerates_under_load": true, "max_rate_deg_per_s": 2.0},
+ "roll_bias": {"mean_deg": -1.8, "noise_std_deg": 0.3}}
+JSON
+run() {  # name, then flocke-train arguments
+  local name=$1; shift
+  for seed in 1 2 3; do
+    echo "$name seed $seed $("$train" --json --seed "$seed" "$@")"
+  done
+}
+run flat-sine-50k        --scene flat  --steps 50000 --cpg sine --gait
+run flat-mogli-50k       --scene flat  --steps 50000 --cpg mogli --gait
+run wall-20k             --scene wall  --steps 20000
+run light-33k            --scene light --steps 33000
+run ball-freenove-100k   --scene ball  --steps 100000
+run ball-go2-100k        --scene ball  --steps 100000 --body go2
+run light-drift-33k      --scene light --steps 33000 --drift "$drift"
+"$train" --bench --steps 20000
