@@ -39,13 +39,17 @@ MujocoBody::MujocoBody(World world, BodyDescription description)
   velocity_adr_ = sensor_adr(world_, description_.velocity_sensor);
   if (!description_.range_sensor.empty()) range_adr_ = sensor_adr(world_, description_.range_sensor);
   for (int leg = 0; leg < kLegCount; ++leg) touch_adr_[leg] = sensor_adr(world_, description_.foot_touch_sensors[leg]);
+  mj_resetData(m, world_.data());
   reset();
 }
 
+// Only the robot is put back: a ball or a lamp of the scene stays where it is.
 void MujocoBody::reset(float x, float y, float yaw_rad) {
   const mjModel* m = world_.model();
   mjData* d = world_.data();
-  mj_resetData(m, d);
+  for (int i = 0; i < 6; ++i) d->qvel[root_dof_ + i] = 0.0;
+  for (int j = 0; j < kMotorCount; ++j) d->qvel[dof_adr_[j]] = 0.0;
+  for (int i = 0; i < m->nv; ++i) d->qacc_warmstart[i] = 0.0;
   double* root = d->qpos + root_qpos_;
   root[0] = x;
   root[1] = y;

@@ -18,7 +18,8 @@ class MujocoBody {
   // Resolves every name of `description` in `world`; throws ModelError for a missing one.
   MujocoBody(World world, BodyDescription description);
 
-  // The body standing at (x, y) facing `yaw`, at rest, commands at the stand pose.
+  // The body standing at (x, y) facing `yaw`, at rest, commands at the stand pose; the
+  // rest of the world (a ball, a lamp) is left as it is.
   void reset(float x = 0.0f, float y = 0.0f, float yaw_rad = 0.0f);
   void apply(const MotorCommand& command);
   // Drift forces (if any), then one physics step.

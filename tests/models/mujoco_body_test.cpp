@@ -287,3 +287,25 @@ TEST(Go2Model, AnatomicalCommandsMoveTheFeetTheRightWay) {
 
 }  // namespace
 }  // namespace flocke
+
+namespace flocke {
+namespace {
+
+TEST(FreenoveModel, ResetPutsBackTheRobotAndLeavesTheBallWhereItIs) {
+  const BodyDescription d = freenove_description();
+  MujocoBody body(World::load(models() / d.file, models() / "scenes" / "ball.xml"), d);
+  const mjModel* m = body.world().model();
+  mjData* data = body.world().data();
+  const int ball = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "ball")];
+  data->qpos[ball] = 2.5;  // the ball rolled away
+  data->qpos[ball + 1] = -1.0;
+  data->qpos[0] = 1.0;     // and the robot walked
+  body.reset(0.5f, 0.2f, 0.0f);
+  EXPECT_DOUBLE_EQ(data->qpos[ball], 2.5);
+  EXPECT_DOUBLE_EQ(data->qpos[ball + 1], -1.0);
+  EXPECT_FLOAT_EQ(body.x(), 0.5f);
+  EXPECT_FLOAT_EQ(body.y(), 0.2f);
+}
+
+}  // namespace
+}  // namespace flocke
