@@ -98,16 +98,18 @@ void MujocoBody::apply_pd() {
 }
 
 // Before each physics step: a yaw torque of k x clip(rate + N(0, sd), +-max) N m (the
-// reference's k = 0.05, calibrated per body) and the lateral pull of gravity on a body
-// tilted by the roll bias, m g sin(roll + noise) (the reference's 0.5 kg x g).
+// reference's k = 0.05, calibrated per body). The roll bias is what the real unit's IMU
+// reports when level, so it is added to the IMU roll that read() returns (see there), not
+// applied as the reference's lateral force 0.5 g sin(roll): on flat ground a tilted IMU
+// pushes nothing, and that force alone turned the walking Freenove 45 degrees off its
+// light.
 void MujocoBody::apply_drift() {
   double* force = world_.data()->xfrc_applied + 6 * base_body_;
   if (!drift_.enabled) return;
   const float rate = drift_.yaw_rate_deg_per_s + drift_.yaw_noise_std_deg_per_s * drift_random_.normal();
   const float limit = drift_.yaw_max_rate_deg_per_s;
   force[5] = description_.drift_torque_per_deg_s * std::clamp(rate, -limit, limit);
-  const float roll = (drift_.roll_mean_deg + drift_.roll_noise_std_deg * drift_random_.normal()) * kDegToRad;
-  force[1] = description_.mass_kg * 9.81 * std::sin(roll);
+  roll_bias_rad_ = (drift_.roll_mean_deg + drift_.roll_noise_std_deg * drift_random_.normal()) * kDegToRad;
 }
 
 void MujocoBody::step() {
@@ -154,7 +156,7 @@ void MujocoBody::read(Sensors& s) const {
   // right side down and pitch + the nose down (body_conventions.h).
   const float w = sensor(orientation_adr_), qx = sensor(orientation_adr_ + 1);
   const float qy = sensor(orientation_adr_ + 2), qz = sensor(orientation_adr_ + 3);
-  s.roll_rad = std::atan2(2.0f * (w * qx + qy * qz), 1.0f - 2.0f * (qx * qx + qy * qy));
+  s.roll_rad = std::atan2(2.0f * (w * qx + qy * qz), 1.0f - 2.0f * (qx * qx + qy * qy)) + roll_bias_rad_;
   s.pitch_rad = std::asin(std::clamp(2.0f * (w * qy - qz * qx), -1.0f, 1.0f));
   s.yaw_rad = std::atan2(2.0f * (w * qz + qx * qy), 1.0f - 2.0f * (qy * qy + qz * qz));
   s.gyro_x_rad_s = sensor(gyro_adr_);
@@ -176,6 +178,7 @@ void MujocoBody::read(Sensors& s) const {
 
 void MujocoBody::set_drift(const DriftProfile& profile, std::uint64_t seed) {
   drift_ = profile;
+  roll_bias_rad_ = 0.0f;
   drift_random_.reseed(seed);
   double* force = world_.data()->xfrc_applied + 6 * base_body_;
   for (int i = 0; i < 6; ++i) force[i] = 0.0;

@@ -57,6 +57,7 @@ class MujocoBody {
   std::array<int, kLegCount> touch_adr_{};
   float previous_x_ = 0.0f, previous_y_ = 0.0f, progress_m_ = 0.0f;
   DriftProfile drift_;
+  float roll_bias_rad_ = 0.0f;  // IMU roll offset of the drift profile, this step
   Random drift_random_{1};
 };
 
