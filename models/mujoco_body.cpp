@@ -47,8 +47,16 @@ MujocoBody::MujocoBody(World world, BodyDescription description)
 void MujocoBody::reset(float x, float y, float yaw_rad) {
   const mjModel* m = world_.model();
   mjData* d = world_.data();
-  for (int i = 0; i < 6; ++i) d->qvel[root_dof_ + i] = 0.0;
-  for (int j = 0; j < kMotorCount; ++j) d->qvel[dof_adr_[j]] = 0.0;
+  // Every joint of the robot's tree (legs, and unactuated ones such as the head that a
+  // wall may have knocked aside) back to its model position, at rest.
+  const int robot_root = m->body_rootid[base_body_];
+  for (int joint = 0; joint < m->njnt; ++joint) {
+    if (m->body_rootid[m->jnt_bodyid[joint]] != robot_root) continue;
+    const int qpos_end = joint + 1 < m->njnt ? m->jnt_qposadr[joint + 1] : m->nq;
+    const int dof_end = joint + 1 < m->njnt ? m->jnt_dofadr[joint + 1] : m->nv;
+    for (int q = m->jnt_qposadr[joint]; q < qpos_end; ++q) d->qpos[q] = m->qpos0[q];
+    for (int v = m->jnt_dofadr[joint]; v < dof_end; ++v) d->qvel[v] = 0.0;
+  }
   for (int i = 0; i < m->nv; ++i) d->qacc_warmstart[i] = 0.0;
   double* root = d->qpos + root_qpos_;
   root[0] = x;

@@ -291,7 +291,7 @@ TEST(Go2Model, AnatomicalCommandsMoveTheFeetTheRightWay) {
 namespace flocke {
 namespace {
 
-TEST(FreenoveModel, ResetPutsBackTheRobotAndLeavesTheBallWhereItIs) {
+TEST(FreenoveModel, ResetPutsBackTheWholeRobotAndLeavesTheBallWhereItIs) {
   const BodyDescription d = freenove_description();
   MujocoBody body(World::load(models() / d.file, models() / "scenes" / "ball.xml"), d);
   const mjModel* m = body.world().model();
@@ -300,7 +300,10 @@ TEST(FreenoveModel, ResetPutsBackTheRobotAndLeavesTheBallWhereItIs) {
   data->qpos[ball] = 2.5;  // the ball rolled away
   data->qpos[ball + 1] = -1.0;
   data->qpos[0] = 1.0;     // and the robot walked
+  const int head = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "head_pan")];
+  data->qpos[head] = 0.7;  // its head knocked aside
   body.reset(0.5f, 0.2f, 0.0f);
+  EXPECT_DOUBLE_EQ(data->qpos[head], 0.0);
   EXPECT_DOUBLE_EQ(data->qpos[ball], 2.5);
   EXPECT_DOUBLE_EQ(data->qpos[ball + 1], -1.0);
   EXPECT_FLOAT_EQ(body.x(), 0.5f);
