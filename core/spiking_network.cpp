@@ -182,9 +182,4 @@ void SpikingNetwork::substep(float norepinephrine, Random& random) {
   ++s.substep_count;
 }
 
-float SpikingNetwork::last_substep_firing_fraction() const {
-  const int n = topology_.neuron_count;
-  return n == 0 ? 0.0f : static_cast<float>(spike_list_size_) / static_cast<float>(n);
-}
-
 }  // namespace flocke

@@ -52,8 +52,6 @@ class SpikingNetwork {
 
   // Spikes of each neuron over the last run_step.
   const Eigen::ArrayXf& step_spike_count() const { return step_spike_count_; }
-  // Fraction of all neurons that spiked in the last substep (the reference's rate).
-  float last_substep_firing_fraction() const;
 
   const Topology& topology() const { return topology_; }
   const SpikingNetworkConfig& config() const { return config_; }

@@ -6,20 +6,16 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/steering.h"
+
 namespace flocke {
 namespace {
 
 constexpr float kPi = 3.14159265f;
 
-float wrap(float angle) {
-  while (angle > kPi) angle -= 2.0f * kPi;
-  while (angle < -kPi) angle += 2.0f * kPi;
-  return angle;
-}
-
 // Heading of a point from the body, (angle - yaw) / pi, > 0 = on the left.
 float heading_to(const MujocoBody& body, float x, float y) {
-  return wrap(std::atan2(y - body.y(), x - body.x()) - body.yaw()) / kPi;
+  return wrap_angle(std::atan2(y - body.y(), x - body.x()) - body.yaw()) / kPi;
 }
 
 // The light task: a lamp placed ahead of the robot, reached within 2 m, then placed again.
