@@ -44,10 +44,10 @@ std::string json_summary(const TrainingSummary& s) {
   return fmt::format(
       "{{\"distance_m\":{:.4f},\"falls\":{},\"upright_streak\":{},\"competence\":{:.4f},\"cpg_weight\":{:.4f},"
       "\"mean_da\":{:.4f},\"peak_firing_rate\":{:.4f},\"targets_reached\":{},\"wall_hits\":[{},{},{},{}],"
-      "\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
+      "\"wall_avoids\":{},\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
       "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f}{}}}",
       s.distance_m, s.falls, s.upright_streak, s.competence, s.cpg_weight, s.mean_da, s.peak_firing_rate,
-      s.targets_reached, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.tumble_events,
+      s.targets_reached, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.wall_avoids, s.tumble_events,
       s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second, gait);
 }
 
@@ -176,8 +176,8 @@ int main(int argc, char** argv) {
         fmt::print("  light targets reached {}, run-and-tumble events {}\n", summary.targets_reached, summary.tumble_events);
       }
       if (scene_kind == flocke::SceneKind::kWall) {
-        fmt::print("  wall hits per quarter {} {} {} {}\n", summary.wall_hits[0], summary.wall_hits[1],
-                   summary.wall_hits[2], summary.wall_hits[3]);
+        fmt::print("  wall hits per quarter {} {} {} {}, trials that turned away {}\n", summary.wall_hits[0],
+                   summary.wall_hits[1], summary.wall_hits[2], summary.wall_hits[3], summary.wall_avoids);
       }
       if (scene_kind == flocke::SceneKind::kBall) {
         fmt::print("  closest to the ball {:.2f} m, curriculum stage {}\n", summary.min_ball_distance_m,

@@ -61,6 +61,7 @@ Brain::Brain(const BrainConfig& config, Topology topology, Random random)
       mogli_cpg_(config_.mogli_cpg),
       posture_(config_.posture),
       obstacle_(config_.obstacle),
+      avoidance_(config_.avoidance),
       vor_(config_.vor),
       phototaxis_(config_.phototaxis),
       light_memory_(config_.light_memory),
@@ -97,6 +98,7 @@ void Brain::end_session() { ++counters_.session_count; }
 void Brain::reset_episode() {
   cerebellum_.reset_episode();
   olive_.reset_episode();
+  avoidance_.reset_episode();
   posture_.reset();
   task_error_.reset();
 }
@@ -184,9 +186,13 @@ void Brain::step(const Sensors& s, MotorCommand& command) {
   const std::uint64_t step_index = counters_.total_steps++;
   const auto& mod = neuromodulators_.state();
 
-  // Brainstem: obstacle reflex and steering.
+  // Brainstem: obstacle reflex and steering. The reflex's turn teaches the avoidance
+  // microzone, whose learnt turn (same side) comes earlier with experience.
   const ObstacleResponse obstacle = obstacle_.respond(s.range_m);
-  const float steer = steering_command(s) + obstacle.steer;
+  const float reflex_turn = config_.obstacle.turn_gain > 0.0f ? std::abs(obstacle.steer) / config_.obstacle.turn_gain : 0.0f;
+  const float avoidance_turn = avoidance_.update(s.range_m, reflex_turn);
+  const float turn_side = config_.obstacle.turn_left ? 1.0f : -1.0f;
+  const float steer = steering_command(s) + obstacle.steer + (obstacle.reverse ? 0.0f : turn_side * avoidance_turn);
 
   // Spiking network and the actor.
   drive_network(s);
@@ -207,6 +213,7 @@ void Brain::step(const Sensors& s, MotorCommand& command) {
   drive.norepinephrine = mod.norepinephrine;
   drive.inhibition = gait_amplitude(obstacle.amplitude);
   drive.reverse = obstacle.reverse;
+  drive.maturity_limit = gate_.competence();
   step_cpg(drive, s.dt_s);
   reflex_ = posture_.update(s);
   gate_.update(s.upright, s.fallen);
@@ -245,6 +252,7 @@ void Brain::step(const Sensors& s, MotorCommand& command) {
   report_.firing_fraction = network_firing_fraction();
   report_.mean_abs_correction = cerebellum_.mean_abs_correction();
   report_.steer = steer;
+  report_.avoidance_turn = avoidance_turn;
   report_.gait_amplitude = drive.inhibition;
   report_.synapses_changed = learned.synapses_changed;
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "core/avoidance_microzone.h"
 #include "core/body_conventions.h"
 #include "core/cerebellum.h"
 #include "core/competence_gate.h"
@@ -66,6 +67,7 @@ struct BrainConfig {
   MogliCpgConfig mogli_cpg;
   PostureReflexConfig posture;   // body_mass_kg is set from above
   ObstacleReflexConfig obstacle;
+  AvoidanceMicrozoneConfig avoidance;
   VorSteeringConfig vor;
   PhototaxisPidConfig phototaxis;
   LightMemoryConfig light_memory;
@@ -94,6 +96,7 @@ struct BrainStepReport {
   float firing_fraction = 0.0f;     // last substep, MF/OUT/GrC/GoC/MH (network_firing_fraction)
   float mean_abs_correction = 0.0f;
   float steer = 0.0f;
+  float avoidance_turn = 0.0f;      // learnt obstacle turn (magnitude), part of steer
   float gait_amplitude = 1.0f;      // obstacle and DCN inhibition of the CPG
   int synapses_changed = 0;
 };
@@ -152,6 +155,8 @@ class Brain {
   FreenoveCpg& freenove_cpg() { return freenove_cpg_; }
   MogliCpg& mogli_cpg() { return mogli_cpg_; }
   PostureReflexes& posture() { return posture_; }
+  AvoidanceMicrozone& avoidance() { return avoidance_; }
+  const AvoidanceMicrozone& avoidance() const { return avoidance_; }
   VorSteering& vor() { return vor_; }
   PhototaxisPid& phototaxis() { return phototaxis_; }
   LightMemory& light_memory() { return light_memory_; }
@@ -183,6 +188,7 @@ class Brain {
   MogliCpg mogli_cpg_;
   PostureReflexes posture_;
   ObstacleReflex obstacle_;
+  AvoidanceMicrozone avoidance_;
   VorSteering vor_;
   PhototaxisPid phototaxis_;
   LightMemory light_memory_;

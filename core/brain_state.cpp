@@ -252,6 +252,13 @@ void visit_posture(V& v, S& s) {
 }
 
 template <typename V, typename S>
+void visit_avoidance(V& v, S& s) {
+  v("avoidance.weight", s.weight);
+  v("avoidance.eligibility", s.eligibility);
+  v("avoidance.response", s.response);
+}
+
+template <typename V, typename S>
 void visit_steering(V& v, S& vor, auto& pid, auto& memory, auto& tumble) {
   v("vor.smoothed_steer", vor.smoothed_steer);
   v("vor.previous_heading", vor.previous_heading);
@@ -320,6 +327,7 @@ void visit_brain(V& v, B& brain) {
   visit_neuromodulators(v, brain.neuromodulators().mutable_state());
   visit_decoder(v, brain.decoder().mutable_state());
   visit_posture(v, brain.posture().mutable_state());
+  visit_avoidance(v, brain.avoidance().mutable_state());
   visit_steering(v, brain.vor().mutable_state(), brain.phototaxis().mutable_state(),
                  brain.light_memory().mutable_state(), brain.run_and_tumble().mutable_state());
   visit_loop(v, brain.loop_state(), brain.reward_function().mutable_state(), brain.task_error().mutable_state());
@@ -370,6 +378,8 @@ void check_ranges(Brain& brain) {
   const auto& posture = brain.posture().mutable_state();
   expect_range(static_cast<int>(posture.posture) >= 0 && static_cast<int>(posture.posture) <= static_cast<int>(Posture::kDestabilized), "posture.posture");
   expect_range(posture.steps_in_posture >= 0 && posture.total_steps >= 0, "posture steps");
+  for (float w : brain.avoidance().state().weight) expect_range(w >= 0.0f && w <= 1.0f, "avoidance.weight");
+  for (float e : brain.avoidance().state().eligibility) expect_range(e >= 0.0f && e <= 1.0f, "avoidance.eligibility");
   const auto& tumble = brain.run_and_tumble().mutable_state();
   expect_range(static_cast<int>(tumble.phase) >= 0 && static_cast<int>(tumble.phase) <= static_cast<int>(TumblePhase::kTumble), "tumble.phase");
   const auto& tumble_config = brain.config().run_and_tumble;

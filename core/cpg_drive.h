@@ -15,6 +15,10 @@ struct CpgDrive {
   float frequency_scale = 1.0f;
   // Multiplies the stride/amplitude (the Mogli drive keeps a 70 % autonomy floor).
   float amplitude_scale = 1.0f;
+  // Caps how far the sine CPG's amplitude has matured, 0..1. The brain passes its
+  // competence: a mature stride under a fallen gate's 90 % CPG weight topples the robot
+  // again, so after a fall the gait starts small and matures with the competence.
+  float maturity_limit = 1.0f;
   // Reflex inhibition of the output: 1 = none, 0 = legs held at the stand pose (the
   // rhythm itself keeps running, so it resumes in phase).
   float inhibition = 1.0f;

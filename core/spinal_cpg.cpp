@@ -18,14 +18,13 @@ SpinalCpg::SpinalCpg(const SpinalCpgConfig& config) : config_(config) {}
 
 float SpinalCpg::amplitude(const CpgDrive& drive) const {
   const float maturity =
-      std::min(1.0f, static_cast<float>(state_.maturation_step) /
-                         static_cast<float>(std::max(1, config_.maturation_steps)));
+      std::min({1.0f, std::max(0.0f, drive.maturity_limit),
+                static_cast<float>(state_.maturation_step) / static_cast<float>(std::max(1, config_.maturation_steps))});
   const float base = config_.amplitude_start +
                      (config_.amplitude_mature - config_.amplitude_start) * maturity;
   const float arousal =
       config_.norepinephrine_base + config_.norepinephrine_gain * drive.norepinephrine;
-  return base * arousal * std::max(0.0f, drive.amplitude_scale) *
-         std::clamp(drive.inhibition, 0.0f, 1.0f);
+  return base * arousal * std::max(0.0f, drive.amplitude_scale);
 }
 
 void SpinalCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
@@ -36,18 +35,25 @@ void SpinalCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
 
   const float a = amplitude(drive);
   const float steer = std::clamp(drive.steer, -c.max_steer, c.max_steer);
+  const float inhibition = std::clamp(drive.inhibition, 0.0f, 1.0f);
+  // Inhibition shortens both strides and steering makes them differ by 2 |steer|: the
+  // outside stride grows up to the full one, beyond that the inside one shortens (a
+  // stride longer than full does not turn this body), down to pivoting on the inside legs
+  // (stepping them backwards turns it the wrong way).
+  const float outer_stride = std::min(1.0f, inhibition + std::abs(steer));
+  const float inner_stride = std::max(0.0f, outer_stride - 2.0f * std::abs(steer));
   for (int leg = 0; leg < kLegCount; ++leg) {
     const float psi = state_.phase_rad + kTwoPi * c.phase_offset_cycles[leg];
     const float s = std::sin(psi);
     const float co = std::cos(psi);
     // The reference lengthens the left stride for its + = right steering; ours is + = left.
-    const float stride = 1.0f - side_sign(leg) * steer;
+    const float stride = side_sign(leg) * steer < 0.0f ? outer_stride : inner_stride;
     // Rearward half (pitch < 0) is the stance push.
     const float excursion = s > 0.0f ? c.stance_gain : c.swing_gain;
-    out[joint_index(leg, kYaw)] = std::clamp(c.abduction_amplitude * a * s, -1.0f, 1.0f);
+    out[joint_index(leg, kYaw)] = std::clamp(c.abduction_amplitude * a * inhibition * s, -1.0f, 1.0f);
     out[joint_index(leg, kPitch)] =
         std::clamp(-c.hip_amplitude * a * stride * excursion * s, -1.0f, 1.0f);
-    out[joint_index(leg, kKnee)] = std::clamp(-c.knee_amplitude * a * stride * co, -1.0f, 1.0f);
+    out[joint_index(leg, kKnee)] = std::clamp(-c.knee_amplitude * a * std::abs(stride) * co, -1.0f, 1.0f);
   }
   if (state_.maturation_step < c.maturation_steps) ++state_.maturation_step;
 }

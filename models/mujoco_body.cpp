@@ -147,6 +147,18 @@ bool MujocoBody::fallen() const {
   return height() < description_.fall_height_m || vertical() < description_.fall_vertical;
 }
 
+bool MujocoBody::touches(int geom_id) const {
+  const mjModel* m = world_.model();
+  const mjData* d = world_.data();
+  const int robot_root = m->body_rootid[base_body_];
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const int other = c.geom1 == geom_id ? c.geom2 : c.geom2 == geom_id ? c.geom1 : -1;
+    if (other >= 0 && m->body_rootid[m->geom_bodyid[other]] == robot_root) return true;
+  }
+  return false;
+}
+
 int MujocoBody::feet_in_contact() const {
   int feet = 0;
   for (int adr : touch_adr_) feet += sensor(adr) > 0.01f;

@@ -35,6 +35,8 @@ class MujocoBody {
   // R_zz: the body z axis projected on the world z axis (1 level, < 0 upside down).
   float vertical() const;
   int feet_in_contact() const;
+  // True while any part of the robot touches the geom (a wall: a collision).
+  bool touches(int geom_id) const;
 
   void set_drift(const DriftProfile& profile, std::uint64_t seed);
 

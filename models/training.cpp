@@ -110,6 +110,38 @@ class BallTask {
   float episode_min_ = 1e9f;
 };
 
+// The wall task: trials from the start, facing the wall. A trial ends with a hit (the sonar
+// under 10 cm, or any part of the robot touching the wall) or with the wall avoided (having
+// come within the reflex's 30 cm, the sonar sees nothing nearer than 0.8 m for 100 steps).
+class WallTask {
+ public:
+  enum class Outcome { kNone, kHit, kAvoided };
+
+  explicit WallTask(MujocoBody& body) : body_(body), wall_(body.world().id_of(mjOBJ_GEOM, "wall", "geom")) {}
+
+  Outcome update(const Sensors& s, long step, int grace_steps) {
+    if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_))) return Outcome::kHit;
+    const bool seen_near = s.range_m >= 0.0f && s.range_m < kClearRangeM;
+    if (s.range_m >= 0.0f && s.range_m < kCloseRangeM) came_close_ = true;
+    clear_steps_ = came_close_ && !seen_near ? clear_steps_ + 1 : 0;
+    return clear_steps_ >= kClearSteps ? Outcome::kAvoided : Outcome::kNone;
+  }
+  void restart() {
+    came_close_ = false;
+    clear_steps_ = 0;
+  }
+
+ private:
+  static constexpr float kHitRangeM = 0.10f;
+  static constexpr float kCloseRangeM = 0.30f;
+  static constexpr float kClearRangeM = 0.80f;
+  static constexpr int kClearSteps = 100;
+  MujocoBody& body_;
+  int wall_ = 0;
+  bool came_close_ = false;
+  int clear_steps_ = 0;
+};
+
 }  // namespace
 
 std::string_view scene_name(SceneKind scene) {
@@ -138,7 +170,9 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   if (config.drift) body.set_drift(*config.drift, config.seed);
   std::optional<LightTask> light;
   std::optional<BallTask> ball;
+  std::optional<WallTask> wall;
   if (config.scene == SceneKind::kLight) light.emplace(body);
+  if (config.scene == SceneKind::kWall) wall.emplace(body);
   if (config.scene == SceneKind::kBall) ball.emplace(body);
 
   Sensors sensors;
@@ -181,11 +215,18 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     stuck_steps = slow_and_tilted ? stuck_steps + 1 : 0;
 
     bool reset = fallen_steps >= config.reset_after_fallen_steps || stuck_steps >= config.stuck_steps;
-    if (config.scene == SceneKind::kWall && step > config.wall_grace_steps && sensors.range_m < 0.10f) {
-      ++summary.wall_hits[std::min(3L, 4 * step / std::max(1L, config.steps))];
-      pause_steps = config.wall_pause_steps;
-      reset = true;
-      body.reset();  // back to the start, facing the wall
+    if (wall) {
+      const auto outcome = wall->update(sensors, step, config.wall_grace_steps);
+      if (outcome == WallTask::Outcome::kHit) {
+        ++summary.wall_hits[std::min(3L, 4 * step / std::max(1L, config.steps))];
+        pause_steps = config.wall_pause_steps;
+      }
+      if (outcome == WallTask::Outcome::kAvoided) ++summary.wall_avoids;
+      reset = reset || outcome != WallTask::Outcome::kNone;
+      if (reset) {
+        body.reset();  // every trial starts again facing the wall (never against it)
+        wall->restart();
+      }
     } else if (reset) {
       body.reset(body.x(), body.y(), body.yaw());
     }

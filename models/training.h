@@ -55,6 +55,7 @@ struct TrainingSummary {
   double mean_correction = 0.0;
   int targets_reached = 0;    // light waypoints
   std::array<int, 4> wall_hits{};  // per quarter of the run
+  int wall_avoids = 0;             // wall trials that turned away without a hit
   int tumble_events = 0;
   double min_ball_distance_m = -1.0;  // < 0: no ball
   int curriculum_stage = 0;   // ball stage reached (0-based)

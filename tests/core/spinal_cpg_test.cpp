@@ -78,19 +78,38 @@ TEST(SpinalCpg, LegsFollowTheirPhaseOffsets) {
   }
 }
 
-TEST(SpinalCpg, SteeringLeftShortensTheLeftStrideAndLengthensTheRight) {
-  CpgDrive left;
+TEST(SpinalCpg, SteeringLeftShortensTheLeftStrideAndKeepsTheRightFull) {
+  CpgDrive straight, left;
   left.steer = 0.3f;
-  SpinalCpg a, b;
+  SpinalCpg a, b, straight_cpg;
+  const float full = peak_over_cycle(straight_cpg, straight, joint_index(kFrontRight, kPitch));
   const float fl = peak_over_cycle(a, left, joint_index(kFrontLeft, kPitch));
   const float fr = peak_over_cycle(b, left, joint_index(kFrontRight, kPitch));
-  EXPECT_NEAR(fl / fr, (1.0f - 0.3f) / (1.0f + 0.3f), 0.01f);
+  // A stride longer than the full one does not turn the Freenove, so the outside stays
+  // full and the inside shortens by 2 |steer|.
+  EXPECT_NEAR(fr / full, 1.0f, 1e-4f);
+  EXPECT_NEAR(fl / fr, 1.0f - 2.0f * 0.3f, 0.01f);
 
   CpgDrive right;
   right.steer = -0.3f;
   SpinalCpg c, d;
   EXPECT_GT(peak_over_cycle(c, right, joint_index(kRearLeft, kKnee)),
             1.5f * peak_over_cycle(d, right, joint_index(kRearRight, kKnee)));
+}
+
+TEST(SpinalCpg, ABrakedGaitStillTurnsDownToPivotingOnTheInsideLegs) {
+  CpgDrive braked;
+  braked.inhibition = 0.3f;
+  braked.steer = -0.2f;  // right: the right legs are inside
+  SpinalCpg a, b;
+  const float left = peak_over_cycle(a, braked, joint_index(kRearLeft, kPitch));
+  const float right = peak_over_cycle(b, braked, joint_index(kRearRight, kPitch));
+  EXPECT_NEAR(right / left, (0.5f - 0.4f) / 0.5f, 0.01f);  // outside 0.3 + 0.2, inside 0.1
+
+  braked.steer = -0.6f;  // the inside stride would be negative: it stops at zero
+  SpinalCpg c, d;
+  EXPECT_GT(peak_over_cycle(c, braked, joint_index(kRearLeft, kPitch)), 0.1f);
+  EXPECT_EQ(peak_over_cycle(d, braked, joint_index(kRearRight, kPitch)), 0.0f);
 }
 
 TEST(SpinalCpg, SteeringIsClippedAtPointSix) {
@@ -118,6 +137,20 @@ TEST(SpinalCpg, AmplitudeMaturesFromHalfToPointEightOverFiveThousandSteps) {
   EXPECT_NEAR(cpg.amplitude(drive), 0.8f * arousal, 1e-6f);
   const float mature_knee = peak_over_cycle(cpg, drive, joint_index(kFrontLeft, kKnee));
   EXPECT_NEAR(mature_knee, 0.5f * 0.8f * arousal, 1e-3f);
+}
+
+TEST(SpinalCpg, MaturityLimitKeepsTheAmplitudeSmallAfterAFall) {
+  SpinalCpg cpg;
+  CpgDrive drive;
+  JointArray out{};
+  for (int i = 0; i < 5000; ++i) cpg.step(drive, kDt, out);  // fully matured
+  const float arousal = 0.7f + 0.6f * drive.norepinephrine;
+  drive.maturity_limit = 0.0f;  // no competence left
+  EXPECT_NEAR(cpg.amplitude(drive), 0.5f * arousal, 1e-6f);
+  drive.maturity_limit = 0.5f;
+  EXPECT_NEAR(cpg.amplitude(drive), 0.65f * arousal, 1e-5f);
+  drive.maturity_limit = 1.0f;
+  EXPECT_NEAR(cpg.amplitude(drive), 0.8f * arousal, 1e-6f);
 }
 
 TEST(SpinalCpg, NorepinephrineAndAmplitudeScaleRaiseTheAmplitude) {

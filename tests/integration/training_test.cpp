@@ -14,6 +14,9 @@ namespace {
 struct TrainingRun {
   TrainingSummary summary;
   float final_x = 0.0f;
+  float max_abs_yaw_rad = 0.0f;
+  float learnt_turn_at_25cm = 0.0f;  // the avoidance microzone's turn, probed at the end
+  float learnt_turn_at_70cm = 0.0f;
 };
 
 TrainingRun train(SceneKind scene, long steps, std::uint64_t seed, CpgKind cpg = CpgKind::kSine,
@@ -31,16 +34,19 @@ TrainingRun train(SceneKind scene, long steps, std::uint64_t seed, CpgKind cpg =
   training.steps = steps;
   training.seed = seed;
   training.drift = drift;
-  if (max_heading_error) {
-    *max_heading_error = 0.0f;
-    training.observer = [max_heading_error](long step, const Sensors& s, const MotorCommand&, const Brain&,
-                                            const MujocoBody&) {
-      if (step > 2000) *max_heading_error = std::max(*max_heading_error, std::abs(s.light_heading));
-    };
-  }
   TrainingRun run;
+  if (max_heading_error) *max_heading_error = 0.0f;
+  training.observer = [&run, max_heading_error](long step, const Sensors& s, const MotorCommand&, const Brain&,
+                                                const MujocoBody& b) {
+    run.max_abs_yaw_rad = std::max(run.max_abs_yaw_rad, std::abs(b.yaw()));
+    if (max_heading_error && step > 2000) *max_heading_error = std::max(*max_heading_error, std::abs(s.light_heading));
+  };
   run.summary = run_training(brain, body, training);
   run.final_x = body.x();
+  AvoidanceMicrozone probe = brain.avoidance();
+  run.learnt_turn_at_25cm = probe.update(0.25f, 0.0f);
+  probe = brain.avoidance();
+  run.learnt_turn_at_70cm = probe.update(0.70f, 0.0f);
   return run;
 }
 
@@ -55,10 +61,65 @@ TEST(Training, FreenoveWalksForwardOnFlatGroundWithoutFalling) {
   }
 }
 
-TEST(Training, BallSceneTracksTheDistanceToTheBall) {
-  const TrainingRun run = train(SceneKind::kBall, 1000, 1);
-  EXPECT_GT(run.summary.min_ball_distance_m, 0.0);
-  EXPECT_LT(run.summary.min_ball_distance_m, 1.6);  // starts 1.5 m away
+TEST(Training, AtTheWallTheReflexTurnsTheRobotAndTeachesTheAvoidanceMicrozone) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train(SceneKind::kWall, 5000, seed);
+    EXPECT_GT(run.max_abs_yaw_rad, 0.5f) << seed;  // turned away from the wall (> 29 degrees)
+    EXPECT_GT(run.learnt_turn_at_25cm, 0.05f) << seed;  // learnt where the reflex turned
+    EXPECT_LT(run.learnt_turn_at_70cm, 0.01f) << seed;  // not where no reflex followed
+    EXPECT_GT(run.summary.mean_correction, 0.001) << seed;  // the obstacle climbing fibres act
+    EXPECT_LT(run.summary.cpg_weight, 0.9f) << seed;
+  }
+}
+
+// A matured gait under a fallen gate's 90 % CPG weight used to topple the robot again
+// after every reset; the gait now starts small again and the robot walks on.
+TEST(Training, AfterAFallTheRobotIsResetAndWalksOnWithoutFallingAgain) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const BodyDescription d = freenove_description();
+    MujocoBody body(World::load(models_directory() / d.file, models_directory() / scene_file(SceneKind::kFlat)), d);
+    BrainConfig config;
+    config.seed = seed;
+    config.body_mass_kg = d.mass_kg;
+    config.standing_height_m = d.stand_height_m;
+    Brain brain(config);
+    TrainingConfig training;
+    training.steps = 6000;  // the gait has matured and the gate handed over
+    ASSERT_EQ(run_training(brain, body, training).falls, 0) << seed;
+
+    // Lay it on its side: rotate the free joint's quaternion 90 degrees about x.
+    const mjModel* m = body.world().model();
+    const int base = body.world().id_of(mjOBJ_BODY, d.base_body, "body");
+    double* root = body.world().data()->qpos + m->jnt_qposadr[m->body_jntadr[base]];
+    root[2] = 0.06;
+    root[3] = std::cos(0.25 * M_PI);
+    root[4] = std::sin(0.25 * M_PI);
+    root[5] = root[6] = 0.0;
+    mj_forward(m, body.world().data());
+
+    training.steps = 4000;
+    const TrainingSummary after = run_training(brain, body, training);
+    EXPECT_EQ(after.falls, 1) << seed;  // the one we caused
+    EXPECT_GE(after.resets, 1) << seed;
+    EXPECT_GT(after.upright_streak, 3000) << seed;  // standing and walking since the reset
+  }
+}
+
+TEST(Training, FreenoveReachesTheFirstBallAndMovesOnInTheCurriculum) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train(SceneKind::kBall, 12000, seed);  // the ball starts 1.5 m ahead
+    EXPECT_LT(run.summary.min_ball_distance_m, 0.5) << seed;
+    EXPECT_GE(run.summary.curriculum_stage, 1) << seed;
+    EXPECT_EQ(run.summary.falls, 0) << seed;
+  }
+}
+
+TEST(Training, FreenoveReachesALightWaypointWithoutFalling) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train(SceneKind::kLight, 12000, seed);
+    EXPECT_GE(run.summary.targets_reached, 1) << seed;
+    EXPECT_EQ(run.summary.falls, 0) << seed;
+  }
 }
 
 // The measured unit's drift (-1.5 deg/s yaw, -1.8 deg IMU roll bias): phototaxis still

@@ -147,8 +147,8 @@ TEST(FreenoveModel, UltrasonicSeesTheWallAheadAndNothingBehind) {
   MujocoBody body = freenove_in("wall.xml");
   Sensors s;
   body.read(s);
-  // Wall face at x 0.8, sensor at about x 0.091.
-  EXPECT_NEAR(s.range_m, 0.8f - 0.091f, 0.02f);
+  // Wall face at x 0.7, sensor at about x 0.091.
+  EXPECT_NEAR(s.range_m, 0.7f - 0.091f, 0.02f);
   body.reset(0.0f, 0.0f, 3.14159f);
   body.read(s);
   EXPECT_FLOAT_EQ(s.range_m, kRangeMaxM);
