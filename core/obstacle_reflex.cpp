@@ -14,7 +14,6 @@ ObstacleResponse ObstacleReflex::respond(float range_m) const {
   if (range_m < c.reverse_below_m) {
     // Too close to turn safely: back off straight.
     r.reverse = true;
-    r.reverse_speed = c.reverse_speed;
     r.amplitude = c.reverse_speed;
     return r;
   }

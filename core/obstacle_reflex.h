@@ -21,8 +21,7 @@ struct ObstacleReflexConfig {
 // What the reflex asks of the gait this step.
 struct ObstacleResponse {
   float amplitude = 1.0f;     // multiplier of the gait amplitude, [0, 1]; 1 = no inhibition
-  bool reverse = false;       // walk backwards (the gait phase runs reversed)
-  float reverse_speed = 0.0f; // the reversed gait's amplitude when reverse (= amplitude)
+  bool reverse = false;       // walk backwards (the gait phase runs reversed) at `amplitude`
   float steer = 0.0f;         // add to the steering command (> 0 turns left)
 };
 

@@ -60,8 +60,12 @@ class VorSteering {
   State state_;
 };
 
+// Brightness above which the light counts as seen, for the PID and the light memory alike
+// (one threshold, so the memory takes over exactly when the PID lets go).
+inline constexpr float kLightSeenBrightness = 0.02f;
+
 struct PhototaxisPidConfig {
-  float min_brightness = 0.02f;  // light visible above this
+  float min_brightness = kLightSeenBrightness;
   // Set point yaw* = yaw + setpoint_gain * o, o = clip(heading, +-1) * brightness.
   float setpoint_gain_rad = 31.0f * std::numbers::pi_v<float> / 180.0f;
   float offset_dead_zone = 0.05f;  // |o| below this counts as straight ahead
@@ -111,7 +115,7 @@ class PhototaxisPid {
 };
 
 struct LightMemoryConfig {
-  float min_brightness = 0.02f;  // the light counts as seen above this
+  float min_brightness = kLightSeenBrightness;
   float hold_s = 10.0f;          // control time the last direction is kept
   // Remembered direction = yaw + bearing_per_heading * heading: pi is the light's bearing
   // by the heading convention (the reference kept yaw + 31 deg * heading).

@@ -34,7 +34,6 @@ TEST(ObstacleReflex, ReversesBelowFiveCentimetresWithoutTurning) {
   const ObstacleReflex reflex;
   const ObstacleResponse r = reflex.respond(0.03f);
   EXPECT_TRUE(r.reverse);
-  EXPECT_FLOAT_EQ(r.reverse_speed, 0.6f);
   EXPECT_FLOAT_EQ(r.amplitude, 0.6f);
   EXPECT_EQ(r.steer, 0.0f);
   EXPECT_FALSE(reflex.respond(0.05f).reverse);
