@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/body_conventions.h"
+
 namespace flocke {
 
 float AvoidanceMicrozone::update(float range_m, float climbing_fibre) {
   const Config& c = config_;
   State& s = state_;
-  const bool in_range = range_m >= 0.0f && range_m < c.range_max_m;  // false for NaN
+  const bool in_range = obstacle_within(range_m, c.range_max_m);
   const float cf = std::clamp(climbing_fibre, 0.0f, 1.0f);
   float active = 0.0f, purkinje = 0.0f;
   for (int k = 0; k < kRangeCellCount; ++k) {

@@ -36,6 +36,11 @@ constexpr float side_sign(int leg) { return is_left_leg(leg) ? 1.0f : -1.0f; }
 
 // The ultrasonic sensor's "nothing in range" reading (HC-SR04 sees 2 cm to 4 m).
 inline constexpr float kRangeMaxM = 4.0f;
+// True when a sonar reading shows something nearer than `within_m`; false for "nothing in
+// range" (< 0 or >= kRangeMaxM) and for NaN, which fails both comparisons.
+constexpr bool obstacle_within(float range_m, float within_m = kRangeMaxM) {
+  return range_m >= 0.0f && range_m < within_m;
+}
 
 // What one control step of the brain sees. A body (simulated or hardware) fills it.
 struct Sensors {

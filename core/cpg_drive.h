@@ -20,7 +20,8 @@ struct CpgDrive {
   // again, so after a fall the gait starts small and matures with the competence.
   float maturity_limit = 1.0f;
   // Reflex inhibition of the output: 1 = none, 0 = legs held at the stand pose (the
-  // rhythm itself keeps running, so it resumes in phase).
+  // rhythm itself keeps running, so it resumes in phase). The sine CPG shortens its
+  // strides instead and keeps the steering difference, so at 0 it pivots on the spot.
   float inhibition = 1.0f;
   // Walk backwards: the sine and Freenove phases run the other way; Mogli lifts the foot
   // during the backward instead of the forward swing.

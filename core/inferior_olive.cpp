@@ -241,7 +241,7 @@ void InferiorOlive::obstacle(float range_m) {
   State& s = state_;
   ClimbingFibres& cf = s.climbing_fibre;
   s.obstacle_cf = 0.0f;
-  if (!(range_m >= 0.0f && range_m < kRangeMaxM)) return;  // nothing in range (or NaN)
+  if (!obstacle_within(range_m)) return;
 
   // Push much stronger than pull: equal CF would teach equal push and pull cells and
   // cancel in the push-minus-pull correction.

@@ -3,13 +3,14 @@
 
 #include <algorithm>
 
+#include "core/body_conventions.h"
+
 namespace flocke {
 
 ObstacleResponse ObstacleReflex::respond(float range_m) const {
   const Config& c = config_;
   ObstacleResponse r;
-  // NaN fails every comparison below and so also means "nothing in range".
-  if (!(range_m >= 0.0f && range_m < c.range_max_m)) return r;
+  if (!obstacle_within(range_m, c.range_max_m)) return r;
 
   if (range_m < c.reverse_below_m) {
     // Too close to turn safely: back off straight.

@@ -22,7 +22,7 @@ void encode_sensors(const Sensors& sensors, float cpg_phase_rad, InputChannels& 
   channels[kYawChannel] = std::clamp(sensors.yaw_rad * kDegPerRad / 360.0f + 0.5f, 0.0f, 1.0f);
   channels[kUprightChannel] = std::clamp(sensors.upright, 0.0f, 1.0f);
   const float d = sensors.range_m;
-  channels[kUltrasonicChannel] = (d >= 0.0f && d < kRangeMaxM) ? std::sqrt(1.0f - d / kRangeMaxM) : 0.0f;
+  channels[kUltrasonicChannel] = obstacle_within(d) ? std::sqrt(1.0f - d / kRangeMaxM) : 0.0f;
   channels[kLightBrightnessChannel] = std::clamp(sensors.light_brightness, 0.0f, 1.0f);
   const float light_heading = std::clamp(sensors.light_heading, -1.0f, 1.0f) * channels[kLightBrightnessChannel];
   channels[kLightLeftChannel] = std::max(0.0f, light_heading);

@@ -55,7 +55,8 @@ class SpinalCpg {
   // would lift the foot on the backward swing; ours lifts it on the forward swing.
   void step(const CpgDrive& drive, float dt_s, JointArray& out);
 
-  // A = (0.5 + 0.3 maturity)(0.7 + 0.6 NE) amp_scale x inhibition, for this drive now.
+  // A = (0.5 + 0.3 maturity)(0.7 + 0.6 NE) amp_scale for this drive now, maturity capped
+  // by drive.maturity_limit; the inhibition acts on the strides, not on A.
   float amplitude(const CpgDrive& drive) const;
   float phase_rad() const { return state_.phase_rad; }
 

@@ -121,9 +121,8 @@ class WallTask {
 
   Outcome update(const Sensors& s, long step, int grace_steps) {
     if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_))) return Outcome::kHit;
-    const bool seen_near = s.range_m >= 0.0f && s.range_m < kClearRangeM;
-    if (s.range_m >= 0.0f && s.range_m < kCloseRangeM) came_close_ = true;
-    clear_steps_ = came_close_ && !seen_near ? clear_steps_ + 1 : 0;
+    if (obstacle_within(s.range_m, kCloseRangeM)) came_close_ = true;
+    clear_steps_ = came_close_ && !obstacle_within(s.range_m, kClearRangeM) ? clear_steps_ + 1 : 0;
     return clear_steps_ >= kClearSteps ? Outcome::kAvoided : Outcome::kNone;
   }
   void restart() {
