@@ -5,6 +5,9 @@
 #include <cmath>
 
 namespace flocke {
+namespace {
+constexpr float kRadPerDeg = std::numbers::pi_v<float> / 180.0f;
+}  // namespace
 
 float wrap_angle(float angle_rad) {
   return std::remainder(angle_rad, 2.0f * std::numbers::pi_v<float>);
@@ -48,14 +51,14 @@ float PhototaxisPid::light_offset(const Config& c, float heading, float brightne
 float PhototaxisPid::update(float yaw_rad, float heading, float brightness, float dt_s) {
   if (!(brightness > config_.min_brightness)) return relax();
   const float o = light_offset(config_, heading, brightness);
-  return steer_to_yaw(yaw_rad + config_.setpoint_gain_rad * o, yaw_rad, dt_s);
+  return steer_to_yaw(yaw_rad + kRadPerDeg * config_.setpoint_gain_deg * o, yaw_rad, dt_s);
 }
 
 float PhototaxisPid::steer_to_yaw(float target_yaw_rad, float yaw_rad, float dt_s) {
   const Config& c = config_;
   State& s = state_;
   // Error > 0: the target yaw is counter-clockwise, to the left, so steer > 0.
-  const float e = wrap_angle(target_yaw_rad - yaw_rad);
+  const float e = wrap_angle(target_yaw_rad - yaw_rad) / kRadPerDeg;
   s.integral = std::clamp(s.integral + e * dt_s, -c.integral_limit, c.integral_limit);
   const float de = (s.has_previous && dt_s > 0.0f) ? (e - s.previous_error) / dt_s : 0.0f;
   s.previous_error = e;

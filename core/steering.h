@@ -64,22 +64,25 @@ class VorSteering {
 // (one threshold, so the memory takes over exactly when the PID lets go).
 inline constexpr float kLightSeenBrightness = 0.02f;
 
+// The PID works on the yaw error in degrees, as the reference's limits imply: an output
+// clip of 0.6 and an integral clamp of 30 would be unreachable (and Kp 0.08 inert) per
+// radian, where a 31-degree set point gives at most 0.04.
 struct PhototaxisPidConfig {
   float min_brightness = kLightSeenBrightness;
   // Set point yaw* = yaw + setpoint_gain * o, o = clip(heading, +-1) * brightness.
-  float setpoint_gain_rad = 31.0f * std::numbers::pi_v<float> / 180.0f;
+  float setpoint_gain_deg = 31.0f;
   float offset_dead_zone = 0.05f;  // |o| below this counts as straight ahead
-  float kp = 0.08f;
-  float ki = 0.005f;
-  float kd = 0.02f;
-  float integral_limit = 30.0f;  // rad s
+  float kp = 0.08f;              // per degree
+  float ki = 0.005f;             // per degree second
+  float kd = 0.02f;              // per degree per second
+  float integral_limit = 30.0f;  // degree seconds
   float output_limit = 0.6f;
   float smoothing = 0.7f;  // s <- smoothing s + (1 - smoothing) out
 };
 
 struct PhototaxisPidState {
-  float integral = 0.0f;        // of the yaw error, rad s
-  float previous_error = 0.0f;  // rad
+  float integral = 0.0f;        // of the yaw error, degree seconds
+  float previous_error = 0.0f;  // degrees
   bool has_previous = false;    // no D term on the first step towards a target
   float smoothed_steer = 0.0f;
 };

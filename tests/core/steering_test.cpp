@@ -167,11 +167,12 @@ TEST(PhototaxisPid, NoLightNoCommand) {
 }
 
 TEST(PhototaxisPid, ProportionalStepMatchesTheSetPoint) {
-  // First step: no D, integral e dt. e = 31 deg * o, o = 0.5 * 0.8.
+  // First step: no D, integral e dt. e = 31 deg * o in degrees, o = 0.1 * 0.8 (below the
+  // output clip).
   PhototaxisPid pid;
-  const float e = 31.0f * kPi / 180.0f * 0.4f;
+  const float e = 31.0f * 0.08f;
   const float out = 0.08f * e + 0.005f * e * kDt;
-  EXPECT_NEAR(pid.update(1.0f, 0.5f, 0.8f, kDt), 0.3f * out, 1e-6f);
+  EXPECT_NEAR(pid.update(1.0f, 0.1f, 0.8f, kDt), 0.3f * out, 1e-5f);
 }
 
 TEST(PhototaxisPid, IntegratorIsClamped) {
@@ -183,9 +184,7 @@ TEST(PhototaxisPid, IntegratorIsClamped) {
 }
 
 TEST(PhototaxisPid, OutputIsClipped) {
-  PhototaxisPidConfig c;
-  c.kp = 1.0f;  // the default gains cannot reach the limit without a D spike
-  PhototaxisPid pid(c);
+  PhototaxisPid pid;
   float steer = 0.0f;
   for (int i = 0; i < 200; ++i) steer = pid.steer_to_yaw(2.0f, 0.0f, kDt);
   EXPECT_NEAR(steer, 0.6f, 1e-5f);
@@ -197,14 +196,14 @@ TEST(PhototaxisPid, YawErrorTakesTheShortWayRound) {
   // Target 3.0 rad, yaw -3.0 rad: 0.28 rad clockwise, not 6 rad counter-clockwise.
   PhototaxisPid pid;
   EXPECT_LT(pid.steer_to_yaw(3.0f, -3.0f, kDt), 0.0f);
-  EXPECT_NEAR(pid.state().previous_error, 6.0f - 2.0f * kPi, 1e-5f);
+  EXPECT_NEAR(pid.state().previous_error, (6.0f - 2.0f * kPi) * 180.0f / kPi, 1e-3f);
 }
 
 TEST(PhototaxisPid, ClosedLoopTurnsTowardsTheLight) {
   for (float side : {1.0f, -1.0f}) {
     PlanarRobot robot;
     robot.target_y = 2.5f * side;
-    robot.yaw_rate_per_steer = 10.0f;  // the PID's gains are small; a nimble test plant
+    robot.yaw_rate_per_steer = 0.25f;  // the Freenove's trot: about 8 deg/s at steer 0.6
     robot.speed = 0.05f;
     PhototaxisPid pid;
     const float start = robot.heading();
