@@ -28,6 +28,7 @@ enable_testing()
 
 add_subdirectory(proto)
 add_subdirectory(core)
+add_subdirectory(storage)
 add_subdirectory(models)
 add_subdirectory(client)
 if(FLOCKE_BUILD_TESTS)

@@ -1,3 +1,7 @@
 # flocke-bench: Google Benchmark binary. It measures, it never asserts timings.
 add_executable(flocke-bench brain_step_bench.cpp)
 target_link_libraries(flocke-bench PRIVATE flocke_core benchmark::benchmark)
+
+# flocke-registry-bench: commit and checkout of brain versions (storage/).
+add_executable(flocke-registry-bench registry_bench.cpp)
+target_link_libraries(flocke-registry-bench PRIVATE flocke_storage flocke_core benchmark::benchmark benchmark::benchmark_main)

@@ -1,0 +1,151 @@
+// The brain registry: brains, their immutable content-addressed versions, and refs moved
+// only by compare-and-swap with a ref log, rollback and undo (DESIGN.md "Versions, refs
+// and sessions"). One SQLite file in WAL mode; safe for several threads (one registry
+// each) and processes at once.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "proto/brain_state.pb.h"
+#include "storage/storage_error.h"
+
+namespace flocke::storage {
+
+enum class AuthorKind { kRobot, kJob, kUser, kImport };
+std::string_view author_kind_name(AuthorKind kind);
+
+struct Author {
+  AuthorKind kind = AuthorKind::kUser;
+  std::string name;
+};
+
+struct BrainInfo {
+  std::string name;
+  std::string body;             // "freenove" | "go2" | any validated name
+  std::string topology_preset;  // "freenove-560"
+  std::string topology_fingerprint;  // 16 hex digits
+  std::int64_t created_unix_ms = 0;
+};
+
+struct VersionInfo {
+  std::string id;  // 64 hex digits: SHA-256 of the canonical content
+  std::string brain;
+  std::vector<std::string> parents;
+  Author author;
+  std::optional<std::int64_t> session;
+  std::string message;
+  std::uint64_t total_steps = 0;
+  std::uint64_t session_count = 0;
+  std::int64_t created_unix_ms = 0;
+};
+
+struct RefMove {
+  std::string ref;
+  std::string old_version;  // empty when the ref was created
+  std::string new_version;
+  std::string who;
+  std::string why;
+  std::int64_t at_unix_ms = 0;
+};
+
+struct PushOptions {
+  // The version the pushed state grew from; it must be the current head. Empty: the
+  // brain has no head yet (the first push).
+  std::string parent;
+  Author author;
+  std::string message;
+  std::optional<std::int64_t> session;
+  // If set, a push that loses the race for head is kept under this ref instead of refused.
+  std::string branch_on_conflict;
+};
+
+struct PushResult {
+  VersionInfo version;
+  std::string ref;     // "head", or the branch it was kept under
+  bool new_content = true;  // false when identical content was already stored
+};
+
+struct VerifyReport {
+  std::int64_t chunks_checked = 0;
+  std::int64_t versions_checked = 0;
+  std::vector<std::string> problems;  // one line each: what is wrong, and which versions it breaks
+  bool ok() const { return problems.empty(); }
+};
+
+struct StoreSize {
+  std::int64_t chunks = 0;
+  std::int64_t chunk_payload_bytes = 0;  // compressed chunk bytes, whole and delta
+  std::int64_t versions = 0;
+};
+
+inline constexpr std::size_t kMaxNameLength = 64;
+
+// Limits that keep one bad push from filling the disk.
+struct RegistryLimits {
+  std::uint64_t max_state_bytes = 512ull << 20;  // a go2 brain is about 0.3 MB
+};
+
+// Names of brains, refs and robots: 1-64 of [a-z0-9._-], starting with a letter or digit.
+bool is_valid_name(std::string_view name);
+
+class BrainRegistry {
+ public:
+  // Opens the store at `path`, creating it (and migrating an older schema) as needed.
+  // A store written by a newer flocke is refused with StorageError(kSchema).
+  explicit BrainRegistry(const std::filesystem::path& path, RegistryLimits limits = {});
+  ~BrainRegistry();
+  BrainRegistry(BrainRegistry&&) noexcept;
+  BrainRegistry& operator=(BrainRegistry&&) noexcept;
+
+  static int schema_version();  // the schema this binary writes
+
+  BrainInfo create_brain(std::string_view name, std::string_view body, std::string_view topology_preset,
+                         std::uint64_t topology_fingerprint);
+  BrainInfo brain(std::string_view name);
+  std::vector<BrainInfo> brains();
+
+  // Stores the state as a version of the brain (no ref moves). Identical content is one
+  // version: committing it again returns the existing one.
+  VersionInfo commit(std::string_view brain, const proto::BrainState& state, const std::vector<std::string>& parents,
+                     const Author& author, std::string_view message, std::optional<std::int64_t> session = {});
+  // commit() and a compare-and-swap of head from options.parent to the new version.
+  PushResult push(std::string_view brain, const proto::BrainState& state, const PushOptions& options);
+
+  proto::BrainState checkout(std::string_view version_id);
+  VersionInfo version(std::string_view version_id);
+  // All versions of a brain, newest first.
+  std::vector<VersionInfo> versions(std::string_view brain);
+
+  // A full id, a unique id prefix of 8+ digits, a ref name, or ref~N (N first parents back).
+  std::string resolve(std::string_view brain, std::string_view spec);
+
+  // Moves (or creates, when expected is empty) a ref iff it points to `expected`;
+  // otherwise StorageError(kConflict) naming where it actually is.
+  void move_ref(std::string_view brain, std::string_view ref, std::string_view expected, std::string_view new_version,
+                std::string_view who, std::string_view why);
+  std::optional<std::string> ref(std::string_view brain, std::string_view ref);
+  std::vector<std::pair<std::string, std::string>> refs(std::string_view brain);
+  // Moves a ref back to `target` (resolved as above); returns the version it now points to.
+  std::string rollback(std::string_view brain, std::string_view ref, std::string_view target, std::string_view who,
+                       std::string_view why);
+  // Undoes the ref's last move (a rollback included): it goes back where it was before.
+  std::string undo(std::string_view brain, std::string_view ref, std::string_view who);
+  // The ref's moves, newest first.
+  std::vector<RefMove> ref_log(std::string_view brain, std::string_view ref);
+
+  // Reads every chunk and every version's manifest and checks their hashes.
+  VerifyReport verify();
+  StoreSize size();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace flocke::storage

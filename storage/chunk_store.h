@@ -1,0 +1,67 @@
+// Content-addressed chunks: byte strings named by their SHA-256, stored zstd-compressed,
+// either whole or as the XOR delta against a base chunk (the same piece of the parent
+// version), so a version that changes 1 % of a tensor stores about 1 % new bytes. Every
+// read is verified against the hash.
+#pragma once
+
+#include <zstd.h>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "storage/database.h"
+
+namespace flocke::storage {
+
+using ChunkHash = std::array<std::uint8_t, 32>;
+
+ChunkHash sha256(std::span<const std::uint8_t> bytes);
+std::string to_hex(std::span<const std::uint8_t> bytes);
+
+// Plain chunk size: a tensor is cut into pieces of this many bytes (the last is shorter).
+inline constexpr std::size_t kChunkBytes = 16 * 1024;
+// A delta chain is at most this long, so a read decompresses at most this many pieces.
+inline constexpr int kMaxDeltaDepth = 24;
+
+struct ChunkRecord {
+  bool found = false;
+  bool is_delta = false;
+  int depth = 0;
+  std::int64_t plain_size = 0;
+  std::int64_t payload_size = 0;
+};
+
+class ChunkStore {
+ public:
+  explicit ChunkStore(Database& db);
+  ~ChunkStore();
+  ChunkStore(const ChunkStore&) = delete;
+  ChunkStore& operator=(const ChunkStore&) = delete;
+
+  // Stores `plain` unless a chunk of that hash exists. With a base (same size, chain not
+  // too deep), keeps the XOR delta when it is less than half the whole compressed chunk.
+  // Call inside a write transaction.
+  ChunkHash put(std::span<const std::uint8_t> plain, const ChunkHash* base);
+
+  // Appends the chunk's plain bytes to `out`; throws StorageError(kCorrupt) when the
+  // bytes do not hash to `hash` or cannot be decompressed, kNotFound when it is missing.
+  void get(const ChunkHash& hash, std::vector<std::uint8_t>& out);
+
+  ChunkRecord record(const ChunkHash& hash);
+  // Reads one chunk and checks its hash; false if it does not verify.
+  bool verify(const ChunkHash& hash);
+
+ private:
+  void reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& plain, int depth_left);
+  void compress(std::span<const std::uint8_t> plain, std::vector<std::uint8_t>& out);
+
+  Database& db_;
+  ZSTD_CCtx* cctx_;
+  ZSTD_DCtx* dctx_;
+  std::vector<std::uint8_t> scratch_, delta_, base_plain_;
+};
+
+}  // namespace flocke::storage

@@ -1,0 +1,145 @@
+// SQLite connection, statements and transactions.
+#include "storage/database.h"
+
+#include "storage/storage_error.h"
+
+namespace flocke::storage {
+
+std::string_view error_kind_name(StorageErrorKind kind) {
+  switch (kind) {
+    case StorageErrorKind::kInvalidArgument: return "invalid argument";
+    case StorageErrorKind::kNotFound: return "not found";
+    case StorageErrorKind::kConflict: return "conflict";
+    case StorageErrorKind::kCorrupt: return "corrupt";
+    case StorageErrorKind::kTooLarge: return "too large";
+    case StorageErrorKind::kSchema: return "schema";
+    case StorageErrorKind::kIo: return "io";
+  }
+  return "?";
+}
+
+void throw_sqlite(sqlite3* db, std::string_view what) {
+  throw StorageError(StorageErrorKind::kIo, std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "no database"));
+}
+
+Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
+  if (sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) != SQLITE_OK) {
+    throw_sqlite(db, "preparing '" + std::string(sql.substr(0, 60)) + "'");
+  }
+}
+
+Statement::~Statement() { sqlite3_finalize(stmt_); }
+
+Statement& Statement::bind(int index, std::int64_t value) {
+  if (sqlite3_bind_int64(stmt_, index, value) != SQLITE_OK) throw_sqlite(db_, "binding");
+  return *this;
+}
+Statement& Statement::bind(int index, double value) {
+  if (sqlite3_bind_double(stmt_, index, value) != SQLITE_OK) throw_sqlite(db_, "binding");
+  return *this;
+}
+Statement& Statement::bind(int index, std::string_view text) {
+  if (sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT) != SQLITE_OK) {
+    throw_sqlite(db_, "binding");
+  }
+  return *this;
+}
+Statement& Statement::bind_blob(int index, std::span<const std::uint8_t> blob) {
+  // A zero-length blob is still a blob, not NULL.
+  static const std::uint8_t empty = 0;
+  const void* data = blob.empty() ? &empty : blob.data();
+  if (sqlite3_bind_blob64(stmt_, index, data, blob.size(), SQLITE_TRANSIENT) != SQLITE_OK) throw_sqlite(db_, "binding");
+  return *this;
+}
+Statement& Statement::bind_null(int index) {
+  if (sqlite3_bind_null(stmt_, index) != SQLITE_OK) throw_sqlite(db_, "binding");
+  return *this;
+}
+
+bool Statement::step() {
+  const int rc = sqlite3_step(stmt_);
+  if (rc == SQLITE_ROW) return true;
+  if (rc == SQLITE_DONE) return false;
+  throw_sqlite(db_, "executing");
+}
+
+void Statement::run() {
+  while (step()) {
+  }
+}
+
+void Statement::reset() {
+  sqlite3_reset(stmt_);
+  sqlite3_clear_bindings(stmt_);
+}
+
+std::int64_t Statement::column_int(int column) const { return sqlite3_column_int64(stmt_, column); }
+double Statement::column_double(int column) const { return sqlite3_column_double(stmt_, column); }
+std::string Statement::column_text(int column) const {
+  const auto* text = sqlite3_column_text(stmt_, column);
+  return text ? std::string(reinterpret_cast<const char*>(text), sqlite3_column_bytes(stmt_, column)) : std::string();
+}
+std::span<const std::uint8_t> Statement::column_blob_view(int column) const {
+  const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, column));
+  const int size = sqlite3_column_bytes(stmt_, column);
+  return data ? std::span<const std::uint8_t>(data, static_cast<std::size_t>(size)) : std::span<const std::uint8_t>();
+}
+std::vector<std::uint8_t> Statement::column_blob(int column) const {
+  const auto view = column_blob_view(column);
+  return {view.begin(), view.end()};
+}
+bool Statement::column_is_null(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
+
+Database::Database(const std::filesystem::path& path, bool create) : path_(path) {
+  const int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+    const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw StorageError(StorageErrorKind::kIo, "cannot open store " + path.string() + ": " + message);
+  }
+  // Writers wait for each other rather than failing at once.
+  sqlite3_busy_timeout(db_, 10000);
+  exec("PRAGMA journal_mode=WAL");
+  // NORMAL in WAL mode: a commit survives a crash of the process (not of the OS).
+  exec("PRAGMA synchronous=NORMAL");
+  exec("PRAGMA foreign_keys=ON");
+}
+
+Database::~Database() {
+  cache_.clear();  // statements are finalised before the connection closes
+  sqlite3_close(db_);
+}
+
+Statement& Database::cached(std::string_view sql) {
+  auto it = cache_.find(std::string(sql));
+  if (it == cache_.end()) it = cache_.emplace(std::string(sql), std::make_unique<Statement>(db_, sql)).first;
+  it->second->reset();
+  return *it->second;
+}
+
+void Database::exec(std::string_view sql) {
+  char* error = nullptr;
+  if (sqlite3_exec(db_, std::string(sql).c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
+    const std::string message = error ? error : sqlite3_errmsg(db_);
+    sqlite3_free(error);
+    throw StorageError(StorageErrorKind::kIo, path_.string() + ": '" + std::string(sql.substr(0, 60)) + "': " + message);
+  }
+}
+
+ReadTransaction::ReadTransaction(Database& db) : db_(db) { db_.exec("BEGIN"); }
+
+ReadTransaction::~ReadTransaction() { sqlite3_exec(db_.handle(), "COMMIT", nullptr, nullptr, nullptr); }
+
+WriteTransaction::WriteTransaction(Database& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
+
+WriteTransaction::~WriteTransaction() {
+  if (!done_) sqlite3_exec(db_.handle(), "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+void WriteTransaction::commit() {
+  db_.exec("COMMIT");
+  done_ = true;
+}
+
+}  // namespace flocke::storage

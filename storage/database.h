@@ -1,0 +1,101 @@
+// A thin RAII layer over SQLite: one connection in WAL mode, prepared statements, and
+// write transactions that take the write lock up front (BEGIN IMMEDIATE), so two writers
+// never deadlock on a lock upgrade.
+#pragma once
+
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+namespace flocke::storage {
+
+class Statement {
+ public:
+  Statement(sqlite3* db, std::string_view sql);
+  ~Statement();
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  // Binds by 1-based index; returns *this to chain.
+  Statement& bind(int index, std::int64_t value);
+  Statement& bind(int index, double value);
+  Statement& bind(int index, std::string_view text);
+  Statement& bind_blob(int index, std::span<const std::uint8_t> blob);
+  Statement& bind_null(int index);
+
+  // True while a row is available; false when done. Throws on errors.
+  bool step();
+  // Runs a statement that returns no rows.
+  void run();
+  void reset();
+
+  std::int64_t column_int(int column) const;
+  double column_double(int column) const;
+  std::string column_text(int column) const;
+  std::vector<std::uint8_t> column_blob(int column) const;
+  std::span<const std::uint8_t> column_blob_view(int column) const;
+  bool column_is_null(int column) const;
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+class Database {
+ public:
+  // Opens (creating if asked) a store file in WAL mode with foreign keys on.
+  Database(const std::filesystem::path& path, bool create);
+  ~Database();
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  void exec(std::string_view sql);
+  Statement prepare(std::string_view sql) { return Statement(db_, sql); }
+  // A prepared statement kept for reuse, reset and unbound: for single-row lookups and
+  // inserts on hot paths (never for a query still being iterated when it is fetched again).
+  Statement& cached(std::string_view sql);
+  std::int64_t last_insert_id() const { return sqlite3_last_insert_rowid(db_); }
+  int changes() const { return sqlite3_changes(db_); }
+  const std::filesystem::path& path() const { return path_; }
+  sqlite3* handle() { return db_; }
+
+ private:
+  sqlite3* db_ = nullptr;
+  std::filesystem::path path_;
+  std::unordered_map<std::string, std::unique_ptr<Statement>> cache_;
+};
+
+// A read transaction: one consistent snapshot, one lock for many statements.
+class ReadTransaction {
+ public:
+  explicit ReadTransaction(Database& db);
+  ~ReadTransaction();
+
+ private:
+  Database& db_;
+};
+
+// A write transaction: BEGIN IMMEDIATE now, ROLLBACK unless commit() was called.
+class WriteTransaction {
+ public:
+  explicit WriteTransaction(Database& db);
+  ~WriteTransaction();
+  void commit();
+
+ private:
+  Database& db_;
+  bool done_ = false;
+};
+
+// Throws StorageError(kIo) naming what failed and SQLite's message.
+[[noreturn]] void throw_sqlite(sqlite3* db, std::string_view what);
+
+}  // namespace flocke::storage

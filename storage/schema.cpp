@@ -1,0 +1,86 @@
+// Schema migrations of the registry store.
+#include "storage/schema.h"
+
+#include <string>
+
+#include "storage/storage_error.h"
+
+namespace flocke::storage {
+namespace {
+
+// kMigrations[i] takes the schema from version i to i + 1. Never edit a landed one: add.
+constexpr const char* kMigrations[] = {
+    R"sql(
+CREATE TABLE brains (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE,
+  body TEXT NOT NULL,
+  topology_preset TEXT NOT NULL,
+  topology_fingerprint TEXT NOT NULL,
+  created_ms INTEGER NOT NULL);
+CREATE TABLE chunks (
+  hash BLOB PRIMARY KEY,
+  base BLOB REFERENCES chunks(hash),
+  depth INTEGER NOT NULL,
+  plain_size INTEGER NOT NULL,
+  payload BLOB NOT NULL) WITHOUT ROWID;
+CREATE TABLE versions (
+  id TEXT PRIMARY KEY,
+  brain_id INTEGER NOT NULL REFERENCES brains(id),
+  manifest BLOB NOT NULL,
+  manifest_size INTEGER NOT NULL,
+  author_kind TEXT NOT NULL,
+  author_name TEXT NOT NULL,
+  session_id INTEGER,
+  message TEXT NOT NULL,
+  total_steps INTEGER NOT NULL,
+  session_count INTEGER NOT NULL,
+  created_ms INTEGER NOT NULL);
+CREATE INDEX versions_by_brain ON versions(brain_id, created_ms);
+CREATE TABLE version_parents (
+  version_id TEXT NOT NULL REFERENCES versions(id),
+  position INTEGER NOT NULL,
+  parent_id TEXT NOT NULL REFERENCES versions(id),
+  PRIMARY KEY (version_id, position)) WITHOUT ROWID;
+CREATE TABLE refs (
+  brain_id INTEGER NOT NULL REFERENCES brains(id),
+  name TEXT NOT NULL,
+  version_id TEXT NOT NULL REFERENCES versions(id),
+  PRIMARY KEY (brain_id, name)) WITHOUT ROWID;
+CREATE TABLE ref_log (
+  id INTEGER PRIMARY KEY,
+  brain_id INTEGER NOT NULL REFERENCES brains(id),
+  ref TEXT NOT NULL,
+  old_version TEXT,
+  new_version TEXT NOT NULL,
+  who TEXT NOT NULL,
+  why TEXT NOT NULL,
+  at_ms INTEGER NOT NULL);
+CREATE INDEX ref_log_by_ref ON ref_log(brain_id, ref, id);
+)sql",
+};
+static_assert(std::size(kMigrations) == kSchemaVersion);
+
+int user_version(Database& db) {
+  auto q = db.prepare("PRAGMA user_version");
+  q.step();
+  return static_cast<int>(q.column_int(0));
+}
+
+}  // namespace
+
+void migrate(Database& db) {
+  if (user_version(db) == kSchemaVersion) return;
+  WriteTransaction tx(db);
+  const int found = user_version(db);  // again, now under the write lock
+  if (found > kSchemaVersion) {
+    throw StorageError(StorageErrorKind::kSchema,
+                       db.path().string() + " has schema version " + std::to_string(found) + ", this flocke reads up to " +
+                           std::to_string(kSchemaVersion) + ": upgrade flocke to open it");
+  }
+  for (int v = found; v < kSchemaVersion; ++v) db.exec(kMigrations[v]);
+  db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
+  tx.commit();
+}
+
+}  // namespace flocke::storage

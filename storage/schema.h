@@ -1,0 +1,14 @@
+// The store's schema and its migrations. PRAGMA user_version holds the schema version;
+// each migration takes it one step up inside one transaction.
+#pragma once
+
+#include "storage/database.h"
+
+namespace flocke::storage {
+
+inline constexpr int kSchemaVersion = 1;
+
+// Brings the store to kSchemaVersion; a newer store is StorageError(kSchema).
+void migrate(Database& db);
+
+}  // namespace flocke::storage

@@ -1,0 +1,200 @@
+// Brains, versions, refs, rollback and typed errors of the registry, on a real SQLite file.
+#include "storage/brain_registry.h"
+
+#include <sqlite3.h>
+
+#include "storage_fixtures.h"
+
+namespace flocke::storage {
+namespace {
+
+using testing::TempStore;
+using testing::fresh_state;
+using testing::robot;
+
+class Registry : public TempStore {
+ protected:
+  void SetUp() override {
+    TempStore::SetUp();
+    registry_.emplace(store_path());
+    state_ = fresh_state();
+    registry_->create_brain("rex", "freenove", "freenove-560", state_.topology_fingerprint());
+  }
+  BrainRegistry& reg() { return *registry_; }
+  std::string push(const proto::BrainState& s, const std::string& parent) {
+    return reg().push("rex", s, PushOptions{parent, robot(), "session", {}, {}}).version.id;
+  }
+  proto::BrainState changed(int k) {
+    proto::BrainState s = state_;
+    s.mutable_counters()->set_total_steps(1000u * static_cast<unsigned>(k + 1));
+    return s;
+  }
+
+  std::optional<BrainRegistry> registry_;
+  proto::BrainState state_;
+};
+
+void expect_kind(StorageErrorKind kind, const std::function<void()>& f) {
+  try {
+    f();
+    ADD_FAILURE() << "expected a " << error_kind_name(kind) << " error";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), kind) << e.what();
+  }
+}
+
+TEST_F(Registry, CheckoutReturnsExactlyWhatWasPushed) {
+  const std::string id = push(state_, "");
+  EXPECT_EQ(id.size(), 64u);
+  const proto::BrainState back = reg().checkout(id);
+  EXPECT_EQ(back.SerializeAsString(), state_.SerializeAsString());
+  EXPECT_EQ(reg().ref("rex", "head"), id);
+}
+
+TEST_F(Registry, TheSameContentIsOneVersion) {
+  const VersionInfo a = reg().commit("rex", state_, {}, robot(), "first");
+  const VersionInfo b = reg().commit("rex", state_, {}, robot("other"), "again");
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(reg().versions("rex").size(), 1u);
+  EXPECT_EQ(reg().version(a.id).message, "first");
+}
+
+TEST_F(Registry, VersionRecordsParentsAuthorAndCounters) {
+  const std::string first = push(state_, "");
+  proto::BrainState next = changed(1);
+  next.mutable_counters()->set_session_count(4);
+  const std::string second = reg().push("rex", next, PushOptions{first, Author{AuthorKind::kJob, "job-7"}, "trained", 12, {}}).version.id;
+  const VersionInfo v = reg().version(second);
+  EXPECT_EQ(v.parents, std::vector<std::string>{first});
+  EXPECT_EQ(v.author.kind, AuthorKind::kJob);
+  EXPECT_EQ(v.author.name, "job-7");
+  EXPECT_EQ(v.session, 12);
+  EXPECT_EQ(v.total_steps, 2000u);
+  EXPECT_EQ(v.session_count, 4u);
+}
+
+TEST_F(Registry, PushOnAStaleHeadIsAConflictNamingBothVersions) {
+  const std::string base = push(state_, "");
+  const std::string winner = push(changed(1), base);
+  try {
+    push(changed(2), base);
+    ADD_FAILURE() << "a stale push was accepted";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), StorageErrorKind::kConflict);
+    EXPECT_NE(std::string(e.what()).find(winner), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(base), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(reg().ref("rex", "head"), winner);
+  EXPECT_EQ(reg().versions("rex").size(), 2u) << "the refused push left a version behind";
+}
+
+TEST_F(Registry, ALosingPushCanBeKeptAsABranch) {
+  const std::string base = push(state_, "");
+  const std::string winner = push(changed(1), base);
+  const PushResult kept = reg().push("rex", changed(2), PushOptions{base, robot(), "offline run", {}, "dog-1-offline"});
+  EXPECT_EQ(kept.ref, "dog-1-offline");
+  EXPECT_EQ(reg().ref("rex", "head"), winner);
+  EXPECT_EQ(reg().ref("rex", "dog-1-offline"), kept.version.id);
+}
+
+TEST_F(Registry, RollbackMovesTheRefBackAndUndoRestoresIt) {
+  const std::string v1 = push(state_, "");
+  const std::string v2 = push(changed(1), v1);
+  const std::string v3 = push(changed(2), v2);
+  EXPECT_EQ(reg().rollback("rex", "head", "head~2", "ana", "walks worse"), v1);
+  EXPECT_EQ(reg().ref("rex", "head"), v1);
+  EXPECT_EQ(reg().undo("rex", "head", "ana"), v3);
+  EXPECT_EQ(reg().ref("rex", "head"), v3);
+  // To an id prefix and to a tag.
+  reg().move_ref("rex", "stable", "", v2, "ana", "best so far");
+  EXPECT_EQ(reg().rollback("rex", "head", "stable", "ana", ""), v2);
+  EXPECT_EQ(reg().rollback("rex", "head", v1.substr(0, 10), "ana", ""), v1);
+  // Nothing was copied: still three versions.
+  EXPECT_EQ(reg().versions("rex").size(), 3u);
+}
+
+TEST_F(Registry, TheRefLogSaysWhoMovedWhatWhenAndWhy) {
+  const std::string v1 = push(state_, "");
+  const std::string v2 = push(changed(1), v1);
+  reg().rollback("rex", "head", v1, "ana", "regression on the wall task");
+  const auto log = reg().ref_log("rex", "head");
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_EQ(log[0].old_version, v2);
+  EXPECT_EQ(log[0].new_version, v1);
+  EXPECT_EQ(log[0].who, "ana");
+  EXPECT_NE(log[0].why.find("regression on the wall task"), std::string::npos);
+  EXPECT_GT(log[0].at_unix_ms, 0);
+  EXPECT_EQ(log[2].old_version, "");  // the first push created head
+}
+
+TEST_F(Registry, MoveRefIsACompareAndSwap) {
+  const std::string v1 = push(state_, "");
+  const std::string v2 = push(changed(1), v1);
+  expect_kind(StorageErrorKind::kConflict, [&] { reg().move_ref("rex", "head", v1, v1, "ana", ""); });
+  expect_kind(StorageErrorKind::kConflict, [&] { reg().move_ref("rex", "head", "", v1, "ana", ""); });
+  reg().move_ref("rex", "head", v2, v1, "ana", "");
+  EXPECT_EQ(reg().ref("rex", "head"), v1);
+}
+
+TEST_F(Registry, BadInputGivesTypedErrors) {
+  const std::string v1 = push(state_, "");
+  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().create_brain("Rex!", "freenove", "freenove-560", 1); });
+  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().create_brain(std::string(65, 'a'), "freenove", "freenove-560", 1); });
+  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().create_brain("", "freenove", "freenove-560", 1); });
+  expect_kind(StorageErrorKind::kConflict, [&] { reg().create_brain("rex", "freenove", "freenove-560", 1); });
+  expect_kind(StorageErrorKind::kNotFound, [&] { reg().brain("fido"); });
+  expect_kind(StorageErrorKind::kNotFound, [&] { reg().checkout(std::string(64, 'a')); });
+  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().checkout("head"); });
+  expect_kind(StorageErrorKind::kNotFound, [&] { reg().resolve("rex", "nightly"); });
+  expect_kind(StorageErrorKind::kNotFound, [&] { reg().resolve("rex", "head~5"); });
+  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().resolve("rex", "head~x"); });
+  expect_kind(StorageErrorKind::kNotFound, [&] { reg().move_ref("rex", "stable", "", std::string(64, 'b'), "ana", ""); });
+  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().move_ref("rex", "no spaces", "", v1, "ana", ""); });
+  // A state of another topology, and an empty one.
+  const proto::BrainState small = fresh_state("freenove-232");
+  expect_kind(StorageErrorKind::kInvalidArgument, [&] { push(small, v1); });
+  proto::BrainState empty = state_;
+  empty.clear_tensors();
+  expect_kind(StorageErrorKind::kInvalidArgument, [&] { push(empty, v1); });
+  EXPECT_EQ(reg().ref("rex", "head"), v1) << "a refused push moved head";
+}
+
+TEST_F(Registry, OversizedContentIsRefused) {
+  registry_.reset();
+  registry_.emplace(store_path(), RegistryLimits{.max_state_bytes = 1u << 20});
+  proto::BrainState big = state_;
+  auto* t = big.add_tensors();
+  t->set_name("huge");
+  t->mutable_floats()->Resize((1 << 20) / sizeof(float) + 1, 0.5f);
+  expect_kind(StorageErrorKind::kTooLarge, [&] { push(big, ""); });
+  EXPECT_EQ(reg().versions("rex").size(), 0u);
+  push(state_, "");  // under the limit
+}
+
+TEST_F(Registry, AStoreFromANewerFlockeIsRefusedWithAClearError) {
+  registry_.reset();
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(store_path().c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  try {
+    BrainRegistry newer(store_path());
+    ADD_FAILURE() << "opened a schema-99 store";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), StorageErrorKind::kSchema);
+    EXPECT_NE(std::string(e.what()).find("99"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("upgrade"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(Registry, ReopeningTheStoreKeepsEverything) {
+  const std::string v1 = push(state_, "");
+  registry_.reset();
+  registry_.emplace(store_path());
+  EXPECT_EQ(reg().ref("rex", "head"), v1);
+  EXPECT_EQ(reg().checkout(v1).SerializeAsString(), state_.SerializeAsString());
+  EXPECT_EQ(reg().brain("rex").topology_preset, "freenove-560");
+}
+
+}  // namespace
+}  // namespace flocke::storage

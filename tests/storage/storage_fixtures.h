@@ -1,0 +1,78 @@
+// Shared test helpers: a temporary store file, real brain states and a plastic-weight
+// perturbation like a short learning session's.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "core/brain.h"
+#include "core/brain_state.h"
+#include "storage/brain_registry.h"
+
+namespace flocke::storage::testing {
+
+// A fresh directory per test, removed afterwards.
+class TempStore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("flocke-storage-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path store_path() const { return dir_ / "registry.db"; }
+
+  std::filesystem::path dir_;
+};
+
+inline proto::BrainState fresh_state(const std::string& preset = "freenove-560", std::uint64_t seed = 1) {
+  BrainConfig config;
+  config.preset = preset;
+  config.seed = seed;
+  Brain brain(config);
+  return save_brain_state(brain);
+}
+
+inline std::uint64_t fingerprint_of(const proto::BrainState& state) { return state.topology_fingerprint(); }
+
+inline proto::Tensor* tensor(proto::BrainState& state, const std::string& name) {
+  for (auto& t : *state.mutable_tensors()) {
+    if (t.name() == name) return &t;
+  }
+  ADD_FAILURE() << "no tensor " << name;
+  return nullptr;
+}
+
+// Indices of the plastic synapses in "topology.weight" (the wiring depends on the seed).
+inline std::vector<std::uint32_t> plastic_synapses(const std::string& preset, std::uint64_t seed) {
+  BrainConfig config;
+  config.preset = preset;
+  config.seed = seed;
+  Brain brain(config);
+  return brain.network().plastic_synapses();
+}
+
+// Changes `fraction` of the plastic weights by a small step, as a learning session does.
+inline void perturb_plastic_weights(proto::BrainState& state, const std::vector<std::uint32_t>& plastic, double fraction,
+                                    std::mt19937& rng) {
+  auto* weights = tensor(state, "topology.weight")->mutable_floats();
+  std::uniform_int_distribution<std::size_t> pick(0, plastic.size() - 1);
+  std::uniform_real_distribution<float> step(-0.01f, 0.01f);
+  const auto n = static_cast<std::size_t>(fraction * static_cast<double>(plastic.size()) + 0.5);
+  for (std::size_t i = 0; i < n; ++i) {
+    float& w = weights->at(static_cast<int>(plastic[pick(rng)]));
+    w += step(rng);
+  }
+  auto* counters = state.mutable_counters();
+  counters->set_total_steps(counters->total_steps() + 3000);
+  counters->set_session_count(counters->session_count() + 1);
+}
+
+inline Author robot(const std::string& name = "dog-1") { return Author{AuthorKind::kRobot, name}; }
+
+}  // namespace flocke::storage::testing
