@@ -1,12 +1,15 @@
 // The brain registry over SQLite: brains, versions, refs, the ref log.
 #include "storage/brain_registry.h"
 
+#include <bit>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <unordered_map>
 
 #include "storage/chunk_store.h"
 #include "storage/database.h"
+#include "storage/lookups.h"
 #include "storage/manifest.h"
 #include "storage/schema.h"
 
@@ -94,18 +97,21 @@ bool is_valid_name(std::string_view name) {
 }
 
 struct BrainRegistry::Impl {
-  Impl(const std::filesystem::path& path, RegistryLimits limits) : db(path, true), chunks(db), limits(limits) { migrate(db); }
+  Impl(const std::filesystem::path& path, RegistryLimits limits)
+      : db(path, true), chunks(db), limits(limits), sessions(db), jobs(db), accounts(db) {
+    migrate(db);
+  }
 
   Database db;
   ChunkStore chunks;
   RegistryLimits limits;
+  SessionLog sessions;
+  JobQueue jobs;
+  Accounts accounts;
 
   std::int64_t brain_id(std::string_view name) {
     require_name("brain", name);
-    auto q = db.prepare("SELECT id FROM brains WHERE name = ?");
-    q.bind(1, name);
-    if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no brain named " + in_quotes(name));
-    return q.column_int(0);
+    return brain_id_by_name(db, name);
   }
 
   BrainInfo brain_info(Statement& q) {
@@ -118,14 +124,14 @@ struct BrainRegistry::Impl {
     std::vector<ChunkHash> chunk_list;
   };
   StoredManifest load_manifest(std::string_view id) {
-    auto& q = db.cached("SELECT v.manifest, b.name FROM versions v JOIN brains b ON b.id = v.brain_id WHERE v.id = ?");
-    q.bind(1, id);
-    if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
+    auto q = db.cached("SELECT v.manifest, b.name FROM versions v JOIN brains b ON b.id = v.brain_id WHERE v.id = ?");
+    q->bind(1, id);
+    if (!q->step()) throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
     StoredManifest stored;
-    const std::string brain = q.column_text(1);
+    const std::string brain = q->column_text(1);
     std::vector<std::uint8_t> bytes;
     try {
-      stored.chunk_list = hashes_from_blob(q.column_blob_view(0));
+      stored.chunk_list = hashes_from_blob(q->column_blob_view(0));
       for (const ChunkHash& h : stored.chunk_list) chunks.get(h, bytes);
       if (version_id(brain, bytes) != id) throw StorageError(StorageErrorKind::kCorrupt, "manifest does not match the id");
       stored.manifest = decode_manifest(bytes);
@@ -156,17 +162,12 @@ struct BrainRegistry::Impl {
     return q.step() ? q.column_text(0) : std::string();
   }
 
-  void require_version_of(std::int64_t brain, std::string_view brain_name, std::string_view id) {
-    auto q = db.prepare("SELECT 1 FROM versions WHERE id = ? AND brain_id = ?");
-    q.bind(1, id).bind(2, brain);
-    if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "brain " + in_quotes(brain_name) + " has no version " + std::string(id));
-  }
 
   // Inside a write transaction.
   void move_ref_locked(std::int64_t brain, std::string_view brain_name, std::string_view ref, std::string_view expected,
                        std::string_view target, std::string_view who, std::string_view why) {
     require_name("ref", ref);
-    require_version_of(brain, brain_name, target);
+    require_version_of(db, brain, brain_name, target);
     const auto current = ref_target(brain, ref);
     if (current.value_or("") != expected) {
       throw StorageError(StorageErrorKind::kConflict,
@@ -214,7 +215,7 @@ struct BrainRegistry::Impl {
                                                           std::to_string(limits.max_state_bytes));
     }
     if (state.tensors_size() == 0) throw StorageError(StorageErrorKind::kInvalidArgument, "state has no tensors");
-    for (const std::string& p : parents) require_version_of(brain, brain_name, p);
+    for (const std::string& p : parents) require_version_of(db, brain, brain_name, p);
 
     // The first parent's pieces are the delta bases.
     std::unordered_map<std::string, const TensorEntry*> base_tensors;
@@ -537,6 +538,118 @@ VerifyReport BrainRegistry::verify() {
       report.problems.push_back(e.what());
     }
   }
+  return report;
+}
+
+SessionLog& BrainRegistry::sessions() { return impl_->sessions; }
+JobQueue& BrainRegistry::jobs() { return impl_->jobs; }
+Accounts& BrainRegistry::accounts() { return impl_->accounts; }
+
+std::vector<TensorDiff> BrainRegistry::diff(std::string_view from_version, std::string_view to_version) {
+  const proto::BrainState a = checkout(from_version);
+  const proto::BrainState b = checkout(to_version);
+  std::unordered_map<std::string, const proto::Tensor*> before;
+  for (const proto::Tensor& t : a.tensors()) before[t.name()] = &t;
+  std::vector<TensorDiff> out;
+  for (const proto::Tensor& t : b.tensors()) {
+    TensorDiff d{t.name(), tensor_count(t), 0, 0.0, 0.0};
+    const auto it = before.find(t.name());
+    const proto::Tensor* old = it == before.end() ? nullptr : it->second;
+    if (!old || tensor_type(*old) != tensor_type(t) || tensor_count(*old) != d.count) {
+      d.changed = d.count;
+      out.push_back(d);
+      continue;
+    }
+    double sum = 0.0;
+    const auto account = [&](double delta) {
+      if (delta == 0.0) return;
+      ++d.changed;
+      sum += std::fabs(delta);
+      d.max_abs_delta = std::max(d.max_abs_delta, std::fabs(delta));
+    };
+    for (int i = 0; i < t.floats_size(); ++i) {
+      // NaN-safe: a changed bit pattern counts as a change.
+      if (std::bit_cast<std::uint32_t>(t.floats(i)) != std::bit_cast<std::uint32_t>(old->floats(i))) {
+        const double delta = static_cast<double>(t.floats(i)) - old->floats(i);
+        account(delta == 0.0 || !std::isfinite(delta) ? 1.0 : delta);
+      }
+    }
+    for (int i = 0; i < t.ints_size(); ++i) account(static_cast<double>(t.ints(i) - old->ints(i)));
+    for (int i = 0; i < t.words_size(); ++i) account(t.words(i) == old->words(i) ? 0.0 : 1.0);
+    d.mean_abs_delta = d.changed ? sum / static_cast<double>(d.changed) : 0.0;
+    out.push_back(d);
+  }
+  return out;
+}
+
+RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
+  Database& db = impl_->db;
+  RetentionReport report;
+  const StoreSize before = size();
+  WriteTransaction tx(db);
+  db.exec("CREATE TEMP TABLE IF NOT EXISTS keep_versions (id TEXT PRIMARY KEY)");
+  db.exec("CREATE TEMP TABLE IF NOT EXISTS keep_chunks (hash BLOB PRIMARY KEY)");
+  db.exec("DELETE FROM keep_versions");
+  db.exec("DELETE FROM keep_chunks");
+  // The roots: refs, sessions, jobs, and anything young; then all their ancestors.
+  db.exec("INSERT OR IGNORE INTO keep_versions SELECT version_id FROM refs");
+  db.exec("INSERT OR IGNORE INTO keep_versions SELECT start_version FROM sessions WHERE start_version IS NOT NULL AND status = 'live'");
+  if (policy.keep_ended_session_versions) {
+    db.exec("INSERT OR IGNORE INTO keep_versions SELECT start_version FROM sessions WHERE start_version IS NOT NULL");
+    db.exec("INSERT OR IGNORE INTO keep_versions SELECT end_version FROM sessions WHERE end_version IS NOT NULL");
+  }
+  db.exec("INSERT OR IGNORE INTO keep_versions SELECT base_version FROM jobs WHERE base_version IS NOT NULL");
+  db.exec("INSERT OR IGNORE INTO keep_versions SELECT result_version FROM jobs WHERE result_version IS NOT NULL");
+  {
+    auto young = db.prepare("INSERT OR IGNORE INTO keep_versions SELECT id FROM versions WHERE created_ms >= ?");
+    young.bind(1, now_ms() - policy.min_age.count()).run();
+  }
+  db.exec(
+      "INSERT OR IGNORE INTO keep_versions WITH RECURSIVE up(id) AS (SELECT id FROM keep_versions UNION "
+      "SELECT p.parent_id FROM version_parents p JOIN up ON p.version_id = up.id) SELECT id FROM up");
+  {
+    auto n = db.prepare("SELECT count(*) FROM versions WHERE id NOT IN (SELECT id FROM keep_versions)");
+    n.step();
+    report.versions_removed = n.column_int(0);
+  }
+  if (!policy.keep_ended_session_versions) {
+    db.exec("UPDATE sessions SET start_version = NULL WHERE start_version NOT IN (SELECT id FROM keep_versions)");
+    db.exec("UPDATE sessions SET end_version = NULL WHERE end_version NOT IN (SELECT id FROM keep_versions)");
+  }
+  db.exec("DELETE FROM version_parents WHERE version_id NOT IN (SELECT id FROM keep_versions)");
+  db.exec("DELETE FROM versions WHERE id NOT IN (SELECT id FROM keep_versions)");
+
+  // Every chunk a remaining version reads: its manifest's and its tensors', with their
+  // delta bases.
+  std::vector<std::string> kept;
+  {
+    auto q = db.prepare("SELECT id FROM versions");
+    while (q.step()) kept.push_back(q.column_text(0));
+  }
+  {
+    auto add = db.prepare("INSERT OR IGNORE INTO keep_chunks (hash) VALUES (?)");
+    for (const std::string& id : kept) {
+      const auto stored = impl_->load_manifest(id);
+      for (const ChunkHash& h : stored.chunk_list) {
+        add.reset();
+        add.bind_blob(1, h).run();
+      }
+      for (const TensorEntry& t : stored.manifest.tensors) {
+        for (const ChunkHash& h : t.chunks) {
+          add.reset();
+          add.bind_blob(1, h).run();
+        }
+      }
+    }
+  }
+  db.exec(
+      "INSERT OR IGNORE INTO keep_chunks WITH RECURSIVE down(hash) AS (SELECT hash FROM keep_chunks UNION "
+      "SELECT c.base FROM chunks c JOIN down ON c.hash = down.hash WHERE c.base IS NOT NULL) SELECT hash FROM down");
+  db.exec("DELETE FROM chunks WHERE hash NOT IN (SELECT hash FROM keep_chunks)");
+  tx.commit();
+  const StoreSize after = size();
+  report.chunks_removed = before.chunks - after.chunks;
+  report.bytes_freed = before.chunk_payload_bytes - after.chunk_payload_bytes;
   return report;
 }
 

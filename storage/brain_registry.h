@@ -4,6 +4,7 @@
 // each) and processes at once.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -13,6 +14,9 @@
 #include <vector>
 
 #include "proto/brain_state.pb.h"
+#include "storage/accounts.h"
+#include "storage/job_queue.h"
+#include "storage/session_log.h"
 #include "storage/storage_error.h"
 
 namespace flocke::storage {
@@ -86,6 +90,27 @@ struct StoreSize {
 
 inline constexpr std::size_t kMaxNameLength = 64;
 
+struct TensorDiff {
+  std::string name;
+  std::uint64_t count = 0;    // values in the newer version
+  std::uint64_t changed = 0;  // values that differ (all of them if the shapes differ)
+  double mean_abs_delta = 0;  // over the changed values (numeric tensors of equal shape)
+  double max_abs_delta = 0;
+};
+
+struct RetentionPolicy {
+  // Unreachable versions younger than this are kept (a push may still be on its way).
+  std::chrono::milliseconds min_age{std::chrono::hours(24 * 30)};
+  // Keep the start and end versions of ended and aborted sessions too.
+  bool keep_ended_session_versions = true;
+};
+
+struct RetentionReport {
+  std::int64_t versions_removed = 0;
+  std::int64_t chunks_removed = 0;
+  std::int64_t bytes_freed = 0;  // compressed chunk bytes
+};
+
 // Limits that keep one bad push from filling the disk.
 struct RegistryLimits {
   std::uint64_t max_state_bytes = 512ull << 20;  // a go2 brain is about 0.3 MB
@@ -139,9 +164,20 @@ class BrainRegistry {
   // The ref's moves, newest first.
   std::vector<RefMove> ref_log(std::string_view brain, std::string_view ref);
 
+  // Per tensor: how many values differ between two versions, and by how much.
+  std::vector<TensorDiff> diff(std::string_view from_version, std::string_view to_version);
+
+  // Removes versions no ref, session or job can reach and that are older than the
+  // policy's age, then every chunk no remaining version needs.
+  RetentionReport apply_retention(const RetentionPolicy& policy);
+
   // Reads every chunk and every version's manifest and checks their hashes.
   VerifyReport verify();
   StoreSize size();
+
+  SessionLog& sessions();
+  JobQueue& jobs();
+  Accounts& accounts();
 
  private:
   struct Impl;

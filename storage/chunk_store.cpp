@@ -46,15 +46,15 @@ void ChunkStore::compress(std::span<const std::uint8_t> plain, std::vector<std::
 }
 
 ChunkRecord ChunkStore::record(const ChunkHash& hash) {
-  auto& q = db_.cached("SELECT base IS NOT NULL, depth, plain_size, length(payload) FROM chunks WHERE hash = ?");
-  q.bind_blob(1, hash);
+  auto q = db_.cached("SELECT base IS NOT NULL, depth, plain_size, length(payload) FROM chunks WHERE hash = ?");
+  q->bind_blob(1, hash);
   ChunkRecord r;
-  if (!q.step()) return r;
+  if (!q->step()) return r;
   r.found = true;
-  r.is_delta = q.column_int(0) != 0;
-  r.depth = static_cast<int>(q.column_int(1));
-  r.plain_size = q.column_int(2);
-  r.payload_size = q.column_int(3);
+  r.is_delta = q->column_int(0) != 0;
+  r.depth = static_cast<int>(q->column_int(1));
+  r.plain_size = q->column_int(2);
+  r.payload_size = q->column_int(3);
   return r;
 }
 
@@ -80,31 +80,31 @@ ChunkHash ChunkStore::put(std::span<const std::uint8_t> plain, const ChunkHash* 
       }
     }
   }
-  auto& insert = db_.cached("INSERT INTO chunks (hash, base, depth, plain_size, payload) VALUES (?, ?, ?, ?, ?)");
-  insert.bind_blob(1, hash);
+  auto insert = db_.cached("INSERT INTO chunks (hash, base, depth, plain_size, payload) VALUES (?, ?, ?, ?, ?)");
+  insert->bind_blob(1, hash);
   if (delta_base) {
-    insert.bind_blob(2, *delta_base);
+    insert->bind_blob(2, *delta_base);
   } else {
-    insert.bind_null(2);
+    insert->bind_null(2);
   }
-  insert.bind(3, static_cast<std::int64_t>(depth)).bind(4, static_cast<std::int64_t>(plain.size())).bind_blob(5, *payload);
-  insert.run();
+  insert->bind(3, static_cast<std::int64_t>(depth)).bind(4, static_cast<std::int64_t>(plain.size())).bind_blob(5, *payload);
+  insert->run();
   return hash;
 }
 
 void ChunkStore::reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& plain, int depth_left) {
-  auto& q = db_.cached("SELECT base, plain_size, payload FROM chunks WHERE hash = ?");
-  q.bind_blob(1, hash);
-  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "chunk " + to_hex(hash) + " is missing");
-  const bool is_delta = !q.column_is_null(0);
-  const auto plain_size = static_cast<std::size_t>(q.column_int(1));
+  auto q = db_.cached("SELECT base, plain_size, payload FROM chunks WHERE hash = ?");
+  q->bind_blob(1, hash);
+  if (!q->step()) throw StorageError(StorageErrorKind::kNotFound, "chunk " + to_hex(hash) + " is missing");
+  const bool is_delta = !q->column_is_null(0);
+  const auto plain_size = static_cast<std::size_t>(q->column_int(1));
   if (is_delta) {
     if (depth_left <= 0) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": delta chain too long");
-    const auto base_blob = q.column_blob_view(0);
+    const auto base_blob = q->column_blob_view(0);
     ChunkHash base{};
     if (base_blob.size() != base.size()) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": bad base");
     std::copy(base_blob.begin(), base_blob.end(), base.begin());
-    const auto payload = q.column_blob(2);
+    const auto payload = q->column_blob(2);
     reconstruct(base, plain, depth_left - 1);
     if (plain.size() != plain_size) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": base size differs");
     delta_.resize(plain_size);
@@ -113,7 +113,7 @@ void ChunkStore::reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& p
     for (std::size_t i = 0; i < plain_size; ++i) plain[i] ^= delta_[i];
     return;
   }
-  const auto payload = q.column_blob_view(2);
+  const auto payload = q->column_blob_view(2);
   plain.resize(plain_size);
   const std::size_t n = ZSTD_decompressDCtx(dctx_, plain.data(), plain.size(), payload.data(), payload.size());
   if (ZSTD_isError(n) || n != plain_size) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": payload does not decompress");

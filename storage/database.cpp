@@ -111,11 +111,11 @@ Database::~Database() {
   sqlite3_close(db_);
 }
 
-Statement& Database::cached(std::string_view sql) {
+Database::CachedStatement Database::cached(std::string_view sql) {
   auto it = cache_.find(std::string(sql));
   if (it == cache_.end()) it = cache_.emplace(std::string(sql), std::make_unique<Statement>(db_, sql)).first;
   it->second->reset();
-  return *it->second;
+  return CachedStatement(*it->second);
 }
 
 void Database::exec(std::string_view sql) {

@@ -59,9 +59,22 @@ class Database {
 
   void exec(std::string_view sql);
   Statement prepare(std::string_view sql) { return Statement(db_, sql); }
-  // A prepared statement kept for reuse, reset and unbound: for single-row lookups and
-  // inserts on hot paths (never for a query still being iterated when it is fetched again).
-  Statement& cached(std::string_view sql);
+  // A prepared statement kept for reuse: for single-row lookups and inserts on hot paths
+  // (never for a query still being iterated when it is fetched again). It is reset when
+  // the returned handle goes, so it holds no read snapshot open.
+  class CachedStatement {
+   public:
+    explicit CachedStatement(Statement& statement) : statement_(statement) {}
+    ~CachedStatement() { statement_.reset(); }
+    CachedStatement(const CachedStatement&) = delete;
+    CachedStatement& operator=(const CachedStatement&) = delete;
+    Statement* operator->() { return &statement_; }
+    Statement& operator*() { return statement_; }
+
+   private:
+    Statement& statement_;
+  };
+  CachedStatement cached(std::string_view sql);
   std::int64_t last_insert_id() const { return sqlite3_last_insert_rowid(db_); }
   int changes() const { return sqlite3_changes(db_); }
   const std::filesystem::path& path() const { return path_; }

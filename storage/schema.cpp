@@ -58,6 +58,52 @@ CREATE TABLE ref_log (
   at_ms INTEGER NOT NULL);
 CREATE INDEX ref_log_by_ref ON ref_log(brain_id, ref, id);
 )sql",
+    // 1 -> 2: sessions and their frames, robots and users, the job queue.
+    R"sql(
+CREATE TABLE sessions (
+  id INTEGER PRIMARY KEY,
+  brain_id INTEGER NOT NULL REFERENCES brains(id),
+  robot TEXT NOT NULL,
+  kind TEXT NOT NULL CHECK (kind IN ('sim', 'hardware')),
+  start_version TEXT REFERENCES versions(id),
+  end_version TEXT REFERENCES versions(id),
+  status TEXT NOT NULL CHECK (status IN ('live', 'ended', 'aborted')),
+  started_ms INTEGER NOT NULL,
+  ended_ms INTEGER,
+  summary TEXT NOT NULL);
+CREATE INDEX sessions_by_brain ON sessions(brain_id, id);
+CREATE TABLE frame_batches (
+  session_id INTEGER NOT NULL REFERENCES sessions(id),
+  first_sequence INTEGER NOT NULL,
+  last_sequence INTEGER NOT NULL,
+  frame_count INTEGER NOT NULL,
+  first_time_s REAL NOT NULL,
+  last_time_s REAL NOT NULL,
+  hash BLOB NOT NULL,
+  payload BLOB NOT NULL,
+  PRIMARY KEY (session_id, first_sequence)) WITHOUT ROWID;
+CREATE TABLE principals (
+  name TEXT PRIMARY KEY,
+  kind TEXT NOT NULL CHECK (kind IN ('robot', 'user')),
+  role TEXT NOT NULL CHECK (role IN ('admin', 'robot', 'viewer')),
+  token_hash BLOB NOT NULL UNIQUE,
+  created_ms INTEGER NOT NULL) WITHOUT ROWID;
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY,
+  brain_id INTEGER NOT NULL REFERENCES brains(id),
+  spec TEXT NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+  progress REAL NOT NULL DEFAULT 0,
+  base_version TEXT REFERENCES versions(id),
+  result_version TEXT REFERENCES versions(id),
+  error TEXT NOT NULL DEFAULT '',
+  worker TEXT NOT NULL DEFAULT '',
+  lease_expires_ms INTEGER NOT NULL DEFAULT 0,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  created_ms INTEGER NOT NULL,
+  updated_ms INTEGER NOT NULL);
+CREATE INDEX jobs_by_status ON jobs(status, id);
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 

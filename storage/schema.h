@@ -6,7 +6,7 @@
 
 namespace flocke::storage {
 
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 
 // Brings the store to kSchemaVersion; a newer store is StorageError(kSchema).
 void migrate(Database& db);

@@ -9,6 +9,8 @@
 
 #include "core/brain.h"
 #include "core/brain_state.h"
+#include "core/synthetic_body.h"
+#include "core/telemetry_frame.h"
 #include "storage/brain_registry.h"
 
 namespace flocke {
@@ -75,6 +77,74 @@ void BM_Checkout(benchmark::State& bench, const std::string& preset) {
   for (auto _ : bench) benchmark::DoNotOptimize(f.registry->checkout(f.head));
 }
 
+// Telemetry as a robot streams it: freenove-560 on the synthetic body at 50 Hz.
+const std::vector<proto::Frame>& telemetry_hour() {
+  static const std::vector<proto::Frame> frames = [] {
+    std::vector<proto::Frame> out(180'000);  // one hour at 50 Hz
+    Brain brain(BrainConfig{});
+    SyntheticBody body(3);
+    MotorCommand command;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const Sensors sensors = body.sensors();
+      brain.step(sensors, command);
+      body.apply(command);
+      fill_frame(i, 0.02 * static_cast<double>(i), sensors, command, brain.report(), out[i]);
+    }
+    return out;
+  }();
+  return frames;
+}
+
+// Frames per second into one store, in batches of `range(0)` frames (50 = one second of
+// a robot's 50 Hz telemetry per batch, as flocke-robot sends them).
+void BM_FrameIngest(benchmark::State& bench) {
+  RegistryFixture f("freenove-560");
+  const auto& frames = telemetry_hour();
+  const auto batch_frames = static_cast<std::size_t>(bench.range(0));
+  auto& log = f.registry->sessions();
+  const std::int64_t session = log.start("rex", "dog", storage::SessionKind::kHardware, f.head);
+  proto::FrameBatch batch;
+  std::size_t at = 0;
+  for (auto _ : bench) {
+    bench.PauseTiming();
+    batch.Clear();
+    batch.set_first_sequence(at);
+    for (std::size_t k = 0; k < batch_frames; ++k) {
+      proto::Frame* frame = batch.add_frames();
+      *frame = frames[(at + k) % frames.size()];
+      frame->set_sequence(at + k);
+    }
+    bench.ResumeTiming();
+    log.append(session, batch);
+    at += batch_frames;
+  }
+  bench.SetItemsProcessed(static_cast<std::int64_t>(at));
+}
+
+// The store one robot's hour of 50 Hz telemetry takes, in one-second batches.
+void BM_StoreSizePerHour(benchmark::State& bench) {
+  const auto& frames = telemetry_hour();
+  for (auto _ : bench) {
+    RegistryFixture f("freenove-560");
+    auto& log = f.registry->sessions();
+    const std::int64_t session = log.start("rex", "dog", storage::SessionKind::kHardware, f.head);
+    proto::FrameBatch batch;
+    for (std::size_t at = 0; at < frames.size(); at += 50) {
+      batch.Clear();
+      batch.set_first_sequence(at);
+      for (std::size_t k = 0; k < 50; ++k) *batch.add_frames() = frames[at + k];
+      log.append(session, batch);
+    }
+    const auto info = log.info(session);
+    f.registry.reset();  // checkpoints the WAL into the file
+    bench.counters["frame_MB_per_hour"] = static_cast<double>(info.stored_bytes) / 1e6;
+    bench.counters["file_MB_per_hour"] = static_cast<double>(std::filesystem::file_size(f.dir / "registry.db")) / 1e6;
+    bench.counters["bytes_per_frame"] = static_cast<double>(info.stored_bytes) / static_cast<double>(info.frame_count);
+  }
+}
+
+BENCHMARK(BM_FrameIngest)->Arg(50)->Arg(500)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StoreSizePerHour)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Commit, freenove_560, std::string("freenove-560"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Commit, go2, std::string("go2"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Checkout, freenove_560, std::string("freenove-560"))->Unit(benchmark::kMillisecond);

@@ -187,6 +187,35 @@ TEST_F(Registry, AStoreFromANewerFlockeIsRefusedWithAClearError) {
   }
 }
 
+TEST_F(Registry, AnotherConnectionsWritesAreSeenAtOnceAndTheWalStaysSmall) {
+  const std::string v1 = push(state_, "");
+  BrainRegistry other(store_path());
+  std::string head = v1;
+  for (int i = 0; i < 200; ++i) {
+    EXPECT_EQ(reg().checkout(head).counters().total_steps(), i == 0 ? 0u : 1000u * static_cast<unsigned>(i));
+    head = other.push("rex", changed(i), PushOptions{head, robot(), "", {}, {}}).version.id;
+    ASSERT_EQ(reg().ref("rex", "head"), head) << "push " << i;
+  }
+  // No reader holds a snapshot open, so checkpoints keep the write-ahead log bounded.
+  EXPECT_LT(std::filesystem::file_size(store_path().string() + "-wal"), 8u << 20);
+}
+
+TEST_F(Registry, AStoreOfTheFirstSchemaIsMigratedAndKeepsItsBrains) {
+  const std::string v1 = push(state_, "");
+  registry_.reset();
+  // Make it a schema-1 store again: no sessions, principals or jobs.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(store_path().c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "DROP TABLE frame_batches; DROP TABLE sessions; DROP TABLE principals; DROP TABLE jobs; "
+                             "PRAGMA user_version = 1", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  registry_.emplace(store_path());
+  EXPECT_EQ(reg().ref("rex", "head"), v1);
+  const auto session = reg().sessions().start("rex", "dog-1", SessionKind::kSim, v1);
+  EXPECT_EQ(reg().sessions().info(session).start_version, v1);
+  EXPECT_EQ(BrainRegistry::schema_version(), 2);
+}
+
 TEST_F(Registry, ReopeningTheStoreKeepsEverything) {
   const std::string v1 = push(state_, "");
   registry_.reset();

@@ -75,4 +75,50 @@ inline void perturb_plastic_weights(proto::BrainState& state, const std::vector<
 
 inline Author robot(const std::string& name = "dog-1") { return Author{AuthorKind::kRobot, name}; }
 
+// A store with one freenove-560 brain "rex" whose head is a fresh state (`first_`).
+class StoreWithBrain : public TempStore {
+ protected:
+  void SetUp() override {
+    TempStore::SetUp();
+    reg_.emplace(store_path());
+    state_ = fresh_state();
+    reg_->create_brain("rex", "freenove", "freenove-560", state_.topology_fingerprint());
+    first_ = reg_->push("rex", state_, PushOptions{"", robot(), "fresh", {}, {}}).version.id;
+  }
+
+  std::optional<BrainRegistry> reg_;
+  proto::BrainState state_;
+  std::string first_;
+};
+
+}  // namespace flocke::storage::testing
+
+#include "core/synthetic_body.h"
+#include "core/telemetry_frame.h"
+#include "proto/frame.pb.h"
+
+namespace flocke::storage::testing {
+
+// Telemetry as a robot streams it: a brain on the synthetic body, one frame per 20 ms
+// control step, cut into batches of `batch_frames`.
+inline std::vector<proto::FrameBatch> telemetry(std::size_t frames, std::size_t batch_frames, std::uint64_t seed = 1) {
+  BrainConfig config;
+  config.seed = seed;
+  Brain brain(config);
+  SyntheticBody body(seed);
+  MotorCommand command;
+  std::vector<proto::FrameBatch> batches;
+  for (std::size_t i = 0; i < frames; ++i) {
+    if (i % batch_frames == 0) {
+      batches.emplace_back();
+      batches.back().set_first_sequence(i);
+    }
+    const Sensors sensors = body.sensors();
+    brain.step(sensors, command);
+    body.apply(command);
+    fill_frame(i, 0.02 * static_cast<double>(i), sensors, command, brain.report(), *batches.back().add_frames());
+  }
+  return batches;
+}
+
 }  // namespace flocke::storage::testing

@@ -1,0 +1,107 @@
+// Robots, users and hashed tokens.
+#include "storage/accounts.h"
+
+#include <openssl/rand.h>
+
+#include <array>
+#include <chrono>
+
+#include "storage/brain_registry.h"
+#include "storage/chunk_store.h"
+#include "storage/database.h"
+
+namespace flocke::storage {
+namespace {
+
+std::string new_token() {
+  std::array<std::uint8_t, 32> bytes{};
+  if (RAND_bytes(bytes.data(), static_cast<int>(bytes.size())) != 1) {
+    throw StorageError(StorageErrorKind::kIo, "no random bytes for a token (OpenSSL RAND_bytes)");
+  }
+  return to_hex(bytes);
+}
+
+ChunkHash token_hash(std::string_view token) {
+  return sha256({reinterpret_cast<const std::uint8_t*>(token.data()), token.size()});
+}
+
+void require_principal_name(std::string_view name) {
+  if (!is_valid_name(name)) {
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       "name '" + std::string(name) + "' is not valid: use 1-64 of a-z, 0-9, '.', '_', '-'");
+  }
+}
+
+}  // namespace
+
+std::string_view role_name(Role role) {
+  switch (role) {
+    case Role::kAdmin: return "admin";
+    case Role::kRobot: return "robot";
+    case Role::kViewer: return "viewer";
+  }
+  return "?";
+}
+
+Role role_from_name(std::string_view name) {
+  for (Role r : {Role::kAdmin, Role::kRobot, Role::kViewer}) {
+    if (role_name(r) == name) return r;
+  }
+  throw StorageError(StorageErrorKind::kInvalidArgument, "unknown role '" + std::string(name) + "' (admin, robot, viewer)");
+}
+
+std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) {
+  require_principal_name(name);
+  WriteTransaction tx(db_);
+  auto exists = db_.prepare("SELECT 1 FROM principals WHERE name = ?");
+  exists.bind(1, name);
+  if (exists.step()) throw StorageError(StorageErrorKind::kConflict, "'" + std::string(name) + "' already exists");
+  const std::string token = new_token();
+  auto q = db_.prepare("INSERT INTO principals (name, kind, role, token_hash, created_ms) VALUES (?, ?, ?, ?, ?)");
+  const auto now = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch());
+  q.bind(1, name).bind(2, kind == PrincipalKind::kRobot ? "robot" : "user").bind(3, role_name(role));
+  q.bind_blob(4, token_hash(token)).bind(5, static_cast<std::int64_t>(now.count())).run();
+  tx.commit();
+  return token;
+}
+
+std::string Accounts::rotate_token(std::string_view name) {
+  require_principal_name(name);
+  WriteTransaction tx(db_);
+  const std::string token = new_token();
+  auto q = db_.prepare("UPDATE principals SET token_hash = ? WHERE name = ?");
+  q.bind_blob(1, token_hash(token)).bind(2, name).run();
+  if (db_.changes() != 1) throw StorageError(StorageErrorKind::kNotFound, "no robot or user named '" + std::string(name) + "'");
+  tx.commit();
+  return token;
+}
+
+void Accounts::remove(std::string_view name) {
+  require_principal_name(name);
+  WriteTransaction tx(db_);
+  auto q = db_.prepare("DELETE FROM principals WHERE name = ?");
+  q.bind(1, name).run();
+  if (db_.changes() != 1) throw StorageError(StorageErrorKind::kNotFound, "no robot or user named '" + std::string(name) + "'");
+  tx.commit();
+}
+
+std::optional<Principal> Accounts::authenticate(std::string_view token) {
+  if (token.empty()) return std::nullopt;
+  auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals WHERE token_hash = ?");
+  q.bind_blob(1, token_hash(token));
+  if (!q.step()) return std::nullopt;
+  return Principal{q.column_text(0), q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
+                   role_from_name(q.column_text(2)), q.column_int(3)};
+}
+
+std::vector<Principal> Accounts::list() {
+  auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals ORDER BY name");
+  std::vector<Principal> out;
+  while (q.step()) {
+    out.push_back(Principal{q.column_text(0), q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
+                            role_from_name(q.column_text(2)), q.column_int(3)});
+  }
+  return out;
+}
+
+}  // namespace flocke::storage

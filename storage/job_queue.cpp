@@ -1,0 +1,165 @@
+// The job queue with leases.
+#include "storage/job_queue.h"
+
+#include "storage/brain_registry.h"
+#include "storage/database.h"
+#include "storage/lookups.h"
+
+namespace flocke::storage {
+namespace {
+
+std::int64_t system_now_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+JobStatus status_from(std::string_view name) {
+  for (JobStatus s : {JobStatus::kQueued, JobStatus::kRunning, JobStatus::kSucceeded, JobStatus::kFailed, JobStatus::kCancelled}) {
+    if (job_status_name(s) == name) return s;
+  }
+  throw StorageError(StorageErrorKind::kCorrupt, "unknown job status '" + std::string(name) + "'");
+}
+
+constexpr const char* kJobColumns =
+    "SELECT j.id, b.name, j.spec, j.status, j.progress, coalesce(j.base_version, ''), coalesce(j.result_version, ''), "
+    "j.error, j.worker, j.lease_expires_ms, j.attempts, j.created_ms FROM jobs j JOIN brains b ON b.id = j.brain_id ";
+
+JobInfo read_job(Statement& q) {
+  JobInfo j;
+  j.id = q.column_int(0);
+  j.brain = q.column_text(1);
+  j.spec_json = q.column_text(2);
+  j.status = status_from(q.column_text(3));
+  j.progress = q.column_double(4);
+  j.base_version = q.column_text(5);
+  j.result_version = q.column_text(6);
+  j.error = q.column_text(7);
+  j.worker = q.column_text(8);
+  j.lease_expires_unix_ms = q.column_int(9);
+  j.attempts = static_cast<int>(q.column_int(10));
+  j.created_unix_ms = q.column_int(11);
+  return j;
+}
+
+}  // namespace
+
+std::string_view job_status_name(JobStatus status) {
+  switch (status) {
+    case JobStatus::kQueued: return "queued";
+    case JobStatus::kRunning: return "running";
+    case JobStatus::kSucceeded: return "succeeded";
+    case JobStatus::kFailed: return "failed";
+    case JobStatus::kCancelled: return "cancelled";
+  }
+  return "?";
+}
+
+JobQueue::JobQueue(Database& db, Clock now_ms) : db_(db), now_(now_ms ? now_ms : system_now_ms) {}
+
+std::int64_t JobQueue::submit(std::string_view brain, std::string_view spec_json, std::string_view base_version) {
+  if (spec_json.empty() || spec_json.front() != '{' || spec_json.back() != '}') {
+    throw StorageError(StorageErrorKind::kInvalidArgument, "a job spec is a JSON object");
+  }
+  WriteTransaction tx(db_);
+  const std::int64_t brain_id = brain_id_by_name(db_, brain);
+  if (!base_version.empty()) require_version_of(db_, brain_id, brain, base_version);
+  auto q = db_.prepare(
+      "INSERT INTO jobs (brain_id, spec, status, base_version, created_ms, updated_ms) VALUES (?, ?, 'queued', ?, ?, ?)");
+  q.bind(1, brain_id).bind(2, spec_json);
+  if (base_version.empty()) {
+    q.bind_null(3);
+  } else {
+    q.bind(3, base_version);
+  }
+  const std::int64_t now = now_();
+  q.bind(4, now).bind(5, now).run();
+  const std::int64_t id = db_.last_insert_id();
+  tx.commit();
+  return id;
+}
+
+std::optional<JobInfo> JobQueue::claim(std::string_view worker, std::chrono::milliseconds lease) {
+  if (!is_valid_name(worker)) throw StorageError(StorageErrorKind::kInvalidArgument, "worker name '" + std::string(worker) + "' is not valid");
+  WriteTransaction tx(db_);
+  const std::int64_t now = now_();
+  auto pick = db_.prepare(
+      "SELECT id FROM jobs WHERE status = 'queued' OR (status = 'running' AND lease_expires_ms < ?) ORDER BY id LIMIT 1");
+  pick.bind(1, now);
+  if (!pick.step()) return std::nullopt;
+  const std::int64_t id = pick.column_int(0);
+  auto take = db_.prepare(
+      "UPDATE jobs SET status = 'running', worker = ?, lease_expires_ms = ?, attempts = attempts + 1, updated_ms = ? "
+      "WHERE id = ?");
+  take.bind(1, worker).bind(2, now + lease.count()).bind(3, now).bind(4, id).run();
+  tx.commit();
+  return info(id);
+}
+
+void JobQueue::require_holder(std::int64_t job, std::string_view worker) {
+  auto q = db_.prepare("SELECT status, worker, lease_expires_ms FROM jobs WHERE id = ?");
+  q.bind(1, job);
+  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no job " + std::to_string(job));
+  if (q.column_text(0) != "running" || q.column_text(1) != worker) {
+    throw StorageError(StorageErrorKind::kConflict, "job " + std::to_string(job) + " is " + q.column_text(0) +
+                                                        (q.column_text(0) == "running" ? " on worker '" + q.column_text(1) + "'" : "") +
+                                                        ", not held by '" + std::string(worker) + "'");
+  }
+  if (q.column_int(2) < now_()) {
+    throw StorageError(StorageErrorKind::kConflict, "job " + std::to_string(job) + ": the lease of '" + std::string(worker) + "' has expired");
+  }
+}
+
+void JobQueue::heartbeat(std::int64_t job, std::string_view worker, double progress, std::chrono::milliseconds lease) {
+  WriteTransaction tx(db_);
+  require_holder(job, worker);
+  auto q = db_.prepare("UPDATE jobs SET progress = ?, lease_expires_ms = ?, updated_ms = ? WHERE id = ?");
+  const std::int64_t now = now_();
+  q.bind(1, std::clamp(progress, 0.0, 1.0)).bind(2, now + lease.count()).bind(3, now).bind(4, job).run();
+  tx.commit();
+}
+
+void JobQueue::succeed(std::int64_t job, std::string_view worker, std::string_view result_version) {
+  WriteTransaction tx(db_);
+  require_holder(job, worker);
+  auto v = db_.prepare("SELECT 1 FROM versions v JOIN jobs j ON j.brain_id = v.brain_id WHERE v.id = ? AND j.id = ?");
+  v.bind(1, result_version).bind(2, job);
+  if (!v.step()) throw StorageError(StorageErrorKind::kNotFound, "job " + std::to_string(job) + ": its brain has no version " + std::string(result_version));
+  auto q = db_.prepare("UPDATE jobs SET status = 'succeeded', progress = 1, result_version = ?, updated_ms = ? WHERE id = ?");
+  q.bind(1, result_version).bind(2, now_()).bind(3, job).run();
+  tx.commit();
+}
+
+void JobQueue::fail(std::int64_t job, std::string_view worker, std::string_view error) {
+  WriteTransaction tx(db_);
+  require_holder(job, worker);
+  auto q = db_.prepare("UPDATE jobs SET status = 'failed', error = ?, updated_ms = ? WHERE id = ?");
+  q.bind(1, error).bind(2, now_()).bind(3, job).run();
+  tx.commit();
+}
+
+void JobQueue::cancel(std::int64_t job) {
+  WriteTransaction tx(db_);
+  auto q = db_.prepare("UPDATE jobs SET status = 'cancelled', updated_ms = ? WHERE id = ? AND status IN ('queued', 'running')");
+  q.bind(1, now_()).bind(2, job).run();
+  if (db_.changes() != 1) {
+    const JobInfo j = info(job);  // kNotFound for an unknown job
+    throw StorageError(StorageErrorKind::kInvalidArgument, "job " + std::to_string(job) + " has " + std::string(job_status_name(j.status)));
+  }
+  tx.commit();
+}
+
+JobInfo JobQueue::info(std::int64_t job) {
+  auto q = db_.prepare(std::string(kJobColumns) + "WHERE j.id = ?");
+  q.bind(1, job);
+  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no job " + std::to_string(job));
+  return read_job(q);
+}
+
+std::vector<JobInfo> JobQueue::list() {
+  auto q = db_.prepare(std::string(kJobColumns) + "ORDER BY j.id DESC");
+  std::vector<JobInfo> out;
+  while (q.step()) out.push_back(read_job(q));
+  return out;
+}
+
+}  // namespace flocke::storage

@@ -1,0 +1,26 @@
+// Shared registry lookups.
+#include "storage/lookups.h"
+
+#include <string>
+
+#include "storage/storage_error.h"
+
+namespace flocke::storage {
+
+std::int64_t brain_id_by_name(Database& db, std::string_view brain) {
+  auto q = db.cached("SELECT id FROM brains WHERE name = ?");
+  q->bind(1, brain);
+  if (!q->step()) throw StorageError(StorageErrorKind::kNotFound, "no brain named '" + std::string(brain) + "'");
+  return q->column_int(0);
+}
+
+void require_version_of(Database& db, std::int64_t brain_id, std::string_view brain, std::string_view version) {
+  auto q = db.cached("SELECT 1 FROM versions WHERE id = ? AND brain_id = ?");
+  q->bind(1, version).bind(2, brain_id);
+  if (!q->step()) {
+    throw StorageError(StorageErrorKind::kNotFound,
+                       "brain '" + std::string(brain) + "' has no version " + std::string(version));
+  }
+}
+
+}  // namespace flocke::storage

@@ -1,0 +1,82 @@
+// Sessions and their telemetry: one run of one robot with one brain (start and end
+// version, kind, status, times, summary) and its frames in zstd batches keyed by
+// (session, first sequence number). Appending a batch twice stores it once.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "proto/frame.pb.h"
+#include "storage/storage_error.h"
+
+namespace flocke::storage {
+
+class Database;
+
+enum class SessionKind { kSim, kHardware };
+enum class SessionStatus { kLive, kEnded, kAborted };
+std::string_view session_kind_name(SessionKind kind);
+std::string_view session_status_name(SessionStatus status);
+
+struct SessionInfo {
+  std::int64_t id = 0;
+  std::string brain;
+  std::string robot;
+  SessionKind kind = SessionKind::kSim;
+  SessionStatus status = SessionStatus::kLive;
+  std::string start_version;
+  std::string end_version;  // empty until it ends with a pushed brain
+  std::int64_t started_unix_ms = 0;
+  std::int64_t ended_unix_ms = 0;  // 0 while live
+  std::string summary_json;        // metrics written at the end, "{}" until then
+  std::int64_t frame_count = 0;
+  std::int64_t stored_bytes = 0;   // compressed frame batches
+};
+
+// Which frames to read: sequence numbers [first, last], or times [from, to] in seconds.
+struct FrameRange {
+  std::uint64_t first_sequence = 0;
+  std::uint64_t last_sequence = UINT64_MAX;
+  double from_s = -1e300;
+  double to_s = 1e300;
+};
+
+// Frames a single batch may hold, so one bad client cannot make a huge row.
+inline constexpr int kMaxFramesPerBatch = 10000;
+
+class SessionLog {
+ public:
+  explicit SessionLog(Database& db);
+  ~SessionLog();
+  SessionLog(const SessionLog&) = delete;
+  SessionLog& operator=(const SessionLog&) = delete;
+
+  // A live session of `brain` on `robot`, starting from `start_version` (a version of it).
+  std::int64_t start(std::string_view brain, std::string_view robot, SessionKind kind, std::string_view start_version);
+  // Stores a batch (frames with consecutive sequence numbers from batch.first_sequence).
+  // A batch already stored is a no-op and returns false; one that overlaps stored frames
+  // with other content is StorageError(kConflict); a session that is not live, kInvalidArgument.
+  bool append(std::int64_t session, const proto::FrameBatch& batch);
+  // Ends a live session (ended or aborted), with the version its brain was pushed as
+  // (may be empty) and summary metrics as a JSON object.
+  void end(std::int64_t session, SessionStatus status, std::string_view end_version, std::string_view summary_json);
+
+  SessionInfo info(std::int64_t session);
+  // Sessions of a brain, newest first.
+  std::vector<SessionInfo> of_brain(std::string_view brain);
+  std::vector<proto::Frame> frames(std::int64_t session, const FrameRange& range = {});
+  // One header line, then one line per frame.
+  void export_csv(std::int64_t session, std::ostream& out, const FrameRange& range = {});
+
+ private:
+  struct Codec;
+  Database& db_;
+  std::unique_ptr<Codec> codec_;
+};
+
+}  // namespace flocke::storage

@@ -1,0 +1,95 @@
+// The job queue: claims in order, leases that expire, only the holder reports.
+#include "storage/job_queue.h"
+
+#include "storage/database.h"
+#include "storage_fixtures.h"
+
+namespace flocke::storage {
+namespace {
+
+std::int64_t fake_now = 1'000'000;
+std::int64_t fake_clock() { return fake_now; }
+
+class Jobs : public testing::StoreWithBrain {
+ protected:
+  void SetUp() override {
+    StoreWithBrain::SetUp();
+    base_ = first_;
+    db_.emplace(store_path(), false);
+    queue_.emplace(*db_, fake_clock);
+    fake_now = 1'000'000;
+  }
+  JobQueue& q() { return *queue_; }
+
+  std::optional<Database> db_;
+  std::optional<JobQueue> queue_;
+  std::string base_;
+};
+
+constexpr std::chrono::milliseconds kLease{30'000};
+
+TEST_F(Jobs, JobsAreClaimedOldestFirstAndOnce) {
+  const auto a = q().submit("rex", R"({"scene": "wall"})", base_);
+  const auto b = q().submit("rex", R"({"scene": "flat"})", "");
+  const auto first = q().claim("worker-1", kLease);
+  const auto second = q().claim("worker-2", kLease);
+  ASSERT_TRUE(first && second);
+  EXPECT_EQ(first->id, a);
+  EXPECT_EQ(first->base_version, base_);
+  EXPECT_EQ(second->id, b);
+  EXPECT_FALSE(q().claim("worker-3", kLease));
+  EXPECT_EQ(q().info(a).status, JobStatus::kRunning);
+  EXPECT_EQ(q().info(a).worker, "worker-1");
+}
+
+TEST_F(Jobs, ADeadWorkersLeaseExpiresAndTheJobRunsAgain) {
+  const auto id = q().submit("rex", "{}", base_);
+  ASSERT_TRUE(q().claim("worker-1", kLease));
+  fake_now += 29'000;
+  EXPECT_FALSE(q().claim("worker-2", kLease)) << "a live lease was taken";
+  q().heartbeat(id, "worker-1", 0.4, kLease);  // renewed at 29 s: holds to 59 s
+  fake_now += 29'000;
+  EXPECT_FALSE(q().claim("worker-2", kLease));
+  fake_now += 2'000;  // worker-1 died: no heartbeat for 31 s
+  const auto again = q().claim("worker-2", kLease);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->id, id);
+  EXPECT_EQ(again->attempts, 2);
+  EXPECT_DOUBLE_EQ(again->progress, 0.4);
+  // The old worker cannot report any more.
+  EXPECT_THROW(q().heartbeat(id, "worker-1", 0.5, kLease), StorageError);
+  EXPECT_THROW(q().succeed(id, "worker-1", base_), StorageError);
+  q().succeed(id, "worker-2", base_);
+  const JobInfo done = q().info(id);
+  EXPECT_EQ(done.status, JobStatus::kSucceeded);
+  EXPECT_EQ(done.result_version, base_);
+  EXPECT_DOUBLE_EQ(done.progress, 1.0);
+}
+
+TEST_F(Jobs, FailureAndCancellationAreRecorded) {
+  const auto a = q().submit("rex", "{}", "");
+  const auto b = q().submit("rex", "{}", "");
+  q().claim("worker-1", kLease);
+  q().fail(a, "worker-1", "MuJoCo: model file missing");
+  EXPECT_EQ(q().info(a).status, JobStatus::kFailed);
+  EXPECT_EQ(q().info(a).error, "MuJoCo: model file missing");
+  q().cancel(b);
+  EXPECT_EQ(q().info(b).status, JobStatus::kCancelled);
+  EXPECT_FALSE(q().claim("worker-1", kLease));
+  EXPECT_THROW(q().cancel(b), StorageError);
+  EXPECT_EQ(q().list().size(), 2u);
+}
+
+TEST_F(Jobs, BadInputGivesTypedErrors) {
+  EXPECT_THROW(q().submit("fido", "{}", ""), StorageError);
+  EXPECT_THROW(q().submit("rex", "steps=5", ""), StorageError);
+  EXPECT_THROW(q().submit("rex", "{}", std::string(64, 'e')), StorageError);
+  EXPECT_THROW(q().claim("bad worker", kLease), StorageError);
+  EXPECT_THROW(q().info(42), StorageError);
+  const auto id = q().submit("rex", "{}", "");
+  q().claim("worker-1", kLease);
+  EXPECT_THROW(q().succeed(id, "worker-1", std::string(64, 'f')), StorageError);
+}
+
+}  // namespace
+}  // namespace flocke::storage

@@ -1,0 +1,138 @@
+// Sessions and frame batches: lifecycle, idempotent appends, range reads, CSV export.
+#include "storage/session_log.h"
+
+#include <sstream>
+
+#include "storage_fixtures.h"
+
+namespace flocke::storage {
+namespace {
+
+class Sessions : public testing::StoreWithBrain {
+ protected:
+  void SetUp() override {
+    StoreWithBrain::SetUp();
+    start_ = first_;
+    batches_ = testing::telemetry(500, 50);
+  }
+  SessionLog& log() { return reg_->sessions(); }
+
+  std::string start_;
+  std::vector<proto::FrameBatch> batches_;
+};
+
+TEST_F(Sessions, ASessionRecordsItsRobotBrainVersionsStatusAndSummary) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kHardware, start_);
+  SessionInfo live = log().info(id);
+  EXPECT_EQ(live.status, SessionStatus::kLive);
+  EXPECT_EQ(live.robot, "dog-1");
+  EXPECT_EQ(live.kind, SessionKind::kHardware);
+  EXPECT_EQ(live.start_version, start_);
+  EXPECT_GT(live.started_unix_ms, 0);
+  log().end(id, SessionStatus::kEnded, start_, R"({"distance_m": 1.5})");
+  const SessionInfo ended = log().info(id);
+  EXPECT_EQ(ended.status, SessionStatus::kEnded);
+  EXPECT_EQ(ended.end_version, start_);
+  EXPECT_EQ(ended.summary_json, R"({"distance_m": 1.5})");
+  EXPECT_GE(ended.ended_unix_ms, ended.started_unix_ms);
+  EXPECT_EQ(log().of_brain("rex").size(), 1u);
+}
+
+TEST_F(Sessions, FramesReadBackExactlyInOrder) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  for (const auto& b : batches_) EXPECT_TRUE(log().append(id, b));
+  const auto frames = log().frames(id);
+  ASSERT_EQ(frames.size(), 500u);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    ASSERT_EQ(frames[i].SerializeAsString(), batches_[i / 50].frames(static_cast<int>(i % 50)).SerializeAsString()) << i;
+  }
+  EXPECT_EQ(log().info(id).frame_count, 500);
+}
+
+TEST_F(Sessions, ABatchSentTwiceIsStoredOnce) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  EXPECT_TRUE(log().append(id, batches_[0]));
+  const auto bytes = log().info(id).stored_bytes;
+  EXPECT_FALSE(log().append(id, batches_[0]));
+  EXPECT_EQ(log().info(id).stored_bytes, bytes);
+  EXPECT_EQ(log().frames(id).size(), 50u);
+}
+
+TEST_F(Sessions, ABatchThatOverlapsStoredFramesWithOtherContentIsAConflict) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  log().append(id, batches_[0]);
+  proto::FrameBatch changed = batches_[0];
+  changed.mutable_frames(3)->set_dopamine(9.0f);
+  EXPECT_THROW(log().append(id, changed), StorageError);
+  proto::FrameBatch shifted;  // frames 25..74 overlap 0..49
+  shifted.set_first_sequence(25);
+  for (int i = 0; i < 50; ++i) {
+    *shifted.add_frames() = batches_[(25 + i) / 50].frames((25 + i) % 50);
+  }
+  try {
+    log().append(id, shifted);
+    ADD_FAILURE() << "an overlapping batch was stored";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), StorageErrorKind::kConflict) << e.what();
+  }
+  EXPECT_EQ(log().frames(id).size(), 50u);
+}
+
+TEST_F(Sessions, RangesBySequenceAndByTime) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  for (const auto& b : batches_) log().append(id, b);
+  const auto by_sequence = log().frames(id, FrameRange{120, 179});
+  ASSERT_EQ(by_sequence.size(), 60u);
+  EXPECT_EQ(by_sequence.front().sequence(), 120u);
+  EXPECT_EQ(by_sequence.back().sequence(), 179u);
+  FrameRange seconds;
+  seconds.from_s = 2.0;  // frames every 20 ms: sequences 100..149
+  seconds.to_s = 2.99;
+  const auto by_time = log().frames(id, seconds);
+  ASSERT_EQ(by_time.size(), 50u);
+  EXPECT_EQ(by_time.front().sequence(), 100u);
+}
+
+TEST_F(Sessions, CsvHasAHeaderAndOneLinePerFrame) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  log().append(id, batches_[0]);
+  std::ostringstream csv;
+  log().export_csv(id, csv, FrameRange{0, 9});
+  std::istringstream lines(csv.str());
+  std::string header, line;
+  std::getline(lines, header);
+  EXPECT_EQ(header.rfind("sequence,time_s,joint_angle_rad_0,", 0), 0u) << header;
+  const auto columns = std::count(header.begin(), header.end(), ',');
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns) << line;
+    EXPECT_EQ(line.rfind(std::to_string(rows) + ",", 0), 0u) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 10);
+}
+
+TEST_F(Sessions, BadInputGivesTypedErrors) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  EXPECT_THROW(log().start("fido", "dog-1", SessionKind::kSim, start_), StorageError);
+  EXPECT_THROW(log().start("rex", "Dog 1", SessionKind::kSim, start_), StorageError);
+  EXPECT_THROW(log().start("rex", "dog-1", SessionKind::kSim, std::string(64, 'c')), StorageError);
+  EXPECT_THROW(log().append(id, proto::FrameBatch{}), StorageError);  // empty
+  proto::FrameBatch gap = batches_[0];
+  gap.mutable_frames(10)->set_sequence(99);
+  EXPECT_THROW(log().append(id, gap), StorageError);
+  EXPECT_THROW(log().append(id + 100, batches_[0]), StorageError);
+  EXPECT_THROW(log().end(id, SessionStatus::kEnded, "", "not json"), StorageError);
+  log().end(id, SessionStatus::kAborted, "", "{}");
+  try {
+    log().append(id, batches_[0]);
+    ADD_FAILURE() << "an aborted session took frames";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), StorageErrorKind::kInvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("aborted"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(log().end(id, SessionStatus::kEnded, "", "{}"), StorageError);
+}
+
+}  // namespace
+}  // namespace flocke::storage
