@@ -508,8 +508,14 @@ std::vector<RefMove> BrainRegistry::ref_log(std::string_view brain, std::string_
   return out;
 }
 
-VerifyReport BrainRegistry::verify() {
+VerifyReport BrainRegistry::verify_chunks() {
   VerifyReport report;
+  {
+    auto q = impl_->db.prepare("PRAGMA quick_check");
+    while (q.step()) {
+      if (q.column_text(0) != "ok") report.problems.push_back("SQLite: " + q.column_text(0));
+    }
+  }
   std::vector<ChunkHash> all;
   {
     auto q = impl_->db.prepare("SELECT hash FROM chunks");
@@ -524,6 +530,11 @@ VerifyReport BrainRegistry::verify() {
     ++report.chunks_checked;
     if (!impl_->chunks.verify(h)) report.problems.push_back("chunk " + to_hex(h) + " does not verify");
   }
+  return report;
+}
+
+VerifyReport BrainRegistry::verify() {
+  VerifyReport report = verify_chunks();
   std::vector<std::string> ids;
   {
     auto q = impl_->db.prepare("SELECT id FROM versions ORDER BY rowid");

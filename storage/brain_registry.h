@@ -171,8 +171,10 @@ class BrainRegistry {
   // policy's age, then every chunk no remaining version needs.
   RetentionReport apply_retention(const RetentionPolicy& policy);
 
-  // Reads every chunk and every version's manifest and checks their hashes.
+  // SQLite's quick_check, then every chunk and every version's manifest and tensors
+  // against their hashes. verify_chunks() skips the versions (faster).
   VerifyReport verify();
+  VerifyReport verify_chunks();
   StoreSize size();
 
   SessionLog& sessions();

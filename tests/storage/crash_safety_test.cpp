@@ -113,6 +113,10 @@ TEST_F(CrashSafety, KilledWritersLoseNothingAcknowledgedAndLeaveNoHalfVersion) {
       ASSERT_NO_THROW(reg.checkout(versions[i].id)) << "round " << round << ": version " << versions[i].id << " is half written";
     }
     checked_versions = reg.size().versions;
+    if (round % 20 == 19) {  // every chunk, and SQLite's own check (every round would take a minute)
+      const VerifyReport chunks = reg.verify_chunks();
+      ASSERT_TRUE(chunks.ok()) << "round " << round << ": " << chunks.problems.front();
+    }
   }
   BrainRegistry reg(store_path());
   const VerifyReport report = reg.verify();
