@@ -39,15 +39,24 @@ std::string json_gait(const flocke::GaitMetrics& g) {
       g.periodicity_deviation, g.joint_variance, g.diagonal_asymmetry);
 }
 
+std::string json_wall_trials(const TrainingSummary& s) {
+  std::string out;
+  for (const auto& t : s.wall_trials) {
+    out += fmt::format("{}{{\"steps\":{},\"closest_m\":{:.3f},\"outcome\":\"{}\"}}", out.empty() ? "" : ",", t.steps,
+                       t.closest_m, flocke::wall_outcome_name(t.outcome));
+  }
+  return out;
+}
+
 std::string json_summary(const TrainingSummary& s) {
   const std::string gait = s.gait ? json_gait(*s.gait) : "";
   return fmt::format(
       "{{\"distance_m\":{:.4f},\"falls\":{},\"upright_streak\":{},\"competence\":{:.4f},\"cpg_weight\":{:.4f},"
       "\"mean_da\":{:.4f},\"peak_firing_rate\":{:.4f},\"targets_reached\":{},\"wall_hits\":[{},{},{},{}],"
-      "\"wall_avoids\":{},\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
+      "\"wall_avoids\":{},\"wall_trials\":[{}],\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
       "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f}{}}}",
       s.distance_m, s.falls, s.upright_streak, s.competence, s.cpg_weight, s.mean_da, s.peak_firing_rate,
-      s.targets_reached, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.wall_avoids, s.tumble_events,
+      s.targets_reached, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.wall_avoids, json_wall_trials(s), s.tumble_events,
       s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second, gait);
 }
 
@@ -178,6 +187,11 @@ int main(int argc, char** argv) {
       if (scene_kind == flocke::SceneKind::kWall) {
         fmt::print("  wall hits per quarter {} {} {} {}, trials that turned away {}\n", summary.wall_hits[0],
                    summary.wall_hits[1], summary.wall_hits[2], summary.wall_hits[3], summary.wall_avoids);
+        for (std::size_t i = 0; i < summary.wall_trials.size(); ++i) {
+          const auto& t = summary.wall_trials[i];
+          fmt::print("    trial {}: {} steps, closest {:.2f} m, {}\n", i + 1, t.steps, t.closest_m,
+                     flocke::wall_outcome_name(t.outcome));
+        }
       }
       if (scene_kind == flocke::SceneKind::kBall) {
         fmt::print("  closest to the ball {:.2f} m, curriculum stage {}\n", summary.min_ball_distance_m,

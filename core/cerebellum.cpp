@@ -145,14 +145,24 @@ void Cerebellum::update(std::span<const float> granule_spike_counts, int substep
   float* w = s.weight.data();
   float* e = s.eligibility.data();
 
+  // Calcium depends only on the climbing fibre, so it is known before the synapse pass
+  // and the pass can apply this step's plasticity while it reads the old weights.
   for (int k = 0; k < kPurkinjeCount; ++k) {
-    // Calcium depends only on the climbing fibre, so it is known before the synapse pass
-    // and the pass can apply this step's plasticity while it reads the old weights.
     const float cf = climbing_fibres[k];
-    const float ca = flush(clampf(c.calcium_decay * s.calcium[k] +
-                                      (cf > c.calcium_cf_threshold ? c.calcium_per_cf * cf : 0.0f),
-                                  0.0f, c.calcium_max));
-    s.calcium[k] = ca;
+    s.calcium[k] = flush(clampf(c.calcium_decay * s.calcium[k] +
+                                    (cf > c.calcium_cf_threshold ? c.calcium_per_cf * cf : 0.0f),
+                                0.0f, c.calcium_max));
+  }
+  for (int k = 0; k < kPurkinjeCount; ++k) {
+    const float cf = climbing_fibres[k];
+    const float ca = s.calcium[k];
+    // The DCN reads the calcium of the push/pull pair (k ^ 1 is the partner), so graded
+    // calcium shapes learning (LTD) per cell but inhibits both nuclei of a pair alike.
+    // Read per cell, a sustained one-sided CF became a large correction of the opposite
+    // sign at once (0.9 push / 0.1 pull -> about -0.4 on the front yaw joints in the wall
+    // scene), which stopped the robot turning away; the reference's binary calcium was
+    // equal for both cells of an obstacle CF and so cancelled.
+    const float pair_calcium = 0.5f * (ca + s.calcium[k ^ 1]);
     const float ltd_k = ltd_scale * ca;
     const float ltp_k = ca < c.ltp_calcium_max ? ltp_scale : 0.0f;
     const float dw_per_e = ltp_k - ltd_k;
@@ -188,7 +198,7 @@ void Cerebellum::update(std::span<const float> granule_spike_counts, int substep
     s.activity[k] = act;
 
     // DCN reads the graded compartment state; a fall in inhibition drives the rebound.
-    const float p = clampf(c.p_apical_weight * std::fabs(v_ap) + c.p_calcium_weight * ca +
+    const float p = clampf(c.p_apical_weight * std::fabs(v_ap) + c.p_calcium_weight * pair_calcium +
                                c.p_activity_weight * act,
                            0.0f, c.p_max) /
                     c.p_max;

@@ -120,15 +120,23 @@ class WallTask {
   explicit WallTask(MujocoBody& body) : body_(body), wall_(body.world().id_of(mjOBJ_GEOM, "wall", "geom")) {}
 
   Outcome update(const Sensors& s, long step, int grace_steps) {
+    ++trial_.steps;
+    if (obstacle_within(s.range_m, trial_.closest_m)) trial_.closest_m = s.range_m;
     if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_))) return Outcome::kHit;
     if (obstacle_within(s.range_m, kCloseRangeM)) came_close_ = true;
     clear_steps_ = came_close_ && !obstacle_within(s.range_m, kClearRangeM) ? clear_steps_ + 1 : 0;
     return clear_steps_ >= kClearSteps ? Outcome::kAvoided : Outcome::kNone;
   }
-  void restart() {
+  // Ends the trial with `outcome` and starts the next.
+  WallTrial restart(WallTrial::Outcome outcome) {
+    WallTrial ended = trial_;
+    ended.outcome = outcome;
+    trial_ = WallTrial{};
     came_close_ = false;
     clear_steps_ = 0;
+    return ended;
   }
+  const WallTrial& current() const { return trial_; }
 
  private:
   static constexpr float kHitRangeM = 0.10f;
@@ -137,11 +145,22 @@ class WallTask {
   static constexpr int kClearSteps = 100;
   MujocoBody& body_;
   int wall_ = 0;
+  WallTrial trial_;
   bool came_close_ = false;
   int clear_steps_ = 0;
 };
 
 }  // namespace
+
+std::string_view wall_outcome_name(WallTrial::Outcome outcome) {
+  switch (outcome) {
+    case WallTrial::Outcome::kHit: return "hit";
+    case WallTrial::Outcome::kAvoided: return "avoided";
+    case WallTrial::Outcome::kOther: return "other";
+    case WallTrial::Outcome::kUnfinished: return "unfinished";
+  }
+  return "?";
+}
 
 std::string_view scene_name(SceneKind scene) {
   switch (scene) {
@@ -224,7 +243,10 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
       reset = reset || outcome != WallTask::Outcome::kNone;
       if (reset) {
         body.reset();  // every trial starts again facing the wall (never against it)
-        wall->restart();
+        const auto how = outcome == WallTask::Outcome::kHit       ? WallTrial::Outcome::kHit
+                         : outcome == WallTask::Outcome::kAvoided ? WallTrial::Outcome::kAvoided
+                                                                  : WallTrial::Outcome::kOther;
+        summary.wall_trials.push_back(wall->restart(how));
       }
     } else if (reset) {
       body.reset(body.x(), body.y(), body.yaw());
@@ -249,6 +271,7 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   summary.mean_da = config.steps > 0 ? da_sum / config.steps : 0.0;
   summary.mean_correction = config.steps > 0 ? correction_sum / config.steps : 0.0;
   summary.tumble_events = brain.run_and_tumble().tumble_count() - tumbles_before;
+  if (wall && wall->current().steps > 0) summary.wall_trials.push_back(wall->current());
   if (config.analyze_gait) summary.gait = analyze_gait(gait_trace, sensors.dt_s);
   return summary;
 }

@@ -43,6 +43,15 @@ struct TrainingConfig {
   long gait_window = 8192;
 };
 
+// One wall trial: from a start facing the wall to a hit, an avoidance or another reset.
+struct WallTrial {
+  enum class Outcome { kHit, kAvoided, kOther, kUnfinished };
+  long steps = 0;
+  float closest_m = 4.0f;  // nearest sonar reading of the trial
+  Outcome outcome = Outcome::kUnfinished;
+};
+std::string_view wall_outcome_name(WallTrial::Outcome outcome);
+
 struct TrainingSummary {
   long steps = 0;
   double distance_m = 0.0;    // net forward travel: the sum of per-step progress along the heading
@@ -56,6 +65,7 @@ struct TrainingSummary {
   int targets_reached = 0;    // light waypoints
   std::array<int, 4> wall_hits{};  // per quarter of the run
   int wall_avoids = 0;             // wall trials that turned away without a hit
+  std::vector<WallTrial> wall_trials;  // in order; the last may be unfinished
   int tumble_events = 0;
   double min_ball_distance_m = -1.0;  // < 0: no ball
   int curriculum_stage = 0;   // ball stage reached (0-based)

@@ -228,6 +228,9 @@ TEST(Cerebellum, AsymmetricObstacleCfTeachesPositiveCorrection) {
       twin(kRangeMaxM, true);
       for (int a = 0; a < kMotorCount; ++a) {
         EXPECT_GT(run.cb.ltd()[push_index(a)], run.cb.ltd()[pull_index(a)]) << "actuator " << a;
+        // The push CF's calcium does not turn at once into a pull: the pair's nuclei read
+        // their common calcium.
+        EXPECT_GT(run.cb.correction()[a], -0.02f) << "actuator " << a << " step " << t;
       }
       for (int k = 0; k < kPurkinjeCount; ++k) ltd_total[k] += run.cb.ltd()[k];
     }
@@ -237,21 +240,11 @@ TEST(Cerebellum, AsymmetricObstacleCfTeachesPositiveCorrection) {
                 weight_before[pull] - weight_sum(run.cb, pull));
     }
 
-    // Obstacle gone. While the push calcium decays the push DCN rebounds harder than the
-    // pull DCN; within a few steps that outweighs the fading inhibition.
-    JointArray rebound_peak;
-    rebound_peak.fill(-1.0f);
+    // Obstacle gone: the push calcium decays with the pull calcium, so the rebound that
+    // follows inhibits and releases both nuclei of a pair alike.
     for (int t = 0; t < 10; ++t) {
       run(kRangeMaxM, true);
       twin(kRangeMaxM, true);
-      for (int a = 0; a < kMotorCount; ++a) {
-        rebound_peak[a] = std::max(rebound_peak[a], run.cb.correction()[a]);
-      }
-    }
-    float rebound_correction = 0.0f;
-    for (int a = 0; a < kMotorCount; ++a) {
-      EXPECT_GT(rebound_peak[a], 0.05f) << "actuator " << a;
-      rebound_correction += rebound_peak[a] / kMotorCount;
     }
 
     // After the rebound has died away, the depressed push weights leave a lasting
@@ -271,7 +264,6 @@ TEST(Cerebellum, AsymmetricObstacleCfTeachesPositiveCorrection) {
     EXPECT_GT(mean_correction, 1e-3f);
     const std::string tag = "seed" + std::to_string(seed);
     RecordProperty(tag + "_ltd_push_over_pull", std::to_string(ltd_total[0] / ltd_total[1]));
-    RecordProperty(tag + "_rebound_peak_correction", std::to_string(rebound_correction));
     RecordProperty(tag + "_mean_correction", std::to_string(mean_correction));
     RecordProperty(tag + "_learnt_correction", std::to_string(learnt));
     RecordProperty(tag + "_twin_correction", std::to_string(twin.cb.mean_abs_correction()));
@@ -305,14 +297,20 @@ TEST(Cerebellum, DcnReboundsAboveBaselineAfterInhibitionAndDecaysBack) {
   RecordProperty("peak", std::to_string(*peak));
 }
 
-// Correction of a steady push/pull asymmetry at a given step and upright.
+// Correction of a steady push/pull asymmetry at a given step and upright: the push cells'
+// parallel fibres fully depressed (as by LTD), learning frozen, every granule cell firing.
 float steady_correction(int steps, float upright) {
   Random random(1);
-  Cerebellum cb(config_269(), random);
-  ClimbingFibres cf{};
-  for (int a = 0; a < kMotorCount; ++a) cf[push_index(a)] = 0.5f;
-  const std::vector<float> silent(kGranules, 0.0f);
-  for (int t = 0; t < steps; ++t) cb.update(silent, kSubsteps, cf, 0.0f, upright);
+  CerebellumConfig config = config_269();
+  config.ltd_rate = config.ltp_rate = 0.0f;
+  Cerebellum cb(config, random);
+  auto& s = cb.mutable_state();
+  for (int a = 0; a < kMotorCount; ++a) {
+    const int k = push_index(a);
+    for (auto i = s.synapse_begin[k]; i < s.synapse_begin[k + 1]; ++i) s.weight[i] = 0.0f;
+  }
+  const std::vector<float> firing(kGranules, 1.0f);
+  for (int t = 0; t < steps; ++t) cb.update(firing, kSubsteps, ClimbingFibres{}, 0.0f, upright);
   return cb.correction()[0];
 }
 
@@ -320,9 +318,10 @@ TEST(Cerebellum, CorrectionFadesInOverTheRamp) {
   const float full = steady_correction(3000, 1.0f);
   ASSERT_LT(std::fabs(full), 1.0f);  // not clipped, so the ratios below are the ramp's
   ASSERT_GT(std::fabs(full), 0.1f);
-  EXPECT_NEAR(steady_correction(500, 1.0f), 0.25f * full, 1e-4f);
-  EXPECT_NEAR(steady_correction(1000, 1.0f), 0.5f * full, 1e-4f);
-  EXPECT_NEAR(steady_correction(2000, 1.0f), full, 1e-5f);
+  // 1 %: the apical voltage (tau 80 steps) is still within 0.3 % of its end value at 500.
+  EXPECT_NEAR(steady_correction(500, 1.0f), 0.25f * full, 0.01f * std::fabs(full));
+  EXPECT_NEAR(steady_correction(1000, 1.0f), 0.5f * full, 0.01f * std::fabs(full));
+  EXPECT_NEAR(steady_correction(2000, 1.0f), full, 0.01f * std::fabs(full));
 }
 
 TEST(Cerebellum, CorrectionIsGatedByUpright) {

@@ -72,6 +72,20 @@ TEST(Training, AtTheWallTheReflexTurnsTheRobotAndTeachesTheAvoidanceMicrozone) {
   }
 }
 
+// The first trial's turn starts with the reflex (30 cm); from the second on the learnt
+// turn starts earlier and the robot stays further from the wall. No trial hits it.
+TEST(Training, AfterTheFirstWallTrialTheLearntTurnKeepsTheRobotFurtherAway) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train(SceneKind::kWall, 14000, seed);
+    const auto& trials = run.summary.wall_trials;
+    ASSERT_GE(trials.size(), 2u) << seed;
+    EXPECT_EQ(trials[0].outcome, WallTrial::Outcome::kAvoided) << seed;
+    EXPECT_EQ(trials[1].outcome, WallTrial::Outcome::kAvoided) << seed;
+    EXPECT_GT(trials[1].closest_m, trials[0].closest_m + 0.03f) << seed;
+    for (int hits : run.summary.wall_hits) EXPECT_EQ(hits, 0) << seed;
+  }
+}
+
 // A matured gait under a fallen gate's 90 % CPG weight used to topple the robot again
 // after every reset; the gait now starts small again and the robot walks on.
 TEST(Training, AfterAFallTheRobotIsResetAndWalksOnWithoutFallingAgain) {
