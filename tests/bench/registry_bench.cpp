@@ -143,12 +143,13 @@ void BM_StoreSizePerHour(benchmark::State& bench) {
   }
 }
 
-BENCHMARK(BM_FrameIngest)->Arg(50)->Arg(500)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_StoreSizePerHour)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Commit, freenove_560, std::string("freenove-560"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Commit, go2, std::string("go2"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Checkout, freenove_560, std::string("freenove-560"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Checkout, go2, std::string("go2"))->Unit(benchmark::kMillisecond);
+// Wall-clock time throughout: waiting for the file system is part of a store's cost.
+BENCHMARK(BM_FrameIngest)->Arg(50)->Arg(500)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StoreSizePerHour)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Commit, freenove_560, std::string("freenove-560"))->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Commit, go2, std::string("go2"))->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Checkout, freenove_560, std::string("freenove-560"))->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Checkout, go2, std::string("go2"))->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace flocke
