@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   long steps = 10000;
   std::uint64_t seed = 1;
   bool json = false, bench = false, gait = false;
+  double light_bearing_deg = 0.0;
   app.add_option("--body", body_name, "body: freenove, go2")->capture_default_str();
   app.add_option("--scene", scene, "scene: flat, wall, light, ball")->capture_default_str();
   app.add_option("--steps", steps, "control steps of 5 ms")->capture_default_str()->check(CLI::PositiveNumber);
@@ -105,6 +106,10 @@ int main(int argc, char** argv) {
                  "topology of a fresh brain (a loaded one must match); default freenove-560, go2 for the Go2");
   app.add_option("--cpg", cpg, "pattern generator of a fresh brain: sine, freenove, mogli")->capture_default_str();
   app.add_option("--drift", drift_path, "hardware drift profile (JSON)");
+  app.add_option("--light-bearing", light_bearing_deg,
+                 "light scene: bearing of the first lamp from the robot's heading, degrees (> 0 left; 180 = behind)")
+      ->capture_default_str()
+      ->check(CLI::Range(-180.0, 180.0));
   app.add_flag("--json", json, "print one JSON object instead of text");
   app.add_option("--telemetry", telemetry_path, "write every step's Frame to this file (FrameBatch records)");
   app.add_flag("--gait", gait, "add gait analysis of the last 8,192 steps to the summary");
@@ -119,6 +124,7 @@ int main(int argc, char** argv) {
     config.steps = steps;
     config.seed = seed;
     config.analyze_gait = gait;
+    config.light_first_bearing_rad = static_cast<float>(light_bearing_deg * 3.14159265358979 / 180.0);
     if (!drift_path.empty()) config.drift = flocke::load_drift_profile(drift_path);
 
     const auto models = flocke::models_directory();

@@ -21,9 +21,9 @@ float heading_to(const MujocoBody& body, float x, float y) {
 // The light task: a lamp placed ahead of the robot, reached within 2 m, then placed again.
 class LightTask {
  public:
-  explicit LightTask(MujocoBody& body) : body_(body) {
+  LightTask(MujocoBody& body, float first_bearing_rad) : body_(body) {
     lamp_ = body.world().model()->body_mocapid[body.world().id_of(mjOBJ_BODY, "lamp", "body")];
-    place_next();
+    place_next(first_bearing_rad);
   }
   // Returns true when the lamp was reached this step.
   bool update(Sensors& s) {
@@ -37,11 +37,14 @@ class LightTask {
   }
 
  private:
-  // Waypoints relative to the robot: 3.5 m ahead in x, a cycling lateral offset.
-  void place_next() {
+  // Waypoints relative to the robot: 3.5 m ahead in x, a cycling lateral offset, the
+  // whole offset turned by `bearing_rad` about the robot.
+  void place_next(float bearing_rad = 0.0f) {
     static constexpr float kOffsets[] = {0.5f, -0.8f, 1.0f, -1.0f, 0.5f, -0.5f, 0.8f, -0.8f};
-    lamp_x_ = body_.x() + 3.5f;
-    lamp_y_ = body_.y() + kOffsets[next_++ % 8];
+    const float ahead = 3.5f, side = kOffsets[next_++ % 8];
+    const float c = std::cos(bearing_rad), s = std::sin(bearing_rad);
+    lamp_x_ = body_.x() + c * ahead - s * side;
+    lamp_y_ = body_.y() + s * ahead + c * side;
     double* pos = body_.world().data()->mocap_pos + 3 * lamp_;
     pos[0] = lamp_x_;
     pos[1] = lamp_y_;
@@ -189,7 +192,7 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   std::optional<LightTask> light;
   std::optional<BallTask> ball;
   std::optional<WallTask> wall;
-  if (config.scene == SceneKind::kLight) light.emplace(body);
+  if (config.scene == SceneKind::kLight) light.emplace(body, config.light_first_bearing_rad);
   if (config.scene == SceneKind::kWall) wall.emplace(body);
   if (config.scene == SceneKind::kBall) ball.emplace(body);
 

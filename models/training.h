@@ -37,6 +37,9 @@ struct TrainingConfig {
   int stuck_steps = 200;               // slow and tilted this long: reset
   int wall_pause_steps = 50;           // standing still after a wall hit
   int wall_grace_steps = 500;          // hits before this step do not count
+  // Light scene: the first lamp's bearing from the robot's heading (rad, > 0 = left).
+  // 0 is the reference course (3.5 m ahead, 0.5 m left); pi puts it behind the robot.
+  float light_first_bearing_rad = 0.0f;
   std::optional<DriftProfile> drift;
   StepObserver observer;      // optional, per step
   bool analyze_gait = false;  // gait metrics over the last gait_window steps

@@ -20,6 +20,7 @@ run flat-sine-50k        --scene flat  --steps 50000 --cpg sine --gait
 run flat-mogli-50k       --scene flat  --steps 50000 --cpg mogli --gait
 run wall-20k             --scene wall  --steps 20000
 run light-33k            --scene light --steps 33000
+run light-behind-33k     --scene light --steps 33000 --light-bearing 135  # first lamp behind, to the left
 run ball-freenove-100k   --scene ball  --steps 100000
 run ball-go2-100k        --scene ball  --steps 100000 --body go2
 run light-drift-33k      --scene light --steps 33000 --drift "$drift"

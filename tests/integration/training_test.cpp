@@ -17,10 +17,13 @@ struct TrainingRun {
   float max_abs_yaw_rad = 0.0f;
   float learnt_turn_at_25cm = 0.0f;  // the avoidance microzone's turn, probed at the end
   float learnt_turn_at_70cm = 0.0f;
+  float first_light_heading = 0.0f;  // light scene: heading of the lamp at the first and last step
+  float last_light_heading = 0.0f;
 };
 
 TrainingRun train(SceneKind scene, long steps, std::uint64_t seed, CpgKind cpg = CpgKind::kSine,
-                  const std::optional<DriftProfile>& drift = std::nullopt, float* max_heading_error = nullptr) {
+                  const std::optional<DriftProfile>& drift = std::nullopt, float* max_heading_error = nullptr,
+                  float light_first_bearing_rad = 0.0f) {
   const BodyDescription d = freenove_description();
   MujocoBody body(World::load(models_directory() / d.file, models_directory() / scene_file(scene)), d);
   BrainConfig config;
@@ -34,11 +37,14 @@ TrainingRun train(SceneKind scene, long steps, std::uint64_t seed, CpgKind cpg =
   training.steps = steps;
   training.seed = seed;
   training.drift = drift;
+  training.light_first_bearing_rad = light_first_bearing_rad;
   TrainingRun run;
   if (max_heading_error) *max_heading_error = 0.0f;
   training.observer = [&run, max_heading_error](long step, const Sensors& s, const MotorCommand&, const Brain&,
                                                 const MujocoBody& b) {
     run.max_abs_yaw_rad = std::max(run.max_abs_yaw_rad, std::abs(b.yaw()));
+    if (step == 0) run.first_light_heading = s.light_heading;
+    run.last_light_heading = s.light_heading;
     if (max_heading_error && step > 2000) *max_heading_error = std::max(*max_heading_error, std::abs(s.light_heading));
   };
   run.summary = run_training(brain, body, training);
@@ -138,6 +144,18 @@ TEST(Training, FreenoveReachesALightWaypointWithoutFalling) {
 
 // The measured unit's drift (-1.5 deg/s yaw, -1.8 deg IMU roll bias): phototaxis still
 // holds the heading to the light within bounds and reaches it.
+// A lamp behind the robot is bright enough and far enough off to one side to tumble
+// towards; the robot turns round to face it.
+TEST(Training, WithTheLightBehindItTheRobotTumblesAndTurnsToTheLight) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train(SceneKind::kLight, 4000, seed, CpgKind::kSine, std::nullopt, nullptr, 3.14159265f);
+    EXPECT_GT(std::abs(run.first_light_heading), 0.9f) << seed;  // it started behind
+    EXPECT_GE(run.summary.tumble_events, 1) << seed;
+    EXPECT_LT(std::abs(run.last_light_heading), 0.5f) << seed;
+    EXPECT_EQ(run.summary.falls, 0) << seed;
+  }
+}
+
 TEST(Training, SteeringKeepsTheHeadingErrorBoundedUnderTheHardwareDriftProfile) {
   DriftProfile drift;
   drift.enabled = true;
