@@ -4,6 +4,7 @@
 #include <openssl/evp.h>
 
 #include <algorithm>
+#include <cstring>
 
 #include "storage/storage_error.h"
 
@@ -58,9 +59,50 @@ ChunkRecord ChunkStore::record(const ChunkHash& hash) {
   return r;
 }
 
+namespace {
+// a ^= b over n bytes, a machine word at a time.
+void xor_into(std::uint8_t* a, const std::uint8_t* b, std::size_t n) {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t x, y;
+    std::memcpy(&x, a + i, 8);
+    std::memcpy(&y, b + i, 8);
+    x ^= y;
+    std::memcpy(a + i, &x, 8);
+  }
+  for (; i < n; ++i) a[i] ^= b[i];
+}
+}  // namespace
+
+void ChunkStore::remember_base(const ChunkHash& hash, std::span<const std::uint8_t> plain) {
+  if (base_cache_.count(hash)) return;
+  base_cache_.emplace(hash, std::vector<std::uint8_t>(plain.begin(), plain.end()));
+  base_cache_order_.push_back(hash);
+  base_cache_bytes_ += plain.size();
+  while (base_cache_bytes_ > kBaseCacheBytes && !base_cache_order_.empty()) {
+    const auto oldest = base_cache_.find(base_cache_order_.front());
+    base_cache_bytes_ -= oldest->second.size();
+    base_cache_.erase(oldest);
+    base_cache_order_.pop_front();
+  }
+}
+
 ChunkHash ChunkStore::put(std::span<const std::uint8_t> plain, const ChunkHash* base) {
+  // Most pieces of a new version equal the parent's: no hashing, no lookup. (A base is
+  // always a piece of a stored parent, so it is on disk even if the cache also holds
+  // pieces of a rolled-back push.)
+  if (base) {
+    const auto cached = base_cache_.find(*base);
+    if (cached != base_cache_.end() && cached->second.size() == plain.size() &&
+        std::memcmp(cached->second.data(), plain.data(), plain.size()) == 0) {
+      return *base;
+    }
+  }
   const ChunkHash hash = sha256(plain);
-  if (record(hash).found) return hash;
+  if (record(hash).found) {
+    remember_base(hash, plain);
+    return hash;
+  }
 
   compress(plain, scratch_);
   const std::vector<std::uint8_t>* payload = &scratch_;
@@ -70,8 +112,12 @@ ChunkHash ChunkStore::put(std::span<const std::uint8_t> plain, const ChunkHash* 
     const ChunkRecord b = record(*base);
     if (b.found && b.plain_size == static_cast<std::int64_t>(plain.size()) && b.depth < kMaxDeltaDepth) {
       base_plain_.clear();
-      get(*base, base_plain_);
-      for (std::size_t i = 0; i < plain.size(); ++i) base_plain_[i] ^= plain[i];
+      if (const auto cached = base_cache_.find(*base); cached != base_cache_.end()) {
+        base_plain_ = cached->second;
+      } else {
+        get(*base, base_plain_);
+      }
+      xor_into(base_plain_.data(), plain.data(), plain.size());
       compress(base_plain_, delta_);
       if (2 * delta_.size() < scratch_.size()) {
         payload = &delta_;
@@ -89,6 +135,7 @@ ChunkHash ChunkStore::put(std::span<const std::uint8_t> plain, const ChunkHash* 
   }
   insert->bind(3, static_cast<std::int64_t>(depth)).bind(4, static_cast<std::int64_t>(plain.size())).bind_blob(5, *payload);
   insert->run();
+  remember_base(hash, plain);
   return hash;
 }
 
@@ -110,7 +157,7 @@ void ChunkStore::reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& p
     delta_.resize(plain_size);
     const std::size_t n = ZSTD_decompressDCtx(dctx_, delta_.data(), delta_.size(), payload.data(), payload.size());
     if (ZSTD_isError(n) || n != plain_size) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": payload does not decompress");
-    for (std::size_t i = 0; i < plain_size; ++i) plain[i] ^= delta_[i];
+    xor_into(plain.data(), delta_.data(), plain_size);
     return;
   }
   const auto payload = q->column_blob_view(2);

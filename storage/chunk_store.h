@@ -8,8 +8,11 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
+#include <deque>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "storage/database.h"
@@ -43,7 +46,8 @@ class ChunkStore {
 
   // Stores `plain` unless a chunk of that hash exists. With a base (same size, chain not
   // too deep), keeps the XOR delta when it is less than half the whole compressed chunk.
-  // Call inside a write transaction.
+  // Call inside a write transaction. A piece equal to a base this store wrote lately is
+  // recognised without hashing.
   ChunkHash put(std::span<const std::uint8_t> plain, const ChunkHash* base);
 
   // Appends the chunk's plain bytes to `out`; throws StorageError(kCorrupt) when the
@@ -55,9 +59,25 @@ class ChunkStore {
   bool verify(const ChunkHash& hash);
 
  private:
+  struct HashOfHash {
+    std::size_t operator()(const ChunkHash& h) const {
+      std::size_t v;
+      std::memcpy(&v, h.data(), sizeof v);
+      return v;
+    }
+  };
+  // The plain bytes of chunks this store wrote lately, as delta bases for the next
+  // version's pieces (a session's push deltas against the previous push). Reads never use
+  // it: they always verify what is on disk.
+  static constexpr std::size_t kBaseCacheBytes = 8u << 20;
+
   void reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& plain, int depth_left);
   void compress(std::span<const std::uint8_t> plain, std::vector<std::uint8_t>& out);
+  void remember_base(const ChunkHash& hash, std::span<const std::uint8_t> plain);
 
+  std::unordered_map<ChunkHash, std::vector<std::uint8_t>, HashOfHash> base_cache_;
+  std::deque<ChunkHash> base_cache_order_;
+  std::size_t base_cache_bytes_ = 0;
   Database& db_;
   ZSTD_CCtx* cctx_;
   ZSTD_DCtx* dctx_;
