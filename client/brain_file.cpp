@@ -8,6 +8,8 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+
+#include "core/brain_state.h"
 #include <string>
 
 namespace flocke {
@@ -72,6 +74,15 @@ void write_brain_file(const std::filesystem::path& path, const proto::BrainState
     throw BrainFileError(path.string() + ": cannot replace brain file: " + reason);
   }
   sync_directory(path.parent_path());
+}
+
+Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& config) {
+  const proto::BrainState state = read_brain_file(path);
+  try {
+    return restore_brain(state, config);
+  } catch (const BrainStateError& e) {
+    throw BrainFileError(path.string() + ": " + e.what());
+  }
 }
 
 }  // namespace flocke

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/brain.h"
 #include "proto/brain_state.pb.h"
 
 namespace flocke {
@@ -18,5 +19,8 @@ class BrainFileError : public std::runtime_error {
 
 proto::BrainState read_brain_file(const std::filesystem::path& path);
 void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state);
+// Reads a brain file and restores it into `config`; a file of another topology, or with
+// state a brain refuses, is a BrainFileError naming the file.
+Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& config);
 
 }  // namespace flocke

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   std::optional<flocke::Brain> loaded;
   try {
     if (!load_path.empty()) {
-      loaded.emplace(flocke::restore_brain(flocke::read_brain_file(load_path), config));
+      loaded.emplace(flocke::load_brain_file(load_path, config));
     } else {
       loaded.emplace(config);
     }

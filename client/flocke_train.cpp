@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
     brain_config.standing_height_m = description.stand_height_m;
     std::optional<flocke::Brain> loaded;
     if (!brain_path.empty()) {
-      loaded.emplace(flocke::restore_brain(flocke::read_brain_file(brain_path), brain_config));
+      loaded.emplace(flocke::load_brain_file(brain_path, brain_config));
     } else {
       loaded.emplace(brain_config);
     }

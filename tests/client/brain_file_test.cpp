@@ -55,6 +55,21 @@ TEST_F(BrainFile, MissingOrGarbageFileIsAnErrorNamingIt) {
   EXPECT_THROW(read_brain_file(garbage), BrainFileError);
 }
 
+TEST_F(BrainFile, ABrainOfAnotherTopologyIsAnErrorNamingTheFile) {
+  const auto path = folder_ / "small.pb";
+  BrainConfig small;
+  small.preset = "freenove-232";
+  write_brain_file(path, save_brain_state(Brain(small)));
+  try {
+    load_brain_file(path, BrainConfig{});  // freenove-560
+    FAIL() << "restored a 232-neuron brain as a 560";
+  } catch (const BrainFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("small.pb"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("freenove-232"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(load_brain_file(path, small).network().topology().preset.name, "freenove-232");
+}
+
 TEST_F(BrainFile, UnwritableFolderIsAnErrorAndTouchesNothing) {
   const auto path = folder_ / "no-such-folder" / "brain.pb";
   EXPECT_THROW(write_brain_file(path, save_brain_state(Brain(BrainConfig{}))), BrainFileError);
