@@ -2,6 +2,7 @@
 #include "storage/manifest.h"
 
 #include <bit>
+#include <cstdint>
 #include <cstring>
 #include <string_view>
 
@@ -116,7 +117,9 @@ void tensor_bytes(const proto::Tensor& t, std::vector<std::uint8_t>& out) {
 
 void fill_tensor(TensorType type, std::uint64_t count, std::span<const std::uint8_t> bytes, proto::Tensor& t) {
   const std::size_t width = type == TensorType::kFloat ? sizeof(float) : sizeof(std::int64_t);
-  if (bytes.size() != count * width) throw StorageError(StorageErrorKind::kCorrupt, "tensor " + t.name() + " has the wrong size");
+  if (count > bytes.size() / width || bytes.size() != count * width || count > static_cast<std::uint64_t>(INT32_MAX)) {
+    throw StorageError(StorageErrorKind::kCorrupt, "tensor " + t.name() + " has the wrong size");
+  }
   const int n = static_cast<int>(count);
   switch (type) {
     case TensorType::kFloat:
