@@ -602,13 +602,11 @@ RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
   db.exec("CREATE TEMP TABLE IF NOT EXISTS keep_chunks (hash BLOB PRIMARY KEY)");
   db.exec("DELETE FROM keep_versions");
   db.exec("DELETE FROM keep_chunks");
-  // The roots: refs, sessions, jobs, and anything young; then all their ancestors.
+  // The roots: refs, sessions of any status (DESIGN.md: nothing a session reaches), jobs,
+  // and anything young; then all their ancestors.
   db.exec("INSERT OR IGNORE INTO keep_versions SELECT version_id FROM refs");
-  db.exec("INSERT OR IGNORE INTO keep_versions SELECT start_version FROM sessions WHERE start_version IS NOT NULL AND status = 'live'");
-  if (policy.keep_ended_session_versions) {
-    db.exec("INSERT OR IGNORE INTO keep_versions SELECT start_version FROM sessions WHERE start_version IS NOT NULL");
-    db.exec("INSERT OR IGNORE INTO keep_versions SELECT end_version FROM sessions WHERE end_version IS NOT NULL");
-  }
+  db.exec("INSERT OR IGNORE INTO keep_versions SELECT start_version FROM sessions WHERE start_version IS NOT NULL");
+  db.exec("INSERT OR IGNORE INTO keep_versions SELECT end_version FROM sessions WHERE end_version IS NOT NULL");
   db.exec("INSERT OR IGNORE INTO keep_versions SELECT base_version FROM jobs WHERE base_version IS NOT NULL");
   db.exec("INSERT OR IGNORE INTO keep_versions SELECT result_version FROM jobs WHERE result_version IS NOT NULL");
   {
@@ -622,10 +620,6 @@ RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
     auto n = db.prepare("SELECT count(*) FROM versions WHERE id NOT IN (SELECT id FROM keep_versions)");
     n.step();
     report.versions_removed = n.column_int(0);
-  }
-  if (!policy.keep_ended_session_versions) {
-    db.exec("UPDATE sessions SET start_version = NULL WHERE start_version NOT IN (SELECT id FROM keep_versions)");
-    db.exec("UPDATE sessions SET end_version = NULL WHERE end_version NOT IN (SELECT id FROM keep_versions)");
   }
   db.exec("DELETE FROM version_parents WHERE version_id NOT IN (SELECT id FROM keep_versions)");
   db.exec("DELETE FROM versions WHERE id NOT IN (SELECT id FROM keep_versions)");

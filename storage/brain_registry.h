@@ -101,8 +101,6 @@ struct TensorDiff {
 struct RetentionPolicy {
   // Unreachable versions younger than this are kept (a push may still be on its way).
   std::chrono::milliseconds min_age{std::chrono::hours(24 * 30)};
-  // Keep the start and end versions of ended and aborted sessions too.
-  bool keep_ended_session_versions = true;
 };
 
 struct RetentionReport {
@@ -167,8 +165,8 @@ class BrainRegistry {
   // Per tensor: how many values differ between two versions, and by how much.
   std::vector<TensorDiff> diff(std::string_view from_version, std::string_view to_version);
 
-  // Removes versions no ref, session or job can reach and that are older than the
-  // policy's age, then every chunk no remaining version needs.
+  // Removes versions that no ref, session (live or not) or job can reach and that are
+  // older than the policy's age, then every chunk no remaining version needs.
   RetentionReport apply_retention(const RetentionPolicy& policy);
 
   // SQLite's quick_check, then every chunk and every version's manifest and tensors

@@ -1,5 +1,5 @@
 // Crash safety: a child process commits versions and frame batches and is killed with
-// SIGKILL at a random moment, 200 times. After each kill the reopened store is
+// SIGKILL at a random moment, 200 times (a quarter of them while it is still opening). After each kill the reopened store is
 // consistent: every acknowledged write is there, every version (acknowledged or not) is
 // whole, and every chunk verifies.
 #include <fcntl.h>
@@ -61,7 +61,7 @@ TEST_F(CrashSafety, KilledWritersLoseNothingAcknowledgedAndLeaveNoHalfVersion) {
     reg.push("rex", start, PushOptions{"", testing::robot(), "start", {}, {}});
   }
   std::mt19937 rng(2026);
-  std::uniform_int_distribution<int> delay_us(0, 40'000);
+  std::uniform_int_distribution<int> delay_us(0, 20'000);
   std::int64_t acknowledged_versions = 0, acknowledged_batches = 0, checked_versions = 0;
   for (int round = 0; round < 200; ++round) {
     int pipe_fds[2];
@@ -73,12 +73,21 @@ TEST_F(CrashSafety, KilledWritersLoseNothingAcknowledgedAndLeaveNoHalfVersion) {
       writer(store_path(), pipe_fds[1], static_cast<unsigned>(round + 1), plastic, batches);
     }
     close(pipe_fds[1]);
-    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
+    // One round in four kills the writer while it opens the store and checks out head;
+    // the others once its session has started, so the kill lands among the pushes and
+    // appends however loaded the machine is.
+    std::string acks;
+    if (round % 4 != 0) {
+      char c = 0;
+      while (c != '\n' && read(pipe_fds[0], &c, 1) == 1) acks.push_back(c);
+      std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
+    } else {
+      std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng) / 4));
+    }
     kill(pid, SIGKILL);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     ASSERT_TRUE(WIFSIGNALED(status)) << "round " << round << ": the writer stopped by itself, status " << status;
-    std::string acks;
     char buffer[4096];
     for (ssize_t n; (n = read(pipe_fds[0], buffer, sizeof buffer)) > 0;) acks.append(buffer, static_cast<std::size_t>(n));
     close(pipe_fds[0]);
@@ -121,8 +130,8 @@ TEST_F(CrashSafety, KilledWritersLoseNothingAcknowledgedAndLeaveNoHalfVersion) {
   BrainRegistry reg(store_path());
   const VerifyReport report = reg.verify();
   EXPECT_TRUE(report.ok()) << report.problems.front();
-  EXPECT_GT(acknowledged_versions, 200) << "the kills came too early to test anything";
-  EXPECT_GT(acknowledged_batches, 200);
+  EXPECT_GT(acknowledged_versions, 100) << "the kills came too early to test anything";
+  EXPECT_GT(acknowledged_batches, 100);
   std::printf("200 kills: %lld acknowledged versions, %lld acknowledged batches, %lld versions, %lld chunks verified\n",
               static_cast<long long>(acknowledged_versions), static_cast<long long>(acknowledged_batches),
               static_cast<long long>(report.versions_checked), static_cast<long long>(report.chunks_checked));

@@ -29,7 +29,7 @@ class Retention : public TempStore {
     }
     return ids;
   }
-  static constexpr RetentionPolicy kNow{std::chrono::milliseconds(-1000), true};
+  static constexpr RetentionPolicy kNow{std::chrono::milliseconds(-1000)};
 
   std::optional<BrainRegistry> reg_;
   proto::BrainState state_;
@@ -70,7 +70,7 @@ TEST_F(Retention, AnAbandonedBranchIsRemovedAndEverythingElseStillVerifies) {
   EXPECT_TRUE(reg_->verify().ok());
 }
 
-TEST_F(Retention, LiveSessionsAndJobsKeepTheirVersions) {
+TEST_F(Retention, SessionsLiveOrEndedAndJobsKeepTheirVersions) {
   const auto main_line = chain(3, "");
   const std::string session_version = reg_->commit("rex", state_, {main_line[0]}, testing::robot(), "on the robot").id;
   testing::perturb_plastic_weights(state_, plastic_, 0.05, rng_);
@@ -78,8 +78,13 @@ TEST_F(Retention, LiveSessionsAndJobsKeepTheirVersions) {
   testing::perturb_plastic_weights(state_, plastic_, 0.05, rng_);
   const std::string orphan = reg_->commit("rex", state_, {main_line[0]}, testing::robot(), "").id;
   reg_->sessions().start("rex", "dog-1", SessionKind::kHardware, session_version);
+  testing::perturb_plastic_weights(state_, plastic_, 0.05, rng_);
+  const std::string ended_version = reg_->commit("rex", state_, {main_line[0]}, testing::robot(), "").id;
+  const auto ended = reg_->sessions().start("rex", "dog-2", SessionKind::kSim, main_line[0]);
+  reg_->sessions().end(ended, SessionStatus::kEnded, ended_version, "{}");
   reg_->jobs().submit("rex", "{}", job_version);
   EXPECT_EQ(reg_->apply_retention(kNow).versions_removed, 1);
+  EXPECT_NO_THROW(reg_->checkout(ended_version));
   EXPECT_NO_THROW(reg_->checkout(session_version));
   EXPECT_NO_THROW(reg_->checkout(job_version));
   EXPECT_THROW(reg_->checkout(orphan), StorageError);
