@@ -121,6 +121,7 @@ void fill_tensor(TensorType type, std::uint64_t count, std::span<const std::uint
     throw StorageError(StorageErrorKind::kCorrupt, "tensor " + t.name() + " has the wrong size");
   }
   const int n = static_cast<int>(count);
+  if (n == 0) return;  // an empty tensor (memcpy to a null data pointer is undefined)
   switch (type) {
     case TensorType::kFloat:
       t.mutable_floats()->Resize(n, 0.0f);

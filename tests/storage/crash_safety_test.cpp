@@ -61,7 +61,7 @@ TEST_F(CrashSafety, KilledWritersLoseNothingAcknowledgedAndLeaveNoHalfVersion) {
     reg.push("rex", start, PushOptions{"", testing::robot(), "start", {}, {}});
   }
   std::mt19937 rng(2026);
-  std::uniform_int_distribution<int> delay_us(0, 20'000);
+  std::uniform_int_distribution<int> delay_us(0, 10'000);
   std::int64_t acknowledged_versions = 0, acknowledged_batches = 0, checked_versions = 0;
   for (int round = 0; round < 200; ++round) {
     int pipe_fds[2];
@@ -74,12 +74,12 @@ TEST_F(CrashSafety, KilledWritersLoseNothingAcknowledgedAndLeaveNoHalfVersion) {
     }
     close(pipe_fds[1]);
     // One round in four kills the writer while it opens the store and checks out head;
-    // the others once its session has started, so the kill lands among the pushes and
-    // appends however loaded the machine is.
+    // the others once its first push is acknowledged, so the kill lands among the pushes
+    // and appends however slow the machine or the build (sanitizers) is.
     std::string acks;
     if (round % 4 != 0) {
       char c = 0;
-      while (c != '\n' && read(pipe_fds[0], &c, 1) == 1) acks.push_back(c);
+      while (acks.find("\nV ") == std::string::npos && read(pipe_fds[0], &c, 1) == 1) acks.push_back(c);
       std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
     } else {
       std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng) / 4));
@@ -130,8 +130,8 @@ TEST_F(CrashSafety, KilledWritersLoseNothingAcknowledgedAndLeaveNoHalfVersion) {
   BrainRegistry reg(store_path());
   const VerifyReport report = reg.verify();
   EXPECT_TRUE(report.ok()) << report.problems.front();
-  EXPECT_GT(acknowledged_versions, 100) << "the kills came too early to test anything";
-  EXPECT_GT(acknowledged_batches, 100);
+  EXPECT_GE(acknowledged_versions, 150) << "the kills came too early to test anything";
+  EXPECT_GT(acknowledged_batches, 50);
   std::printf("200 kills: %lld acknowledged versions, %lld acknowledged batches, %lld versions, %lld chunks verified\n",
               static_cast<long long>(acknowledged_versions), static_cast<long long>(acknowledged_batches),
               static_cast<long long>(report.versions_checked), static_cast<long long>(report.chunks_checked));
