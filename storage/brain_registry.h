@@ -1,7 +1,8 @@
 // The brain registry: brains, their immutable content-addressed versions, and refs moved
 // only by compare-and-swap with a ref log, rollback and undo (DESIGN.md "Versions, refs
-// and sessions"). One SQLite file in WAL mode; safe for several threads (one registry
-// each) and processes at once.
+// and sessions"); sessions(), jobs() and accounts() reach the session log, the job queue
+// and the robots and users kept in the same file. One SQLite file in WAL mode; safe for
+// several threads (one registry each) and processes at once.
 #pragma once
 
 #include <chrono>
@@ -38,7 +39,7 @@ struct BrainInfo {
 };
 
 struct VersionInfo {
-  std::string id;  // 64 hex digits: SHA-256 of the canonical content
+  std::string id;  // 64 hex digits: SHA-256 of the brain's name and the version's manifest
   std::string brain;
   std::vector<std::string> parents;
   Author author;
