@@ -19,33 +19,42 @@ struct TrainingRun {
   float learnt_turn_at_70cm = 0.0f;
   float first_light_heading = 0.0f;  // light scene: heading of the lamp at the first and last step
   float last_light_heading = 0.0f;
+  float max_light_heading_error = 0.0f;  // after step 2,000
 };
 
-TrainingRun train(SceneKind scene, long steps, std::uint64_t seed, CpgKind cpg = CpgKind::kSine,
-                  const std::optional<DriftProfile>& drift = std::nullopt, float* max_heading_error = nullptr,
-                  float light_first_bearing_rad = 0.0f) {
-  const BodyDescription d = freenove_description();
-  MujocoBody body(World::load(models_directory() / d.file, models_directory() / scene_file(scene)), d);
+// What to train: a fresh brain of the body's default preset in one scene.
+struct Setup {
+  SceneKind scene = SceneKind::kFlat;
+  long steps = 1000;
+  std::uint64_t seed = 1;
+  bool go2 = false;  // the Go2 stand-in instead of the Freenove
+  CpgKind cpg = CpgKind::kSine;
+  std::optional<DriftProfile> drift{};
+  float light_first_bearing_rad = 0.0f;
+};
+
+TrainingRun train(const Setup& setup) {
+  const BodyDescription d = setup.go2 ? go2_description() : freenove_description();
+  MujocoBody body(World::load(models_directory() / d.file, models_directory() / scene_file(setup.scene)), d);
   BrainConfig config;
-  config.seed = seed;
-  config.cpg = cpg;
+  config.preset = setup.go2 ? "go2" : "freenove-560";
+  config.seed = setup.seed;
+  config.cpg = setup.cpg;
   config.body_mass_kg = d.mass_kg;
   config.standing_height_m = d.stand_height_m;
   Brain brain(config);
   TrainingConfig training;
-  training.scene = scene;
-  training.steps = steps;
-  training.seed = seed;
-  training.drift = drift;
-  training.light_first_bearing_rad = light_first_bearing_rad;
+  training.scene = setup.scene;
+  training.steps = setup.steps;
+  training.seed = setup.seed;
+  training.drift = setup.drift;
+  training.light_first_bearing_rad = setup.light_first_bearing_rad;
   TrainingRun run;
-  if (max_heading_error) *max_heading_error = 0.0f;
-  training.observer = [&run, max_heading_error](long step, const Sensors& s, const MotorCommand&, const Brain&,
-                                                const MujocoBody& b) {
+  training.observer = [&run](long step, const Sensors& s, const MotorCommand&, const Brain&, const MujocoBody& b) {
     run.max_abs_yaw_rad = std::max(run.max_abs_yaw_rad, std::abs(b.yaw()));
+    if (step > 2000) run.max_light_heading_error = std::max(run.max_light_heading_error, std::abs(s.light_heading));
     if (step == 0) run.first_light_heading = s.light_heading;
     run.last_light_heading = s.light_heading;
-    if (max_heading_error && step > 2000) *max_heading_error = std::max(*max_heading_error, std::abs(s.light_heading));
   };
   run.summary = run_training(brain, body, training);
   run.final_x = body.x();
@@ -58,7 +67,7 @@ TrainingRun train(SceneKind scene, long steps, std::uint64_t seed, CpgKind cpg =
 
 TEST(Training, FreenoveWalksForwardOnFlatGroundWithoutFalling) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train(SceneKind::kFlat, 4000, seed);
+    const TrainingRun run = train({SceneKind::kFlat, 4000, seed});
     EXPECT_EQ(run.summary.falls, 0) << seed;
     EXPECT_EQ(run.summary.upright_streak, 4000) << seed;
     EXPECT_GT(run.summary.distance_m, 0.05) << seed;
@@ -69,7 +78,7 @@ TEST(Training, FreenoveWalksForwardOnFlatGroundWithoutFalling) {
 
 TEST(Training, AtTheWallTheReflexTurnsTheRobotAndTeachesTheAvoidanceMicrozone) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train(SceneKind::kWall, 5000, seed);
+    const TrainingRun run = train({SceneKind::kWall, 5000, seed});
     EXPECT_GT(run.max_abs_yaw_rad, 0.5f) << seed;  // turned away from the wall (> 29 degrees)
     EXPECT_GT(run.learnt_turn_at_25cm, 0.05f) << seed;  // learnt where the reflex turned
     EXPECT_LT(run.learnt_turn_at_70cm, 0.01f) << seed;  // not where no reflex followed
@@ -82,7 +91,7 @@ TEST(Training, AtTheWallTheReflexTurnsTheRobotAndTeachesTheAvoidanceMicrozone) {
 // turn starts earlier and the robot stays further from the wall. No trial hits it.
 TEST(Training, AfterTheFirstWallTrialTheLearntTurnKeepsTheRobotFurtherAway) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train(SceneKind::kWall, 14000, seed);
+    const TrainingRun run = train({SceneKind::kWall, 14000, seed});
     const auto& trials = run.summary.wall_trials;
     ASSERT_GE(trials.size(), 2u) << seed;
     EXPECT_EQ(trials[0].outcome, WallTrial::Outcome::kAvoided) << seed;
@@ -127,7 +136,16 @@ TEST(Training, AfterAFallTheRobotIsResetAndWalksOnWithoutFallingAgain) {
 
 TEST(Training, FreenoveReachesTheFirstBallAndMovesOnInTheCurriculum) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train(SceneKind::kBall, 12000, seed);  // the ball starts 1.5 m ahead
+    const TrainingRun run = train({SceneKind::kBall, 12000, seed});  // the ball starts 1.5 m ahead
+    EXPECT_LT(run.summary.min_ball_distance_m, 0.5) << seed;
+    EXPECT_GE(run.summary.curriculum_stage, 1) << seed;
+    EXPECT_EQ(run.summary.falls, 0) << seed;
+  }
+}
+
+TEST(Training, Go2ReachesTheFirstBallAndMovesOnInTheCurriculum) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train({.scene = SceneKind::kBall, .steps = 8000, .seed = seed, .go2 = true});
     EXPECT_LT(run.summary.min_ball_distance_m, 0.5) << seed;
     EXPECT_GE(run.summary.curriculum_stage, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
@@ -136,19 +154,17 @@ TEST(Training, FreenoveReachesTheFirstBallAndMovesOnInTheCurriculum) {
 
 TEST(Training, FreenoveReachesALightWaypointWithoutFalling) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train(SceneKind::kLight, 12000, seed);
+    const TrainingRun run = train({SceneKind::kLight, 12000, seed});
     EXPECT_GE(run.summary.targets_reached, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
   }
 }
 
-// The measured unit's drift (-1.5 deg/s yaw, -1.8 deg IMU roll bias): phototaxis still
-// holds the heading to the light within bounds and reaches it.
 // A lamp behind the robot is bright enough and far enough off to one side to tumble
 // towards; the robot turns round to face it.
 TEST(Training, WithTheLightBehindItTheRobotTumblesAndTurnsToTheLight) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train(SceneKind::kLight, 4000, seed, CpgKind::kSine, std::nullopt, nullptr, 3.14159265f);
+    const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 4000, .seed = seed, .light_first_bearing_rad = 3.14159265f});
     EXPECT_GT(std::abs(run.first_light_heading), 0.9f) << seed;  // it started behind
     EXPECT_GE(run.summary.tumble_events, 1) << seed;
     EXPECT_LT(std::abs(run.last_light_heading), 0.5f) << seed;
@@ -156,6 +172,8 @@ TEST(Training, WithTheLightBehindItTheRobotTumblesAndTurnsToTheLight) {
   }
 }
 
+// The measured unit's drift (-1.5 deg/s yaw, -1.8 deg IMU roll bias): phototaxis still
+// holds the heading to the light within bounds and reaches it.
 TEST(Training, SteeringKeepsTheHeadingErrorBoundedUnderTheHardwareDriftProfile) {
   DriftProfile drift;
   drift.enabled = true;
@@ -165,9 +183,8 @@ TEST(Training, SteeringKeepsTheHeadingErrorBoundedUnderTheHardwareDriftProfile) 
   drift.roll_mean_deg = -1.8f;
   drift.roll_noise_std_deg = 0.3f;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    float max_error = 0.0f;
-    const TrainingRun run = train(SceneKind::kLight, 15000, seed, CpgKind::kSine, drift, &max_error);
-    EXPECT_LT(max_error, 0.6f) << seed;  // under 108 degrees, never lost behind
+    const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 15000, .seed = seed, .drift = drift});
+    EXPECT_LT(run.max_light_heading_error, 0.6f) << seed;  // under 108 degrees, never lost behind
     EXPECT_GE(run.summary.targets_reached, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
   }
