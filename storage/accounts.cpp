@@ -4,11 +4,11 @@
 #include <openssl/rand.h>
 
 #include <array>
-#include <chrono>
 
 #include "storage/brain_registry.h"
 #include "storage/chunk_store.h"
 #include "storage/database.h"
+#include "storage/lookups.h"
 
 namespace flocke::storage {
 namespace {
@@ -58,9 +58,8 @@ std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) 
   if (exists.step()) throw StorageError(StorageErrorKind::kConflict, "'" + std::string(name) + "' already exists");
   const std::string token = new_token();
   auto q = db_.prepare("INSERT INTO principals (name, kind, role, token_hash, created_ms) VALUES (?, ?, ?, ?, ?)");
-  const auto now = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch());
   q.bind(1, name).bind(2, kind == PrincipalKind::kRobot ? "robot" : "user").bind(3, role_name(role));
-  q.bind_blob(4, token_hash(token)).bind(5, static_cast<std::int64_t>(now.count())).run();
+  q.bind_blob(4, token_hash(token)).bind(5, now_unix_ms()).run();
   tx.commit();
   return token;
 }

@@ -2,7 +2,6 @@
 #include "storage/brain_registry.h"
 
 #include <bit>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <unordered_map>
@@ -15,11 +14,6 @@
 
 namespace flocke::storage {
 namespace {
-
-std::int64_t now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 std::string in_quotes(std::string_view s) { return "'" + std::string(s) + "'"; }
 
@@ -190,7 +184,7 @@ struct BrainRegistry::Impl {
     } else {
       log.bind_null(3);
     }
-    log.bind(4, target).bind(5, who).bind(6, why).bind(7, now_ms()).run();
+    log.bind(4, target).bind(5, who).bind(6, why).bind(7, now_unix_ms()).run();
   }
 
   // Inside a write transaction. Returns the id and whether the content was new.
@@ -243,7 +237,7 @@ struct BrainRegistry::Impl {
     const std::string id = version_id(brain_name, manifest_bytes);
 
     VersionInfo info{id, std::string(brain_name), parents, author, session, std::string(message),
-                     state.counters().total_steps(), state.counters().session_count(), now_ms()};
+                     state.counters().total_steps(), state.counters().session_count(), now_unix_ms()};
     {
       auto q = db.prepare("SELECT 1 FROM versions WHERE id = ?");
       q.bind(1, id);
@@ -311,7 +305,7 @@ BrainInfo BrainRegistry::create_brain(std::string_view name, std::string_view bo
   auto exists = impl_->db.prepare("SELECT 1 FROM brains WHERE name = ?");
   exists.bind(1, name);
   if (exists.step()) throw StorageError(StorageErrorKind::kConflict, "a brain named " + in_quotes(name) + " already exists");
-  BrainInfo info{std::string(name), std::string(body), std::string(topology_preset), fingerprint_text(topology_fingerprint), now_ms()};
+  BrainInfo info{std::string(name), std::string(body), std::string(topology_preset), fingerprint_text(topology_fingerprint), now_unix_ms()};
   auto q = impl_->db.prepare(
       "INSERT INTO brains (name, body, topology_preset, topology_fingerprint, created_ms) VALUES (?, ?, ?, ?, ?)");
   q.bind(1, info.name).bind(2, info.body).bind(3, info.topology_preset).bind(4, info.topology_fingerprint);
@@ -611,7 +605,7 @@ RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
   db.exec("INSERT OR IGNORE INTO keep_versions SELECT result_version FROM jobs WHERE result_version IS NOT NULL");
   {
     auto young = db.prepare("INSERT OR IGNORE INTO keep_versions SELECT id FROM versions WHERE created_ms >= ?");
-    young.bind(1, now_ms() - policy.min_age.count()).run();
+    young.bind(1, now_unix_ms() - policy.min_age.count()).run();
   }
   db.exec(
       "INSERT OR IGNORE INTO keep_versions WITH RECURSIVE up(id) AS (SELECT id FROM keep_versions UNION "

@@ -8,11 +8,6 @@
 namespace flocke::storage {
 namespace {
 
-std::int64_t system_now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 JobStatus status_from(std::string_view name) {
   for (JobStatus s : {JobStatus::kQueued, JobStatus::kRunning, JobStatus::kSucceeded, JobStatus::kFailed, JobStatus::kCancelled}) {
     if (job_status_name(s) == name) return s;
@@ -54,12 +49,10 @@ std::string_view job_status_name(JobStatus status) {
   return "?";
 }
 
-JobQueue::JobQueue(Database& db, Clock now_ms) : db_(db), now_(now_ms ? now_ms : system_now_ms) {}
+JobQueue::JobQueue(Database& db, Clock now_ms) : db_(db), now_(now_ms ? now_ms : now_unix_ms) {}
 
 std::int64_t JobQueue::submit(std::string_view brain, std::string_view spec_json, std::string_view base_version) {
-  if (spec_json.empty() || spec_json.front() != '{' || spec_json.back() != '}') {
-    throw StorageError(StorageErrorKind::kInvalidArgument, "a job spec is a JSON object");
-  }
+  require_json_object("a job spec", spec_json);
   WriteTransaction tx(db_);
   const std::int64_t brain_id = brain_id_by_name(db_, brain);
   if (!base_version.empty()) require_version_of(db_, brain_id, brain, base_version);

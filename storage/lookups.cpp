@@ -1,6 +1,7 @@
 // Shared registry lookups.
 #include "storage/lookups.h"
 
+#include <chrono>
 #include <string>
 
 #include "storage/storage_error.h"
@@ -21,6 +22,17 @@ void require_version_of(Database& db, std::int64_t brain_id, std::string_view br
     throw StorageError(StorageErrorKind::kNotFound,
                        "brain '" + std::string(brain) + "' has no version " + std::string(version));
   }
+}
+
+void require_json_object(std::string_view what, std::string_view text) {
+  if (text.empty() || text.front() != '{' || text.back() != '}') {
+    throw StorageError(StorageErrorKind::kInvalidArgument, std::string(what) + " is a JSON object");
+  }
+}
+
+std::int64_t now_unix_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 }  // namespace flocke::storage

@@ -1,5 +1,6 @@
-// Lookups every part of the registry needs: a brain's row id by name, and that a version
-// belongs to a brain, each with the error a caller can act on.
+// Lookups and checks every part of the registry needs: a brain's row id by name, that a
+// version belongs to a brain, that a text is a JSON object, each with the error a caller
+// can act on; and the clock rows are stamped with.
 #pragma once
 
 #include <cstdint>
@@ -13,5 +14,9 @@ namespace flocke::storage {
 std::int64_t brain_id_by_name(Database& db, std::string_view brain);
 // StorageError(kNotFound) naming the brain and the version when it is not one of its.
 void require_version_of(Database& db, std::int64_t brain_id, std::string_view brain, std::string_view version);
+// StorageError(kInvalidArgument) "<what> is a JSON object" unless `text` is braced.
+void require_json_object(std::string_view what, std::string_view text);
+// Milliseconds since the Unix epoch (system clock).
+std::int64_t now_unix_ms();
 
 }  // namespace flocke::storage

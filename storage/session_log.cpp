@@ -5,7 +5,6 @@
 #include <google/protobuf/message.h>
 #include <zstd.h>
 
-#include <chrono>
 
 #include "storage/brain_registry.h"
 #include "storage/chunk_store.h"
@@ -17,11 +16,6 @@ namespace {
 
 constexpr int kFrameZstdLevel = 1;  // telemetry is written often and read rarely
 constexpr int kCsvArrayWidth = 12;  // joint angles and commands: one column per joint
-
-std::int64_t now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 SessionKind kind_from(std::string_view name) {
   return name == "hardware" ? SessionKind::kHardware : SessionKind::kSim;
@@ -79,7 +73,7 @@ std::int64_t SessionLog::start(std::string_view brain, std::string_view robot, S
   } else {
     q.bind(4, start_version);
   }
-  q.bind(5, now_ms()).run();
+  q.bind(5, now_unix_ms()).run();
   const std::int64_t id = db_.last_insert_id();
   tx.commit();
   return id;
@@ -105,11 +99,8 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
   const ChunkHash hash = sha256({bytes, c.serialized.size()});
 
   WriteTransaction tx(db_);
-  {
-    auto s = db_.cached("SELECT status FROM sessions WHERE id = ?");
-    s->bind(1, session);
-    if (!s->step()) throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
-    if (s->column_text(0) != "live") throw invalid("session " + std::to_string(session) + " has " + s->column_text(0) + ": it takes no more frames");
+  if (const std::string status = status_of(session); status != "live") {
+    throw invalid("session " + std::to_string(session) + " has " + status + ": it takes no more frames");
   }
   {
     // The stored batch that starts at or before this one, and any that starts inside it.
@@ -147,9 +138,7 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
 void SessionLog::end(std::int64_t session, SessionStatus status, std::string_view end_version,
                      std::string_view summary_json) {
   if (status == SessionStatus::kLive) throw invalid("a session ends as ended or aborted");
-  if (summary_json.empty() || summary_json.front() != '{' || summary_json.back() != '}') {
-    throw invalid("the session summary is a JSON object");
-  }
+  require_json_object("the session summary", summary_json);
   WriteTransaction tx(db_);
   auto s = db_.prepare("SELECT s.status, s.brain_id, b.name FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE s.id = ?");
   s.bind(1, session);
@@ -163,8 +152,15 @@ void SessionLog::end(std::int64_t session, SessionStatus status, std::string_vie
   } else {
     u.bind(2, end_version);
   }
-  u.bind(3, now_ms()).bind(4, summary_json).bind(5, session).run();
+  u.bind(3, now_unix_ms()).bind(4, summary_json).bind(5, session).run();
   tx.commit();
+}
+
+std::string SessionLog::status_of(std::int64_t session) {
+  auto s = db_.cached("SELECT status FROM sessions WHERE id = ?");
+  s->bind(1, session);
+  if (!s->step()) throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  return s->column_text(0);
 }
 
 SessionInfo SessionLog::info(std::int64_t session) {
@@ -204,8 +200,8 @@ std::vector<SessionInfo> SessionLog::of_brain(std::string_view brain) {
 }
 
 std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRange& range) {
-  info(session);  // a clear error for an unknown session
   ReadTransaction snapshot(db_);
+  status_of(session);  // a clear error for an unknown session
   auto q = db_.prepare(
       "SELECT payload, first_sequence FROM frame_batches WHERE session_id = ? AND last_sequence >= ? AND "
       "first_sequence <= ? AND last_time_s >= ? AND first_time_s <= ? ORDER BY first_sequence");

@@ -74,6 +74,9 @@ class SessionLog {
   void export_csv(std::int64_t session, std::ostream& out, const FrameRange& range = {});
 
  private:
+  // The session's status name; StorageError(kNotFound) for an unknown session.
+  std::string status_of(std::int64_t session);
+
   struct Codec;
   Database& db_;
   std::unique_ptr<Codec> codec_;
