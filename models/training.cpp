@@ -118,17 +118,19 @@ class BallTask {
 // come within the reflex's 30 cm, the sonar sees nothing nearer than 0.8 m for 100 steps).
 class WallTask {
  public:
-  enum class Outcome { kNone, kHit, kAvoided };
+  using Outcome = WallTrial::Outcome;
 
   explicit WallTask(MujocoBody& body) : body_(body), wall_(body.world().id_of(mjOBJ_GEOM, "wall", "geom")) {}
 
-  Outcome update(const Sensors& s, long step, int grace_steps) {
+  // How this step ends the trial (a hit or the wall avoided), if it does.
+  std::optional<Outcome> update(const Sensors& s, long step, int grace_steps) {
     ++trial_.steps;
     if (obstacle_within(s.range_m, trial_.closest_m)) trial_.closest_m = s.range_m;
     if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_))) return Outcome::kHit;
     if (obstacle_within(s.range_m, kCloseRangeM)) came_close_ = true;
     clear_steps_ = came_close_ && !obstacle_within(s.range_m, kClearRangeM) ? clear_steps_ + 1 : 0;
-    return clear_steps_ >= kClearSteps ? Outcome::kAvoided : Outcome::kNone;
+    if (clear_steps_ >= kClearSteps) return Outcome::kAvoided;
+    return std::nullopt;
   }
   // Ends the trial with `outcome` and starts the next.
   WallTrial restart(WallTrial::Outcome outcome) {
@@ -238,18 +240,15 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     bool reset = fallen_steps >= config.reset_after_fallen_steps || stuck_steps >= config.stuck_steps;
     if (wall) {
       const auto outcome = wall->update(sensors, step, config.wall_grace_steps);
-      if (outcome == WallTask::Outcome::kHit) {
+      if (outcome == WallTrial::Outcome::kHit) {
         ++summary.wall_hits[std::min(3L, 4 * step / std::max(1L, config.steps))];
         pause_steps = config.wall_pause_steps;
       }
-      if (outcome == WallTask::Outcome::kAvoided) ++summary.wall_avoids;
-      reset = reset || outcome != WallTask::Outcome::kNone;
+      if (outcome == WallTrial::Outcome::kAvoided) ++summary.wall_avoids;
+      reset = reset || outcome.has_value();
       if (reset) {
         body.reset();  // every trial starts again facing the wall (never against it)
-        const auto how = outcome == WallTask::Outcome::kHit       ? WallTrial::Outcome::kHit
-                         : outcome == WallTask::Outcome::kAvoided ? WallTrial::Outcome::kAvoided
-                                                                  : WallTrial::Outcome::kOther;
-        summary.wall_trials.push_back(wall->restart(how));
+        summary.wall_trials.push_back(wall->restart(outcome.value_or(WallTrial::Outcome::kOther)));
       }
     } else if (reset) {
       body.reset(body.x(), body.y(), body.yaw());
