@@ -25,13 +25,6 @@ ChunkHash token_hash(std::string_view token) {
   return sha256({reinterpret_cast<const std::uint8_t*>(token.data()), token.size()});
 }
 
-void require_principal_name(std::string_view name) {
-  if (!is_valid_name(name)) {
-    throw StorageError(StorageErrorKind::kInvalidArgument,
-                       "name '" + std::string(name) + "' is not valid: use 1-64 of a-z, 0-9, '.', '_', '-'");
-  }
-}
-
 }  // namespace
 
 std::string_view role_name(Role role) {
@@ -51,7 +44,7 @@ Role role_from_name(std::string_view name) {
 }
 
 std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) {
-  require_principal_name(name);
+  require_name("robot or user", name);
   WriteTransaction tx(db_);
   auto exists = db_.prepare("SELECT 1 FROM principals WHERE name = ?");
   exists.bind(1, name);
@@ -65,7 +58,7 @@ std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) 
 }
 
 std::string Accounts::rotate_token(std::string_view name) {
-  require_principal_name(name);
+  require_name("robot or user", name);
   WriteTransaction tx(db_);
   const std::string token = new_token();
   auto q = db_.prepare("UPDATE principals SET token_hash = ? WHERE name = ?");
@@ -76,7 +69,7 @@ std::string Accounts::rotate_token(std::string_view name) {
 }
 
 void Accounts::remove(std::string_view name) {
-  require_principal_name(name);
+  require_name("robot or user", name);
   WriteTransaction tx(db_);
   auto q = db_.prepare("DELETE FROM principals WHERE name = ?");
   q.bind(1, name).run();

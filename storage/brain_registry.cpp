@@ -17,14 +17,6 @@ namespace {
 
 std::string in_quotes(std::string_view s) { return "'" + std::string(s) + "'"; }
 
-void require_name(std::string_view what, std::string_view name) {
-  if (!is_valid_name(name)) {
-    throw StorageError(StorageErrorKind::kInvalidArgument,
-                       std::string(what) + " name " + in_quotes(name) +
-                           " is not valid: use 1-64 of a-z, 0-9, '.', '_', '-', starting with a letter or digit");
-  }
-}
-
 bool is_hex(std::string_view s) {
   for (char c : s) {
     if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
@@ -47,14 +39,17 @@ AuthorKind author_kind_from(std::string_view name) {
 
 // Cuts bytes into kChunkBytes pieces and stores each, delta'd against the same piece of
 // the base list where there is one.
+// An empty tensor is one empty piece.
 std::vector<ChunkHash> put_chunked(ChunkStore& chunks, std::span<const std::uint8_t> bytes,
                                    const std::vector<ChunkHash>* base) {
+  const std::size_t pieces = std::max<std::size_t>(1, (bytes.size() + kChunkBytes - 1) / kChunkBytes);
   std::vector<ChunkHash> hashes;
-  for (std::size_t at = 0, i = 0; at < bytes.size() || (at == 0 && bytes.empty() && i == 0); at += kChunkBytes, ++i) {
+  hashes.reserve(pieces);
+  for (std::size_t i = 0; i < pieces; ++i) {
+    const std::size_t at = i * kChunkBytes;
     const auto piece = bytes.subspan(at, std::min(kChunkBytes, bytes.size() - at));
     const ChunkHash* b = base && i < base->size() ? &(*base)[i] : nullptr;
     hashes.push_back(chunks.put(piece, b));
-    if (bytes.empty()) break;
   }
   return hashes;
 }

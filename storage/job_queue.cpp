@@ -72,7 +72,7 @@ std::int64_t JobQueue::submit(std::string_view brain, std::string_view spec_json
 }
 
 std::optional<JobInfo> JobQueue::claim(std::string_view worker, std::chrono::milliseconds lease) {
-  if (!is_valid_name(worker)) throw StorageError(StorageErrorKind::kInvalidArgument, "worker name '" + std::string(worker) + "' is not valid");
+  require_name("worker", worker);
   WriteTransaction tx(db_);
   const std::int64_t now = now_();
   auto pick = db_.prepare(

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <string>
 
+#include "storage/brain_registry.h"
 #include "storage/storage_error.h"
 
 namespace flocke::storage {
@@ -21,6 +22,14 @@ void require_version_of(Database& db, std::int64_t brain_id, std::string_view br
   if (!q->step()) {
     throw StorageError(StorageErrorKind::kNotFound,
                        "brain '" + std::string(brain) + "' has no version " + std::string(version));
+  }
+}
+
+void require_name(std::string_view what, std::string_view name) {
+  if (!is_valid_name(name)) {
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       std::string(what) + " name '" + std::string(name) +
+                           "' is not valid: use 1-64 of a-z, 0-9, '.', '_', '-', starting with a letter or digit");
   }
 }
 

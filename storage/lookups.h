@@ -14,6 +14,9 @@ namespace flocke::storage {
 std::int64_t brain_id_by_name(Database& db, std::string_view brain);
 // StorageError(kNotFound) naming the brain and the version when it is not one of its.
 void require_version_of(Database& db, std::int64_t brain_id, std::string_view brain, std::string_view version);
+// StorageError(kInvalidArgument) naming `what` ("brain", "robot", ...) and the rule
+// unless is_valid_name(name).
+void require_name(std::string_view what, std::string_view name);
 // StorageError(kInvalidArgument) "<what> is a JSON object" unless `text` is braced.
 void require_json_object(std::string_view what, std::string_view text);
 // Milliseconds since the Unix epoch (system clock).

@@ -60,7 +60,7 @@ SessionLog::~SessionLog() = default;
 
 std::int64_t SessionLog::start(std::string_view brain, std::string_view robot, SessionKind kind,
                                std::string_view start_version) {
-  if (!is_valid_name(robot)) throw invalid("robot name '" + std::string(robot) + "' is not valid");
+  require_name("robot", robot);
   WriteTransaction tx(db_);
   const std::int64_t brain_id = brain_id_by_name(db_, brain);
   if (!start_version.empty()) require_version_of(db_, brain_id, brain, start_version);
