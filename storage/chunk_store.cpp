@@ -46,16 +46,14 @@ void ChunkStore::compress(std::span<const std::uint8_t> plain, std::vector<std::
   out.resize(n);
 }
 
-ChunkRecord ChunkStore::record(const ChunkHash& hash) {
-  auto q = db_.cached("SELECT base IS NOT NULL, depth, plain_size, length(payload) FROM chunks WHERE hash = ?");
+ChunkStore::Record ChunkStore::record(const ChunkHash& hash) {
+  auto q = db_.cached("SELECT depth, plain_size FROM chunks WHERE hash = ?");
   q->bind_blob(1, hash);
-  ChunkRecord r;
+  Record r;
   if (!q->step()) return r;
   r.found = true;
-  r.is_delta = q->column_int(0) != 0;
-  r.depth = static_cast<int>(q->column_int(1));
-  r.plain_size = q->column_int(2);
-  r.payload_size = q->column_int(3);
+  r.depth = static_cast<int>(q->column_int(0));
+  r.plain_size = q->column_int(1);
   return r;
 }
 
@@ -109,7 +107,7 @@ ChunkHash ChunkStore::put(std::span<const std::uint8_t> plain, const ChunkHash* 
   const ChunkHash* delta_base = nullptr;
   int depth = 0;
   if (base) {
-    const ChunkRecord b = record(*base);
+    const Record b = record(*base);
     if (b.found && b.plain_size == static_cast<std::int64_t>(plain.size()) && b.depth < kMaxDeltaDepth) {
       base_plain_.clear();
       if (const auto cached = base_cache_.find(*base); cached != base_cache_.end()) {

@@ -29,14 +29,6 @@ inline constexpr std::size_t kChunkBytes = 16 * 1024;
 // A delta chain is at most this long, so a read decompresses at most this many pieces.
 inline constexpr int kMaxDeltaDepth = 24;
 
-struct ChunkRecord {
-  bool found = false;
-  bool is_delta = false;
-  int depth = 0;
-  std::int64_t plain_size = 0;
-  std::int64_t payload_size = 0;
-};
-
 class ChunkStore {
  public:
   explicit ChunkStore(Database& db);
@@ -54,11 +46,18 @@ class ChunkStore {
   // bytes do not hash to `hash` or cannot be decompressed, kNotFound when it is missing.
   void get(const ChunkHash& hash, std::vector<std::uint8_t>& out);
 
-  ChunkRecord record(const ChunkHash& hash);
   // Reads one chunk and checks its hash; false if it does not verify.
   bool verify(const ChunkHash& hash);
 
  private:
+  // What put() needs to know of a stored chunk.
+  struct Record {
+    bool found = false;
+    int depth = 0;  // delta steps down to a whole chunk
+    std::int64_t plain_size = 0;
+  };
+  Record record(const ChunkHash& hash);
+
   struct HashOfHash {
     std::size_t operator()(const ChunkHash& h) const {
       std::size_t v;
