@@ -18,18 +18,21 @@ float heading_to(const MujocoBody& body, float x, float y) {
   return wrap_angle(std::atan2(y - body.y(), x - body.x()) - body.yaw()) / kPi;
 }
 
-// The light task: a lamp placed ahead of the robot, reached within 2 m, then placed again.
+// The light task: a lamp placed ahead of the robot, reached within 2 m, then the next one
+// placed; a lamp the robot has walked more than 4.5 m away from is placed again (the same
+// waypoint, from where the robot now is), as the reference's light scene does.
 class LightTask {
  public:
   LightTask(MujocoBody& body, float first_bearing_rad) : body_(body) {
     lamp_ = body.world().model()->body_mocapid[body.world().id_of(mjOBJ_BODY, "lamp", "body")];
-    place_next(first_bearing_rad);
+    place(first_bearing_rad);
   }
   // Returns true when the lamp was reached this step.
   bool update(Sensors& s) {
     const float d = distance();
-    const bool reached = d < 2.0f;
-    if (reached || d > 4.5f + 3.5f) place_next();
+    const bool reached = d < kReachedM;
+    if (reached) ++next_;
+    if (reached || d > kLostM) place();
     const float now = distance();
     s.light_brightness = std::min(1.0f, 3.0f / ((0.5f + now) * (0.5f + now)));
     s.light_heading = heading_to(body_, lamp_x_, lamp_y_);
@@ -37,11 +40,13 @@ class LightTask {
   }
 
  private:
-  // Waypoints relative to the robot: 3.5 m ahead in x, a cycling lateral offset, the
-  // whole offset turned by `bearing_rad` about the robot.
-  void place_next(float bearing_rad = 0.0f) {
+  static constexpr float kReachedM = 2.0f;
+  static constexpr float kLostM = 4.5f;
+  // The current waypoint relative to the robot: 3.5 m ahead in x and a cycling lateral
+  // offset, the whole offset turned by `bearing_rad` about the robot.
+  void place(float bearing_rad = 0.0f) {
     static constexpr float kOffsets[] = {0.5f, -0.8f, 1.0f, -1.0f, 0.5f, -0.5f, 0.8f, -0.8f};
-    const float ahead = 3.5f, side = kOffsets[next_++ % 8];
+    const float ahead = 3.5f, side = kOffsets[next_ % 8];
     const float c = std::cos(bearing_rad), s = std::sin(bearing_rad);
     lamp_x_ = body_.x() + c * ahead - s * side;
     lamp_y_ = body_.y() + s * ahead + c * side;
@@ -53,7 +58,7 @@ class LightTask {
 
   MujocoBody& body_;
   int lamp_ = 0;
-  int next_ = 0;
+  int next_ = 0;  // index of the current waypoint
   float lamp_x_ = 0.0f, lamp_y_ = 0.0f;
 };
 
@@ -122,6 +127,18 @@ class WallTask {
 
   explicit WallTask(MujocoBody& body) : body_(body), wall_(body.world().id_of(mjOBJ_GEOM, "wall", "geom")) {}
 
+  // The sonar's hysteresis (reference wall scene): a reading under 2 m is held for 50 steps
+  // after the echo is lost, so a robot turning away does not forget the wall at once.
+  void hold_range(Sensors& s) {
+    if (obstacle_within(s.range_m, kHoldBelowM)) {
+      held_range_m_ = s.range_m;
+      hold_steps_ = kHoldSteps;
+    } else if (hold_steps_ > 0) {
+      --hold_steps_;
+      s.range_m = held_range_m_;
+    }
+  }
+
   // How this step ends the trial (a hit or the wall avoided), if it does.
   std::optional<Outcome> update(const Sensors& s, long step, int grace_steps) {
     ++trial_.steps;
@@ -139,6 +156,7 @@ class WallTask {
     trial_ = WallTrial{};
     came_close_ = false;
     clear_steps_ = 0;
+    hold_steps_ = 0;
     return ended;
   }
   const WallTrial& current() const { return trial_; }
@@ -148,11 +166,15 @@ class WallTask {
   static constexpr float kCloseRangeM = 0.30f;
   static constexpr float kClearRangeM = 0.80f;
   static constexpr int kClearSteps = 100;
+  static constexpr float kHoldBelowM = 2.0f;
+  static constexpr int kHoldSteps = 50;
   MujocoBody& body_;
   int wall_ = 0;
   WallTrial trial_;
   bool came_close_ = false;
   int clear_steps_ = 0;
+  float held_range_m_ = kRangeMaxM;
+  int hold_steps_ = 0;
 };
 
 }  // namespace
@@ -214,6 +236,7 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     body.read(sensors);
     if (light && light->update(sensors)) ++summary.targets_reached;
     if (ball) ball->update(sensors, step, summary);
+    if (wall) wall->hold_range(sensors);
 
     brain.step(sensors, command);
     body.apply(pause_steps > 0 ? stand : command);

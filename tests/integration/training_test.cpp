@@ -20,6 +20,9 @@ struct TrainingRun {
   float first_light_heading = 0.0f;  // light scene: heading of the lamp at the first and last step
   float last_light_heading = 0.0f;
   float max_light_heading_error = 0.0f;  // after step 2,000
+  float max_light_brightness_rise = 0.0f;  // largest one-step brightening (a lamp placed nearer)
+  int longest_held_range_steps = 0;  // most consecutive steps with one unchanged range < 2 m ...
+  float range_after_hold_m = 0.0f;   // ... and the reading that ended that run
 };
 
 // What to train: a fresh brain of the body's default preset in one scene.
@@ -31,6 +34,7 @@ struct Setup {
   CpgKind cpg = CpgKind::kSine;
   std::optional<DriftProfile> drift{};
   float light_first_bearing_rad = 0.0f;
+  bool ignore_light = false;  // no phototaxis steering, tumbles or light memory
 };
 
 TrainingRun train(const Setup& setup) {
@@ -42,6 +46,11 @@ TrainingRun train(const Setup& setup) {
   config.cpg = setup.cpg;
   config.body_mass_kg = d.mass_kg;
   config.standing_height_m = d.stand_height_m;
+  if (setup.ignore_light) {
+    config.phototaxis.output_limit = 0.0f;
+    config.run_and_tumble.tumble_gain = 0.0f;
+    config.light_memory.hold_s = 0.0f;
+  }
   Brain brain(config);
   TrainingConfig training;
   training.scene = setup.scene;
@@ -50,10 +59,25 @@ TrainingRun train(const Setup& setup) {
   training.drift = setup.drift;
   training.light_first_bearing_rad = setup.light_first_bearing_rad;
   TrainingRun run;
-  training.observer = [&run](long step, const Sensors& s, const MotorCommand&, const Brain&, const MujocoBody& b) {
+  float previous_brightness = 0.0f, previous_range = -1.0f;
+  int same_range_steps = 0;
+  training.observer = [&run, &previous_brightness, &previous_range, &same_range_steps](long step, const Sensors& s, const MotorCommand&, const Brain&, const MujocoBody& b) {
     run.max_abs_yaw_rad = std::max(run.max_abs_yaw_rad, std::abs(b.yaw()));
     if (step > 2000) run.max_light_heading_error = std::max(run.max_light_heading_error, std::abs(s.light_heading));
     if (step == 0) run.first_light_heading = s.light_heading;
+    if (step > 0) run.max_light_brightness_rise = std::max(run.max_light_brightness_rise, s.light_brightness - previous_brightness);
+    previous_brightness = s.light_brightness;
+    // The gait sways the sonar, so equal readings in a row are the scene's hold.
+    if (s.range_m < 2.0f && s.range_m == previous_range) {
+      ++same_range_steps;
+    } else {
+      if (same_range_steps > run.longest_held_range_steps) {
+        run.longest_held_range_steps = same_range_steps;
+        run.range_after_hold_m = s.range_m;
+      }
+      same_range_steps = 0;
+    }
+    previous_range = s.range_m;
     run.last_light_heading = s.light_heading;
   };
   run.summary = run_training(brain, body, training);
@@ -98,6 +122,16 @@ TEST(Training, AfterTheFirstWallTrialTheLearntTurnKeepsTheRobotFurtherAway) {
     EXPECT_EQ(trials[1].outcome, WallTrial::Outcome::kAvoided) << seed;
     EXPECT_GT(trials[1].closest_m, trials[0].closest_m + 0.03f) << seed;
     for (int hits : run.summary.wall_hits) EXPECT_EQ(hits, 0) << seed;
+  }
+}
+
+// When the robot has turned away and the echo is lost, the sonar keeps its last reading
+// for 50 steps (the reference's hysteresis), then reports nothing in range.
+TEST(Training, TheWallSonarHoldsItsLastEchoForFiftySteps) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train({SceneKind::kWall, 7000, seed});  // past the first turn away
+    EXPECT_EQ(run.longest_held_range_steps, 50) << seed;
+    EXPECT_GE(run.range_after_hold_m, kRangeMaxM) << seed;
   }
 }
 
@@ -169,6 +203,20 @@ TEST(Training, WithTheLightBehindItTheRobotTumblesAndTurnsToTheLight) {
     EXPECT_GE(run.summary.tumble_events, 1) << seed;
     EXPECT_LT(std::abs(run.last_light_heading), 0.5f) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
+  }
+}
+
+// A lamp the robot walks away from is lost at 4.5 m and placed again, 3.5 m ahead of where
+// the robot now is (the reference's rule): the robot ignores the light and walks straight
+// on, away from a lamp that started behind it, until the lamp comes back in front of it.
+TEST(Training, ALampLeftBehindIsPlacedAgainAheadOfTheRobot) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 9000, .seed = seed,
+                                   .light_first_bearing_rad = 3.14159265f, .ignore_light = true});
+    EXPECT_GT(std::abs(run.first_light_heading), 0.9f) << seed;
+    EXPECT_LT(std::abs(run.last_light_heading), 0.2f) << seed;    // ahead again
+    EXPECT_GT(run.max_light_brightness_rise, 0.05f) << seed;      // from 4.5 m to 3.5 m at once
+    EXPECT_EQ(run.summary.targets_reached, 0) << seed;
   }
 }
 
