@@ -2,6 +2,7 @@
 // one JSON object). --bench measures physics alone against the full loop.
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -11,6 +12,7 @@
 
 #include "client/brain_file.h"
 #include "client/frame_file.h"
+#include "core/ablation.h"
 #include "core/telemetry_frame.h"
 #include "core/brain.h"
 #include "core/brain_state.h"
@@ -48,16 +50,23 @@ std::string json_wall_trials(const TrainingSummary& s) {
   return out;
 }
 
-std::string json_summary(const TrainingSummary& s) {
+// The switched-off mechanisms as a JSON array of strings (names are [a-z-], no escaping).
+std::string json_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += fmt::format("{}\"{}\"", out.empty() ? "" : ",", n);
+  return "[" + out + "]";
+}
+
+std::string json_summary(const TrainingSummary& s, const std::vector<std::string>& without) {
   const std::string gait = s.gait ? json_gait(*s.gait) : "";
   return fmt::format(
       "{{\"distance_m\":{:.4f},\"falls\":{},\"upright_streak\":{},\"competence\":{:.4f},\"cpg_weight\":{:.4f},"
       "\"mean_da\":{:.4f},\"peak_firing_rate\":{:.4f},\"targets_reached\":{},\"wall_hits\":[{},{},{},{}],"
       "\"wall_avoids\":{},\"wall_trials\":[{}],\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
-      "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f}{}}}",
+      "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f},\"physics_steps_per_second\":{:.1f},\"without\":{}{}}}",
       s.distance_m, s.falls, s.upright_streak, s.competence, s.cpg_weight, s.mean_da, s.peak_firing_rate,
       s.targets_reached, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.wall_avoids, json_wall_trials(s), s.tumble_events,
-      s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second, gait);
+      s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second, s.physics_steps_per_second, json_names(without), gait);
 }
 
 // Physics alone (the same model stepping the recorded commands) against brain + physics.
@@ -96,6 +105,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   bool json = false, bench = false, gait = false;
   double light_bearing_deg = 0.0;
+  std::vector<std::string> without;
   app.add_option("--body", body_name, "body: freenove, go2")->capture_default_str();
   app.add_option("--scene", scene, "scene: flat, wall, light, ball")->capture_default_str();
   app.add_option("--steps", steps, "control steps of 5 ms")->capture_default_str()->check(CLI::PositiveNumber);
@@ -114,6 +124,9 @@ int main(int argc, char** argv) {
   app.add_option("--telemetry", telemetry_path, "write every step's Frame to this file (FrameBatch records)");
   app.add_flag("--gait", gait, "add gait analysis of the last 8,192 steps to the summary");
   app.add_flag("--bench", bench, "measure physics alone against the full loop, then exit");
+  std::string mechanisms_help = "switch a mechanism off for this run, to measure what it does (repeatable):";
+  for (const auto& m : flocke::ablatable_mechanisms()) mechanisms_help += fmt::format("\n  {}: {}", m.name, m.effect);
+  app.add_option("--without", without, mechanisms_help);
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -138,6 +151,7 @@ int main(int argc, char** argv) {
     brain_config.cpg = flocke::cpg_kind_from_name(cpg);
     brain_config.body_mass_kg = description.mass_kg;
     brain_config.standing_height_m = description.stand_height_m;
+    for (const auto& mechanism : without) flocke::disable_mechanism(brain_config, mechanism);
     std::optional<flocke::Brain> loaded;
     if (!brain_path.empty()) {
       loaded.emplace(flocke::load_brain_file(brain_path, brain_config));
@@ -171,10 +185,11 @@ int main(int argc, char** argv) {
     if (!save_path.empty()) flocke::write_brain_file(save_path, flocke::save_brain_state(brain));
 
     if (json) {
-      fmt::print("{}\n", json_summary(summary));
+      fmt::print("{}\n", json_summary(summary, without));
     } else {
-      fmt::print("{} on {} ({} CPG), {} steps in {:.1f} s ({:.0f} steps/s)\n", body_name, scene, cpg, summary.steps,
-                 summary.seconds, summary.steps_per_second);
+      fmt::print("{} on {} ({} CPG{}), {} steps in {:.1f} s ({:.0f} steps/s; its physics alone {:.0f} steps/s)\n",
+                 body_name, scene, cpg, without.empty() ? "" : fmt::format(", without {}", fmt::join(without, ", ")),
+                 summary.steps, summary.seconds, summary.steps_per_second, summary.physics_steps_per_second);
       fmt::print("  distance {:.2f} m, falls {}, longest upright streak {}, resets {}\n", summary.distance_m,
                  summary.falls, summary.upright_streak, summary.resets);
       fmt::print("  competence {:.3f}, CPG weight {:.1f}%, mean DA {:.3f}, peak firing {:.3f}, mean |corr| {:.4f}\n",

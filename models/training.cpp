@@ -232,16 +232,22 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   if (config.analyze_gait) gait_trace.reserve(static_cast<std::size_t>(std::min(config.steps, config.gait_window)));
   const auto start = std::chrono::steady_clock::now();
 
+  using Clock = std::chrono::steady_clock;
+  Clock::duration physics_time{};  // reading sensors, applying commands and stepping MuJoCo
   for (long step = 0; step < config.steps; ++step) {
+    const auto read_start = Clock::now();
     body.read(sensors);
+    physics_time += Clock::now() - read_start;
     if (light && light->update(sensors)) ++summary.targets_reached;
     if (ball) ball->update(sensors, step, summary);
     if (wall) wall->hold_range(sensors);
 
     brain.step(sensors, command);
+    const auto apply_start = Clock::now();
     body.apply(pause_steps > 0 ? stand : command);
-    if (pause_steps > 0) --pause_steps;
     body.step();
+    physics_time += Clock::now() - apply_start;
+    if (pause_steps > 0) --pause_steps;
     if (config.observer) config.observer(step, sensors, command, brain, body);
 
     const auto& report = brain.report();
@@ -291,6 +297,8 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.steps = config.steps;
   summary.steps_per_second = summary.seconds > 0.0 ? config.steps / summary.seconds : 0.0;
+  const double physics_seconds = std::chrono::duration<double>(physics_time).count();
+  summary.physics_steps_per_second = physics_seconds > 0.0 ? config.steps / physics_seconds : 0.0;
   summary.competence = brain.gate().competence();
   summary.cpg_weight = brain.gate().cpg_weight();
   summary.mean_da = config.steps > 0 ? da_sum / config.steps : 0.0;

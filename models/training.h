@@ -74,7 +74,8 @@ struct TrainingSummary {
   int curriculum_stage = 0;   // ball stage reached (0-based)
   int resets = 0;
   double seconds = 0.0;
-  double steps_per_second = 0.0;
+  double steps_per_second = 0.0;          // the whole loop
+  double physics_steps_per_second = 0.0;  // the loop's physics alone: sensor reads, commands, MuJoCo steps
   std::optional<GaitMetrics> gait;
 };
 

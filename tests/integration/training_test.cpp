@@ -2,11 +2,15 @@
 // seeds. (The full seed experiments are in the closing notes; these keep the mechanisms.)
 #include "models/training.h"
 
+#include "core/ablation.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <string_view>
+#include <vector>
 
 namespace flocke {
 namespace {
@@ -34,7 +38,7 @@ struct Setup {
   CpgKind cpg = CpgKind::kSine;
   std::optional<DriftProfile> drift{};
   float light_first_bearing_rad = 0.0f;
-  bool ignore_light = false;  // no phototaxis steering, tumbles or light memory
+  std::vector<std::string_view> without{};  // mechanisms switched off (core/ablation.h)
 };
 
 TrainingRun train(const Setup& setup) {
@@ -46,11 +50,7 @@ TrainingRun train(const Setup& setup) {
   config.cpg = setup.cpg;
   config.body_mass_kg = d.mass_kg;
   config.standing_height_m = d.stand_height_m;
-  if (setup.ignore_light) {
-    config.phototaxis.output_limit = 0.0f;
-    config.run_and_tumble.tumble_gain = 0.0f;
-    config.light_memory.hold_s = 0.0f;
-  }
+  for (std::string_view mechanism : setup.without) disable_mechanism(config, mechanism);
   Brain brain(config);
   TrainingConfig training;
   training.scene = setup.scene;
@@ -122,6 +122,16 @@ TEST(Training, AfterTheFirstWallTrialTheLearntTurnKeepsTheRobotFurtherAway) {
     EXPECT_EQ(trials[1].outcome, WallTrial::Outcome::kAvoided) << seed;
     EXPECT_GT(trials[1].closest_m, trials[0].closest_m + 0.03f) << seed;
     for (int hits : run.summary.wall_hits) EXPECT_EQ(hits, 0) << seed;
+  }
+}
+
+// The control arm: with the innate reflex alone the robot brakes and turns too late and
+// slides into the wall in its first trial, which the learning brain never does.
+TEST(Training, WithoutAvoidanceLearningTheFirstWallTrialEndsInAHit) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train({.scene = SceneKind::kWall, .steps = 7500, .seed = seed, .without = {"avoidance-learning"}});
+    ASSERT_GE(run.summary.wall_trials.size(), 1u) << seed;
+    EXPECT_EQ(run.summary.wall_trials[0].outcome, WallTrial::Outcome::kHit) << seed;
   }
 }
 
@@ -212,7 +222,7 @@ TEST(Training, WithTheLightBehindItTheRobotTumblesAndTurnsToTheLight) {
 TEST(Training, ALampLeftBehindIsPlacedAgainAheadOfTheRobot) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 9000, .seed = seed,
-                                   .light_first_bearing_rad = 3.14159265f, .ignore_light = true});
+                                   .light_first_bearing_rad = 3.14159265f, .without = {"phototaxis", "run-and-tumble"}});
     EXPECT_GT(std::abs(run.first_light_heading), 0.9f) << seed;
     EXPECT_LT(std::abs(run.last_light_heading), 0.2f) << seed;    // ahead again
     EXPECT_GT(run.max_light_brightness_rise, 0.05f) << seed;      // from 4.5 m to 3.5 m at once

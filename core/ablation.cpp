@@ -1,0 +1,42 @@
+// Ablations: one mechanism of the brain switched off through its configuration.
+#include "core/ablation.h"
+
+#include <array>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace flocke {
+namespace {
+
+constexpr std::array kMechanisms{
+    AblatableMechanism{"obstacle-reflex", "no brake, stop, back-off or turn from the sonar (so no avoidance teaching either)"},
+    AblatableMechanism{"avoidance-learning", "the avoidance microzone never learns: only the innate turn reflex turns away"},
+    AblatableMechanism{"phototaxis", "the phototaxis PID and the light memory steer nothing"},
+    AblatableMechanism{"run-and-tumble", "never tumbles towards the light"},
+    AblatableMechanism{"vor", "the visual orienting reflex does not turn towards a seen ball"},
+};
+
+}  // namespace
+
+std::span<const AblatableMechanism> ablatable_mechanisms() { return kMechanisms; }
+
+void disable_mechanism(BrainConfig& config, std::string_view name) {
+  if (name == "obstacle-reflex") {
+    config.obstacle.range_max_m = 0.0f;  // nothing is ever in range
+  } else if (name == "avoidance-learning") {
+    config.avoidance.ltd_rate = 0.0f;
+  } else if (name == "phototaxis") {
+    config.phototaxis.output_limit = 0.0f;  // also bounds the light memory's steer
+  } else if (name == "run-and-tumble") {
+    config.run_and_tumble.tumble_min_brightness = std::numeric_limits<float>::infinity();
+  } else if (name == "vor") {
+    config.vor.max_output = 0.0f;
+  } else {
+    std::string known;
+    for (const auto& m : kMechanisms) known += (known.empty() ? "" : ", ") + std::string(m.name);
+    throw std::invalid_argument("unknown mechanism '" + std::string(name) + "' to switch off (known: " + known + ")");
+  }
+}
+
+}  // namespace flocke

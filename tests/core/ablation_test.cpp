@@ -1,0 +1,99 @@
+// Ablations: each switches its mechanism off, and only through the configuration; an
+// unknown name is an error that lists the known ones.
+#include "core/ablation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace flocke {
+namespace {
+
+BrainConfig without(std::string_view mechanism) {
+  BrainConfig config;
+  disable_mechanism(config, mechanism);
+  return config;
+}
+
+TEST(Ablation, WithoutTheObstacleReflexAWallAt15CmNeitherBrakesNorTurns) {
+  EXPECT_LT(ObstacleReflex(BrainConfig{}.obstacle).respond(0.15f).amplitude, 1.0f);
+  const ObstacleResponse r = ObstacleReflex(without("obstacle-reflex").obstacle).respond(0.15f);
+  EXPECT_EQ(r.amplitude, 1.0f);
+  EXPECT_EQ(r.steer, 0.0f);
+  EXPECT_FALSE(ObstacleReflex(without("obstacle-reflex").obstacle).respond(0.02f).reverse);
+}
+
+// The microzone taught by a full climbing fibre at 20 cm, then probed there.
+float learnt_turn(const AvoidanceMicrozoneConfig& config) {
+  AvoidanceMicrozone zone(config);
+  for (int i = 0; i < 2000; ++i) zone.update(0.20f, 1.0f);
+  return zone.update(0.20f, 0.0f);
+}
+
+TEST(Ablation, WithoutAvoidanceLearningTheMicrozoneNeverTurns) {
+  EXPECT_GT(learnt_turn(BrainConfig{}.avoidance), 0.1f);
+  EXPECT_EQ(learnt_turn(without("avoidance-learning").avoidance), 0.0f);
+}
+
+// A bright light 90 degrees to the left, for a second, then the light lost for a second.
+float phototaxis_steer(const PhototaxisPidConfig& config) {
+  PhototaxisPid pid(config);
+  float largest = 0.0f;
+  for (int i = 0; i < 200; ++i) largest = std::max(largest, std::abs(pid.update(0.0f, 0.5f, 0.8f, 0.005f)));
+  for (int i = 0; i < 200; ++i) largest = std::max(largest, std::abs(pid.steer_to_yaw(1.5f, 0.0f, 0.005f)));
+  return largest;
+}
+
+TEST(Ablation, WithoutPhototaxisNeitherThePidNorTheLightMemorySteers) {
+  EXPECT_GT(phototaxis_steer(BrainConfig{}.phototaxis), 0.1f);
+  EXPECT_EQ(phototaxis_steer(without("phototaxis").phototaxis), 0.0f);
+}
+
+int tumbles(const RunAndTumbleConfig& config) {
+  RunAndTumble rt(config);
+  for (int i = 0; i < 1000; ++i) rt.update(0.8f, 0.6f);  // bright, well off to the left
+  return rt.tumble_count();
+}
+
+TEST(Ablation, WithoutRunAndTumbleABrightLightToTheSideGivesNoTumble) {
+  EXPECT_GT(tumbles(BrainConfig{}.run_and_tumble), 0);
+  EXPECT_EQ(tumbles(without("run-and-tumble").run_and_tumble), 0);
+}
+
+float vor_steer(const VorSteeringConfig& config) {
+  VorSteering vor(config);
+  float steer = 0.0f;
+  for (int i = 0; i < 50; ++i) steer = vor.update(0.6f, 1.0f, 0.5f);
+  return steer;
+}
+
+TEST(Ablation, WithoutTheVorASeenBallIsNotTurnedTo) {
+  EXPECT_GT(vor_steer(BrainConfig{}.vor), 0.1f);
+  EXPECT_EQ(vor_steer(without("vor").vor), 0.0f);
+}
+
+TEST(Ablation, EveryListedMechanismCanBeSwitchedOffAndSaysWhatThatMeans) {
+  ASSERT_FALSE(ablatable_mechanisms().empty());
+  for (const auto& m : ablatable_mechanisms()) {
+    BrainConfig config;
+    EXPECT_NO_THROW(disable_mechanism(config, m.name)) << m.name;
+    EXPECT_FALSE(m.effect.empty()) << m.name;
+  }
+}
+
+TEST(Ablation, AnUnknownMechanismIsAnErrorListingTheKnownOnes) {
+  BrainConfig config;
+  try {
+    disable_mechanism(config, "cortex");
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("'cortex'"), std::string::npos) << message;
+    for (const auto& m : ablatable_mechanisms()) EXPECT_NE(message.find(m.name), std::string::npos) << message;
+  }
+}
+
+}  // namespace
+}  // namespace flocke

@@ -1,0 +1,144 @@
+// flocke-train as a person runs it: the real binary, its JSON summary, its switches, and
+// one-line errors with exit code 2 for bad input (naming the file where there is one).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <algorithm>
+#include <sstream>
+#include <string>
+
+#include "client/brain_file.h"
+#include "core/brain.h"
+#include "core/brain_state.h"
+
+namespace flocke {
+namespace {
+
+struct ProgramRun {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string read_all(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class FlockeTrain : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    folder_ = std::filesystem::temp_directory_path() / ("flocke-train-cli-test-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(folder_);
+  }
+  void TearDown() override { std::filesystem::remove_all(folder_); }
+
+  // Runs flocke-train with `arguments` (and an optional environment prefix).
+  ProgramRun run(const std::string& arguments, const std::string& environment = "") const {
+    const auto out = folder_ / "stdout", err = folder_ / "stderr";
+    const std::string command = environment + " '" FLOCKE_TRAIN_BINARY "' " + arguments + " >'" + out.string() +
+                                "' 2>'" + err.string() + "'";
+    const int status = std::system(command.c_str());
+    ProgramRun r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_all(out);
+    r.err = read_all(err);
+    return r;
+  }
+
+  // A one-line error on stderr, exit code 2, containing `needle`.
+  void expect_one_line_error(const ProgramRun& r, const std::string& needle) const {
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+
+  std::filesystem::path folder_;
+};
+
+TEST_F(FlockeTrain, JsonSummaryIsOneObjectWithEveryKeyTheIssueNames) {
+  const ProgramRun r = run("--scene wall --steps 400 --seed 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  for (const char* key : {"distance_m", "falls", "upright_streak", "competence", "cpg_weight", "mean_da",
+                          "peak_firing_rate", "targets_reached", "wall_hits", "tumble_events", "min_ball_distance_m",
+                          "curriculum_stage", "mean_correction", "steps", "steps_per_second",
+                          "physics_steps_per_second"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  EXPECT_EQ(summary["steps"], 400);
+  ASSERT_TRUE(summary["wall_hits"].is_array());
+  EXPECT_EQ(summary["wall_hits"].size(), 4u);
+  // Physics is part of the loop, so alone it runs faster than the whole loop.
+  EXPECT_GT(summary["physics_steps_per_second"].template get<double>(), summary["steps_per_second"].template get<double>());
+  EXPECT_TRUE(summary["without"].empty());
+}
+
+TEST_F(FlockeTrain, GaitAnalysisAddsItsKeys) {
+  const ProgramRun r = run("--steps 600 --json --gait");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  for (const char* key : {"lr_correlation", "diagonal_correlation", "spectral_entropy_bits"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+}
+
+TEST_F(FlockeTrain, SwitchedOffMechanismsAreReportedInTheSummary) {
+  const ProgramRun r = run("--scene light --steps 300 --json --without phototaxis --without run-and-tumble");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_EQ(summary["without"], nlohmann::json::array({"phototaxis", "run-and-tumble"}));
+}
+
+TEST_F(FlockeTrain, SavedBrainContinuesInTheNextRun) {
+  const auto brain = folder_ / "brain.pb";
+  ASSERT_EQ(run("--steps 300 --json --save '" + brain.string() + "'").exit_code, 0);
+  const ProgramRun again = run("--steps 300 --json --brain '" + brain.string() + "' --save '" + brain.string() + "'");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const proto::BrainState state = read_brain_file(brain);
+  EXPECT_EQ(state.counters().total_steps(), 600u);
+  EXPECT_EQ(state.counters().session_count(), 2u);
+}
+
+TEST_F(FlockeTrain, UnknownSceneBodyOrMechanismIsAOneLineError) {
+  expect_one_line_error(run("--scene moon --steps 10"), "moon");
+  expect_one_line_error(run("--body spot --steps 10"), "spot");
+  expect_one_line_error(run("--without cortex --steps 10"), "cortex");
+}
+
+TEST_F(FlockeTrain, MissingOrMalformedDriftFileIsAOneLineErrorNamingIt) {
+  const auto missing = folder_ / "no-such-drift.json";
+  expect_one_line_error(run("--steps 10 --drift '" + missing.string() + "'"), missing.string());
+  const auto malformed = folder_ / "drift.json";
+  std::ofstream(malformed) << "{\"yaw_drift\": {\"rate_deg_per_s\": ";
+  expect_one_line_error(run("--steps 10 --drift '" + malformed.string() + "'"), malformed.string());
+}
+
+TEST_F(FlockeTrain, BrainOfAnotherTopologyIsAOneLineErrorNamingTheFile) {
+  BrainConfig go2;
+  go2.preset = "go2";
+  const auto path = folder_ / "go2-brain.pb";
+  write_brain_file(path, save_brain_state(Brain(go2)));
+  expect_one_line_error(run("--body freenove --steps 10 --brain '" + path.string() + "'"), path.string());
+}
+
+TEST_F(FlockeTrain, MissingOrMalformedModelFilesAreAOneLineErrorNamingTheFile) {
+  const auto models = folder_ / "models";
+  std::filesystem::create_directories(models / "bodies");
+  std::filesystem::create_directories(models / "scenes");
+  std::filesystem::copy_file(FLOCKE_SOURCE_MODELS "/bodies/freenove.xml", models / "bodies/freenove.xml");
+  const std::string env = "FLOCKE_MODELS='" + models.string() + "'";
+  expect_one_line_error(run("--steps 10", env), "flat.xml");  // the scene is missing
+  std::ofstream(models / "scenes/flat.xml") << "<mujoco><worldbody><geom type=\"plane\"";  // cut off
+  expect_one_line_error(run("--steps 10", env), "flat.xml");
+}
+
+}  // namespace
+}  // namespace flocke
