@@ -230,8 +230,9 @@ TEST(Training, ALampLeftBehindIsPlacedAgainAheadOfTheRobot) {
   }
 }
 
-// The measured unit's drift (-1.5 deg/s yaw, -1.8 deg IMU roll bias): phototaxis still
-// holds the heading to the light within bounds and reaches it.
+// The measured unit's drift (-1.5 deg/s yaw, -1.8 deg IMU roll bias): phototaxis holds
+// the heading to the light within 40 degrees and reaches it, where the same robot not
+// steering to the light (the control arm) is turned further off by the drift.
 TEST(Training, SteeringKeepsTheHeadingErrorBoundedUnderTheHardwareDriftProfile) {
   DriftProfile drift;
   drift.enabled = true;
@@ -240,11 +241,15 @@ TEST(Training, SteeringKeepsTheHeadingErrorBoundedUnderTheHardwareDriftProfile) 
   drift.yaw_max_rate_deg_per_s = 2.0f;
   drift.roll_mean_deg = -1.8f;
   drift.roll_noise_std_deg = 0.3f;
+  constexpr float kBound = 0.22f;  // 40 degrees
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 15000, .seed = seed, .drift = drift});
-    EXPECT_LT(run.max_light_heading_error, 0.6f) << seed;  // under 108 degrees, never lost behind
+    const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 20000, .seed = seed, .drift = drift});
+    EXPECT_LT(run.max_light_heading_error, kBound) << seed;
     EXPECT_GE(run.summary.targets_reached, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
+    const TrainingRun blind = train({.scene = SceneKind::kLight, .steps = 20000, .seed = seed, .drift = drift,
+                                     .without = {"phototaxis", "run-and-tumble"}});
+    EXPECT_GT(blind.max_light_heading_error, kBound) << seed;
   }
 }
 
