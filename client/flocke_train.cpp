@@ -61,11 +61,11 @@ std::string json_summary(const TrainingSummary& s, const std::vector<std::string
   const std::string gait = s.gait ? json_gait(*s.gait) : "";
   return fmt::format(
       "{{\"distance_m\":{:.4f},\"falls\":{},\"upright_streak\":{},\"competence\":{:.4f},\"cpg_weight\":{:.4f},"
-      "\"mean_da\":{:.4f},\"peak_firing_rate\":{:.4f},\"targets_reached\":{},\"wall_hits\":[{},{},{},{}],"
+      "\"mean_da\":{:.4f},\"peak_firing_rate\":{:.4f},\"targets_reached\":{},\"max_light_heading_error_deg\":{:.1f},\"wall_hits\":[{},{},{},{}],"
       "\"wall_avoids\":{},\"wall_trials\":[{}],\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
       "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f},\"physics_steps_per_second\":{:.1f},\"without\":{}{}}}",
       s.distance_m, s.falls, s.upright_streak, s.competence, s.cpg_weight, s.mean_da, s.peak_firing_rate,
-      s.targets_reached, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.wall_avoids, json_wall_trials(s), s.tumble_events,
+      s.targets_reached, s.max_light_heading_error_deg, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.wall_avoids, json_wall_trials(s), s.tumble_events,
       s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second, s.physics_steps_per_second, json_names(without), gait);
 }
 
@@ -203,7 +203,8 @@ int main(int argc, char** argv) {
                    100.0 * g.fundamental_energy, g.periodicity_deviation, g.joint_variance, g.diagonal_asymmetry);
       }
       if (scene_kind == flocke::SceneKind::kLight) {
-        fmt::print("  light targets reached {}, run-and-tumble events {}\n", summary.targets_reached, summary.tumble_events);
+        fmt::print("  light targets reached {}, run-and-tumble events {}, largest heading error after 10 s {:.0f} deg\n",
+                   summary.targets_reached, summary.tumble_events, summary.max_light_heading_error_deg);
       }
       if (scene_kind == flocke::SceneKind::kWall) {
         fmt::print("  wall hits per quarter {} {} {} {}, trials that turned away {}\n", summary.wall_hits[0],

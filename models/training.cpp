@@ -12,6 +12,7 @@ namespace flocke {
 namespace {
 
 constexpr float kPi = 3.14159265f;
+constexpr long kHeadingSettleSteps = 2000;  // before this, the light's heading error is not scored
 
 // Heading of a point from the body, (angle - yaw) / pi, > 0 = on the left.
 float heading_to(const MujocoBody& body, float x, float y) {
@@ -239,6 +240,10 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     body.read(sensors);
     physics_time += Clock::now() - read_start;
     if (light && light->update(sensors)) ++summary.targets_reached;
+    if (light && step >= kHeadingSettleSteps) {
+      summary.max_light_heading_error_deg =
+          std::max(summary.max_light_heading_error_deg, 180.0 * std::abs(sensors.light_heading));
+    }
     if (ball) ball->update(sensors, step, summary);
     if (wall) wall->hold_range(sensors);
 

@@ -66,6 +66,9 @@ struct TrainingSummary {
   float peak_firing_rate = 0.0f;
   double mean_correction = 0.0;
   int targets_reached = 0;    // light waypoints
+  // Light scene: the largest |heading| to the lamp after the first 2,000 steps (10 s to
+  // start walking and turn to it), degrees; < 0 without a light.
+  double max_light_heading_error_deg = -1.0;
   std::array<int, 4> wall_hits{};  // per quarter of the run
   int wall_avoids = 0;             // wall trials that turned away without a hit
   std::vector<WallTrial> wall_trials;  // in order; the last may be unfinished

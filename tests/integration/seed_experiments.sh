@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The full seed experiments of issue 3 (minutes, not part of ctest): every experiment over
-# several seeds, one JSON summary per run. Usage: tests/integration/seed_experiments.sh [build-dir]
+# several seeds, one JSON summary per run; the control arms (--without) switch off the
+# mechanism an experiment is about. Usage: tests/integration/seed_experiments.sh [build-dir]
 set -euo pipefail
 build=${1:-build}
 train="$build/client/flocke-train"
@@ -19,9 +20,13 @@ run() {  # name, then flocke-train arguments
 run flat-sine-50k        --scene flat  --steps 50000 --cpg sine --gait
 run flat-mogli-50k       --scene flat  --steps 50000 --cpg mogli --gait
 run wall-20k             --scene wall  --steps 20000
+run wall-20k-reflex-only --scene wall  --steps 20000 --without avoidance-learning  # control arm
 run light-33k            --scene light --steps 33000
+run light-33k-blind      --scene light --steps 33000 --without phototaxis run-and-tumble  # control arm
 run light-behind-33k     --scene light --steps 33000 --light-bearing 135  # first lamp behind, to the left
+run light-behind-33k-blind --scene light --steps 33000 --light-bearing 135 --without phototaxis run-and-tumble
 run ball-freenove-100k   --scene ball  --steps 100000
 run ball-go2-100k        --scene ball  --steps 100000 --body go2
 run light-drift-33k      --scene light --steps 33000 --drift "$drift"
+run light-drift-33k-blind --scene light --steps 33000 --drift "$drift" --without phototaxis run-and-tumble
 "$train" --bench --steps 20000

@@ -23,7 +23,6 @@ struct TrainingRun {
   float learnt_turn_at_70cm = 0.0f;
   float first_light_heading = 0.0f;  // light scene: heading of the lamp at the first and last step
   float last_light_heading = 0.0f;
-  float max_light_heading_error = 0.0f;  // after step 2,000
   float max_light_brightness_rise = 0.0f;  // largest one-step brightening (a lamp placed nearer)
   int longest_held_range_steps = 0;  // most consecutive steps with one unchanged range < 2 m ...
   float range_after_hold_m = 0.0f;   // ... and the reading that ended that run
@@ -63,7 +62,6 @@ TrainingRun train(const Setup& setup) {
   int same_range_steps = 0;
   training.observer = [&run, &previous_brightness, &previous_range, &same_range_steps](long step, const Sensors& s, const MotorCommand&, const Brain&, const MujocoBody& b) {
     run.max_abs_yaw_rad = std::max(run.max_abs_yaw_rad, std::abs(b.yaw()));
-    if (step > 2000) run.max_light_heading_error = std::max(run.max_light_heading_error, std::abs(s.light_heading));
     if (step == 0) run.first_light_heading = s.light_heading;
     if (step > 0) run.max_light_brightness_rise = std::max(run.max_light_brightness_rise, s.light_brightness - previous_brightness);
     previous_brightness = s.light_brightness;
@@ -241,15 +239,15 @@ TEST(Training, SteeringKeepsTheHeadingErrorBoundedUnderTheHardwareDriftProfile) 
   drift.yaw_max_rate_deg_per_s = 2.0f;
   drift.roll_mean_deg = -1.8f;
   drift.roll_noise_std_deg = 0.3f;
-  constexpr float kBound = 0.22f;  // 40 degrees
+  constexpr double kBoundDeg = 40.0;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 20000, .seed = seed, .drift = drift});
-    EXPECT_LT(run.max_light_heading_error, kBound) << seed;
+    EXPECT_LT(run.summary.max_light_heading_error_deg, kBoundDeg) << seed;
     EXPECT_GE(run.summary.targets_reached, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
     const TrainingRun blind = train({.scene = SceneKind::kLight, .steps = 20000, .seed = seed, .drift = drift,
                                      .without = {"phototaxis", "run-and-tumble"}});
-    EXPECT_GT(blind.max_light_heading_error, kBound) << seed;
+    EXPECT_GT(blind.summary.max_light_heading_error_deg, kBoundDeg) << seed;
   }
 }
 
