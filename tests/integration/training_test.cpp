@@ -38,6 +38,7 @@ struct Setup {
   std::optional<DriftProfile> drift{};
   float light_first_bearing_rad = 0.0f;
   std::vector<std::string_view> without{};  // mechanisms switched off (core/ablation.h)
+  bool gait = false;  // gait analysis of the run's last 8,192 steps (or all of a shorter run)
 };
 
 TrainingRun train(const Setup& setup) {
@@ -57,6 +58,8 @@ TrainingRun train(const Setup& setup) {
   training.seed = setup.seed;
   training.drift = setup.drift;
   training.light_first_bearing_rad = setup.light_first_bearing_rad;
+  training.analyze_gait = setup.gait;
+  training.gait_window = std::min(setup.steps, training.gait_window);
   TrainingRun run;
   float previous_brightness = 0.0f, previous_range = -1.0f;
   int same_range_steps = 0;
@@ -95,6 +98,19 @@ TEST(Training, FreenoveWalksForwardOnFlatGroundWithoutFalling) {
     EXPECT_GT(run.summary.distance_m, 0.05) << seed;
     EXPECT_GT(run.final_x, 0.05f) << seed;
     EXPECT_GT(run.summary.competence, 0.9f) << seed;  // the gate handed over
+  }
+}
+
+// The Mogli oscillator walks in MuJoCo with a trot: left and right hips in anti-phase,
+// diagonal hips in phase.
+TEST(Training, MogliOscillatorTrotsOnFlatGroundWithoutFalling) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train({.scene = SceneKind::kFlat, .steps = 8000, .seed = seed, .cpg = CpgKind::kMogli, .gait = true});
+    EXPECT_EQ(run.summary.falls, 0) << seed;
+    EXPECT_GT(run.summary.distance_m, 0.0) << seed;
+    ASSERT_TRUE(run.summary.gait.has_value()) << seed;
+    EXPECT_LE(run.summary.gait->lr_correlation, -0.5) << seed;
+    EXPECT_GE(run.summary.gait->diagonal_correlation, 0.5) << seed;
   }
 }
 
