@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -69,29 +70,46 @@ std::string json_summary(const TrainingSummary& s, const std::vector<std::string
       s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second, s.physics_steps_per_second, json_names(without), gait);
 }
 
-// Physics alone (the same model stepping the recorded commands) against brain + physics.
-int run_bench(flocke::Brain& brain, flocke::MujocoBody& body, long steps) {
+// Physics alone (the same model stepping the recorded commands) against brain + physics,
+// in alternating rounds from the same start (a copy of the brain, the body reset), so both
+// see the same machine; the median round of each is reported, with the range.
+int run_bench(const flocke::Brain& initial_brain, flocke::MujocoBody& body, long steps, int rounds) {
+  using Clock = std::chrono::steady_clock;
   std::vector<flocke::MotorCommand> commands(static_cast<std::size_t>(steps));
   flocke::Sensors sensors;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (long i = 0; i < steps; ++i) {
-    body.read(sensors);
-    brain.step(sensors, commands[static_cast<std::size_t>(i)]);
-    body.apply(commands[static_cast<std::size_t>(i)]);
-    body.step();
+  std::vector<double> full, physics;
+  for (int round = 0; round < rounds; ++round) {
+    flocke::Brain brain = initial_brain;
+    body.reset();
+    const auto t0 = Clock::now();
+    for (long i = 0; i < steps; ++i) {
+      body.read(sensors);
+      brain.step(sensors, commands[static_cast<std::size_t>(i)]);
+      body.apply(commands[static_cast<std::size_t>(i)]);
+      body.step();
+    }
+    const auto t1 = Clock::now();
+    body.reset();
+    for (long i = 0; i < steps; ++i) {
+      body.read(sensors);
+      body.apply(commands[static_cast<std::size_t>(i)]);
+      body.step();
+    }
+    const auto t2 = Clock::now();
+    full.push_back(steps / std::chrono::duration<double>(t1 - t0).count());
+    physics.push_back(steps / std::chrono::duration<double>(t2 - t1).count());
   }
-  const auto t1 = std::chrono::steady_clock::now();
-  body.reset();
-  for (long i = 0; i < steps; ++i) {
-    body.read(sensors);
-    body.apply(commands[static_cast<std::size_t>(i)]);
-    body.step();
-  }
-  const auto t2 = std::chrono::steady_clock::now();
-  const double full = steps / std::chrono::duration<double>(t1 - t0).count();
-  const double physics = steps / std::chrono::duration<double>(t2 - t1).count();
-  fmt::print("physics only: {:.0f} steps/s\nfull loop (brain + physics): {:.0f} steps/s ({:.0f} % of physics only)\n",
-             physics, full, 100.0 * full / physics);
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const auto [full_min, full_max] = std::minmax_element(full.begin(), full.end());
+  const auto [physics_min, physics_max] = std::minmax_element(physics.begin(), physics.end());
+  const double full_median = median(full), physics_median = median(physics);
+  fmt::print("{} rounds of {} steps, median (range):\n", rounds, steps);
+  fmt::print("physics only: {:.0f} steps/s ({:.0f}-{:.0f})\n", physics_median, *physics_min, *physics_max);
+  fmt::print("full loop (brain + physics): {:.0f} steps/s ({:.0f}-{:.0f}), {:.0f} % of physics only\n", full_median,
+             *full_min, *full_max, 100.0 * full_median / physics_median);
   return 0;
 }
 
@@ -104,6 +122,7 @@ int main(int argc, char** argv) {
   long steps = 10000;
   std::uint64_t seed = 1;
   bool json = false, bench = false, gait = false;
+  int bench_rounds = 5;
   double light_bearing_deg = 0.0;
   std::vector<std::string> without;
   app.add_option("--body", body_name, "body: freenove, go2")->capture_default_str();
@@ -123,7 +142,10 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print one JSON object instead of text");
   app.add_option("--telemetry", telemetry_path, "write every step's Frame to this file (FrameBatch records)");
   app.add_flag("--gait", gait, "add gait analysis of the last 8,192 steps to the summary");
-  app.add_flag("--bench", bench, "measure physics alone against the full loop, then exit");
+  app.add_flag("--bench", bench, "measure physics alone against the full loop (--steps each, in rounds), then exit");
+  app.add_option("--bench-rounds", bench_rounds, "rounds of --bench; the median is reported")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   std::string mechanisms_help = "switch a mechanism off for this run, to measure what it does (repeatable):";
   for (const auto& m : flocke::ablatable_mechanisms()) mechanisms_help += fmt::format("\n  {}: {}", m.name, m.effect);
   app.add_option("--without", without, mechanisms_help);
@@ -159,7 +181,7 @@ int main(int argc, char** argv) {
       loaded.emplace(brain_config);
     }
     flocke::Brain& brain = *loaded;
-    if (bench) return run_bench(brain, body, steps);
+    if (bench) return run_bench(brain, body, steps, bench_rounds);
 
     std::optional<flocke::FrameFileWriter> telemetry;
     flocke::proto::Frame frame;
