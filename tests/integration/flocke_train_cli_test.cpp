@@ -107,6 +107,15 @@ TEST_F(FlockeTrain, SavedBrainContinuesInTheNextRun) {
   EXPECT_EQ(state.counters().session_count(), 2u);
 }
 
+TEST_F(FlockeTrain, BenchReportsPhysicsAloneAndTheFullLoopSideBySide) {
+  const ProgramRun r = run("--bench --steps 300 --bench-rounds 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 rounds of 300 steps"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("physics only: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("full loop (brain + physics): "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("% of physics only"), std::string::npos) << r.out;
+}
+
 TEST_F(FlockeTrain, UnknownSceneBodyOrMechanismIsAOneLineError) {
   expect_one_line_error(run("--scene moon --steps 10"), "moon");
   expect_one_line_error(run("--body spot --steps 10"), "spot");
