@@ -5,8 +5,11 @@
 #include <fmt/ranges.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <vector>
@@ -33,41 +36,54 @@ void print_progress_bar(long step, long steps, const TrainingSummary& s, const f
   std::fflush(stderr);
 }
 
-std::string json_gait(const flocke::GaitMetrics& g) {
-  return fmt::format(
-      ",\"lr_correlation\":{:.4f},\"diagonal_correlation\":{:.4f},\"spectral_entropy_bits\":{:.4f},"
-      "\"fundamental_energy\":{:.4f},\"gait_frequency_hz\":{:.4f},\"periodicity_deviation\":{:.4f},"
-      "\"joint_variance\":{:.6f},\"diagonal_asymmetry\":{:.5f}",
-      g.lr_correlation, g.diagonal_correlation, g.spectral_entropy_bits, g.fundamental_energy, g.gait_frequency_hz,
-      g.periodicity_deviation, g.joint_variance, g.diagonal_asymmetry);
+// A measured value for the JSON summary: rounded to `digits` decimals (a summary, not a
+// dump), and null when it is not finite (nlohmann writes NaN and infinity as null).
+double rounded(double value, int digits) {
+  const double scale = std::pow(10.0, digits);
+  return std::isfinite(value) ? std::round(value * scale) / scale : value;
 }
 
-std::string json_wall_trials(const TrainingSummary& s) {
-  std::string out;
+// The run's summary as one JSON object, keys in this order.
+nlohmann::ordered_json json_summary(const TrainingSummary& s, const std::vector<std::string>& without) {
+  nlohmann::ordered_json j;
+  j["distance_m"] = rounded(s.distance_m, 4);
+  j["falls"] = s.falls;
+  j["upright_streak"] = s.upright_streak;
+  j["competence"] = rounded(s.competence, 4);
+  j["cpg_weight"] = rounded(s.cpg_weight, 4);
+  j["mean_da"] = rounded(s.mean_da, 4);
+  j["peak_firing_rate"] = rounded(s.peak_firing_rate, 4);
+  j["targets_reached"] = s.targets_reached;
+  j["max_light_heading_error_deg"] = rounded(s.max_light_heading_error_deg, 1);
+  j["wall_hits"] = s.wall_hits;
+  j["wall_avoids"] = s.wall_avoids;
+  j["wall_trials"] = nlohmann::ordered_json::array();
   for (const auto& t : s.wall_trials) {
-    out += fmt::format("{}{{\"steps\":{},\"closest_m\":{:.3f},\"outcome\":\"{}\"}}", out.empty() ? "" : ",", t.steps,
-                       t.closest_m, flocke::wall_outcome_name(t.outcome));
+    j["wall_trials"].push_back({{"steps", t.steps},
+                                {"closest_m", rounded(t.closest_m, 3)},
+                                {"outcome", std::string(flocke::wall_outcome_name(t.outcome))}});
   }
-  return out;
-}
-
-// The switched-off mechanisms as a JSON array of strings (names are [a-z-], no escaping).
-std::string json_names(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += fmt::format("{}\"{}\"", out.empty() ? "" : ",", n);
-  return "[" + out + "]";
-}
-
-std::string json_summary(const TrainingSummary& s, const std::vector<std::string>& without) {
-  const std::string gait = s.gait ? json_gait(*s.gait) : "";
-  return fmt::format(
-      "{{\"distance_m\":{:.4f},\"falls\":{},\"upright_streak\":{},\"competence\":{:.4f},\"cpg_weight\":{:.4f},"
-      "\"mean_da\":{:.4f},\"peak_firing_rate\":{:.4f},\"targets_reached\":{},\"max_light_heading_error_deg\":{:.1f},\"wall_hits\":[{},{},{},{}],"
-      "\"wall_avoids\":{},\"wall_trials\":[{}],\"tumble_events\":{},\"min_ball_distance_m\":{:.4f},\"curriculum_stage\":{},\"mean_correction\":{:.5f},"
-      "\"steps\":{},\"resets\":{},\"steps_per_second\":{:.1f},\"physics_steps_per_second\":{:.1f},\"without\":{}{}}}",
-      s.distance_m, s.falls, s.upright_streak, s.competence, s.cpg_weight, s.mean_da, s.peak_firing_rate,
-      s.targets_reached, s.max_light_heading_error_deg, s.wall_hits[0], s.wall_hits[1], s.wall_hits[2], s.wall_hits[3], s.wall_avoids, json_wall_trials(s), s.tumble_events,
-      s.min_ball_distance_m, s.curriculum_stage, s.mean_correction, s.steps, s.resets, s.steps_per_second, s.physics_steps_per_second, json_names(without), gait);
+  j["tumble_events"] = s.tumble_events;
+  j["min_ball_distance_m"] = rounded(s.min_ball_distance_m, 4);
+  j["curriculum_stage"] = s.curriculum_stage;
+  j["mean_correction"] = rounded(s.mean_correction, 5);
+  j["steps"] = s.steps;
+  j["resets"] = s.resets;
+  j["steps_per_second"] = rounded(s.steps_per_second, 1);
+  j["physics_steps_per_second"] = rounded(s.physics_steps_per_second, 1);
+  j["without"] = without;
+  if (s.gait) {
+    const auto& g = *s.gait;
+    j["lr_correlation"] = rounded(g.lr_correlation, 4);
+    j["diagonal_correlation"] = rounded(g.diagonal_correlation, 4);
+    j["spectral_entropy_bits"] = rounded(g.spectral_entropy_bits, 4);
+    j["fundamental_energy"] = rounded(g.fundamental_energy, 4);
+    j["gait_frequency_hz"] = rounded(g.gait_frequency_hz, 4);
+    j["periodicity_deviation"] = rounded(g.periodicity_deviation, 4);
+    j["joint_variance"] = rounded(g.joint_variance, 6);
+    j["diagonal_asymmetry"] = rounded(g.diagonal_asymmetry, 5);
+  }
+  return j;
 }
 
 // Physics alone (the same model stepping the recorded commands) against brain + physics,
@@ -204,12 +220,18 @@ int main(int argc, char** argv) {
     if (bar) fmt::print(stderr, "\n");
     if (telemetry) telemetry->close();
     brain.end_session();
-    if (!save_path.empty()) flocke::write_brain_file(save_path, flocke::save_brain_state(brain));
+    if (!save_path.empty()) {
+      flocke::write_brain_file(save_path, flocke::save_brain_state(brain));
+      if (!without.empty()) {
+        fmt::print(stderr, "flocke-train: note: {} learnt without {}; the file does not record that\n", save_path,
+                   fmt::join(without, ", "));
+      }
+    }
 
     if (json) {
-      fmt::print("{}\n", json_summary(summary, without));
+      fmt::print("{}\n", json_summary(summary, without).dump());
     } else {
-      fmt::print("{} on {} ({} CPG{}), {} steps in {:.1f} s ({:.0f} steps/s; its physics alone {:.0f} steps/s)\n",
+      fmt::print("{} on {} ({} CPG{}), {} steps in {:.1f} s ({:.0f} steps/s; its time in physics, {:.0f} steps/s)\n",
                  body_name, scene, cpg, without.empty() ? "" : fmt::format(", without {}", fmt::join(without, ", ")),
                  summary.steps, summary.seconds, summary.steps_per_second, summary.physics_steps_per_second);
       fmt::print("  distance {:.2f} m, falls {}, longest upright streak {}, resets {}\n", summary.distance_m,
@@ -225,8 +247,10 @@ int main(int argc, char** argv) {
                    100.0 * g.fundamental_energy, g.periodicity_deviation, g.joint_variance, g.diagonal_asymmetry);
       }
       if (scene_kind == flocke::SceneKind::kLight) {
-        fmt::print("  light targets reached {}, run-and-tumble events {}, largest heading error after 10 s {:.0f} deg\n",
-                   summary.targets_reached, summary.tumble_events, summary.max_light_heading_error_deg);
+        fmt::print("  light targets reached {}, run-and-tumble events {}, largest heading error after 10 s {}\n",
+                   summary.targets_reached, summary.tumble_events,
+                   summary.max_light_heading_error_deg < 0.0 ? std::string("n/a (a run under 10 s)")
+                                                             : fmt::format("{:.0f} deg", summary.max_light_heading_error_deg));
       }
       if (scene_kind == flocke::SceneKind::kWall) {
         fmt::print("  wall hits per quarter {} {} {} {}, trials that turned away {}\n", summary.wall_hits[0],

@@ -10,8 +10,12 @@ namespace flocke {
 namespace {
 
 constexpr std::array kMechanisms{
-    AblatableMechanism{"obstacle-reflex", "no brake, stop, back-off or turn from the sonar (so no avoidance teaching either)"},
-    AblatableMechanism{"avoidance-learning", "the avoidance microzone never learns: only the innate turn reflex turns away"},
+    AblatableMechanism{"obstacle-reflex",
+                       "the brainstem's brake, stop, back-off and turn from the sonar are gone, and with them the "
+                       "avoidance microzone's teacher (the cerebellum's obstacle climbing fibres and DCN brake stay)"},
+    AblatableMechanism{"avoidance-learning",
+                       "the avoidance microzone neither learns nor turns (a loaded brain's learnt turn too): only "
+                       "the innate turn reflex turns away"},
     AblatableMechanism{"phototaxis", "the phototaxis PID and the light memory steer nothing"},
     AblatableMechanism{"run-and-tumble", "never tumbles towards the light"},
     AblatableMechanism{"vor", "the visual orienting reflex does not turn towards a seen ball"},
@@ -26,6 +30,7 @@ void disable_mechanism(BrainConfig& config, std::string_view name) {
     config.obstacle.range_max_m = 0.0f;  // nothing is ever in range
   } else if (name == "avoidance-learning") {
     config.avoidance.ltd_rate = 0.0f;
+    config.avoidance.turn_gain = 0.0f;  // a loaded brain's learnt weights turn nothing either
   } else if (name == "phototaxis") {
     config.phototaxis.output_limit = 0.0f;  // also bounds the light memory's steer
   } else if (name == "run-and-tumble") {

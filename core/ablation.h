@@ -1,7 +1,8 @@
 // Ablations: switch one mechanism of the brain off for a run, to measure what it does
 // (the control arm of an experiment: the wall without the avoidance microzone's learning,
-// the light course with no phototaxis steering). An ablation changes the BrainConfig only;
-// the brain's state, and so a saved brain, is untouched.
+// the light course with no phototaxis steering). An ablation changes the BrainConfig only,
+// never the brain's state; but a brain saved after an ablated run learnt under it, and the
+// file does not record that (flocke-train warns).
 #pragma once
 
 #include <span>

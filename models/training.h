@@ -67,7 +67,7 @@ struct TrainingSummary {
   double mean_correction = 0.0;
   int targets_reached = 0;    // light waypoints
   // Light scene: the largest |heading| to the lamp after the first 2,000 steps (10 s to
-  // start walking and turn to it), degrees; < 0 without a light.
+  // start walking and turn to it), degrees; < 0 without a light or in a shorter run.
   double max_light_heading_error_deg = -1.0;
   std::array<int, 4> wall_hits{};  // per quarter of the run
   int wall_avoids = 0;             // wall trials that turned away without a hit
@@ -78,7 +78,9 @@ struct TrainingSummary {
   int resets = 0;
   double seconds = 0.0;
   double steps_per_second = 0.0;          // the whole loop
-  double physics_steps_per_second = 0.0;  // the loop's physics alone: sensor reads, commands, MuJoCo steps
+  // The loop's own time in physics (sensor reads, commands, MuJoCo steps) as a rate; not
+  // flocke-train --bench's physics-only replay, but close to it.
+  double physics_steps_per_second = 0.0;
   std::optional<GaitMetrics> gait;
 };
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,15 @@ float learnt_turn(const AvoidanceMicrozoneConfig& config) {
 TEST(Ablation, WithoutAvoidanceLearningTheMicrozoneNeverTurns) {
   EXPECT_GT(learnt_turn(BrainConfig{}.avoidance), 0.1f);
   EXPECT_EQ(learnt_turn(without("avoidance-learning").avoidance), 0.0f);
+}
+
+// A loaded brain's learnt weights: taught under the full configuration, then run without.
+TEST(Ablation, WithoutAvoidanceLearningALoadedBrainsLearntTurnTurnsNothing) {
+  AvoidanceMicrozone taught(BrainConfig{}.avoidance);
+  for (int i = 0; i < 2000; ++i) taught.update(0.20f, 1.0f);
+  AvoidanceMicrozone ablated(without("avoidance-learning").avoidance);
+  ablated.mutable_state() = taught.state();
+  EXPECT_EQ(ablated.update(0.20f, 0.0f), 0.0f);
 }
 
 // A bright light 90 degrees to the left, for a second, then the light lost for a second.

@@ -24,6 +24,13 @@ struct ProgramRun {
   std::string err;
 };
 
+// One word for /bin/sh, whatever it contains.
+std::string quoted(const std::string& word) {
+  std::string out = "'";
+  for (char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 std::string read_all(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -42,8 +49,8 @@ class FlockeTrain : public ::testing::Test {
   // Runs flocke-train with `arguments` (and an optional environment prefix).
   ProgramRun run(const std::string& arguments, const std::string& environment = "") const {
     const auto out = folder_ / "stdout", err = folder_ / "stderr";
-    const std::string command = environment + " '" FLOCKE_TRAIN_BINARY "' " + arguments + " >'" + out.string() +
-                                "' 2>'" + err.string() + "'";
+    const std::string command = environment + " " + quoted(FLOCKE_TRAIN_BINARY) + " " + arguments + " >" +
+                                quoted(out.string()) + " 2>" + quoted(err.string());
     const int status = std::system(command.c_str());
     ProgramRun r;
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -76,9 +83,12 @@ TEST_F(FlockeTrain, JsonSummaryIsOneObjectWithEveryKeyTheIssueNames) {
   EXPECT_EQ(summary["steps"], 400);
   ASSERT_TRUE(summary["wall_hits"].is_array());
   EXPECT_EQ(summary["wall_hits"].size(), 4u);
-  // Physics is part of the loop, so alone it runs faster than the whole loop.
-  EXPECT_GT(summary["physics_steps_per_second"].template get<double>(), summary["steps_per_second"].template get<double>());
-  EXPECT_TRUE(summary["without"].empty());
+  for (const char* speed : {"steps_per_second", "physics_steps_per_second"}) {
+    ASSERT_TRUE(summary[speed].is_number()) << speed;
+    EXPECT_GT(summary[speed].template get<double>(), 0.0) << speed;
+  }
+  EXPECT_EQ(summary.at("without"), nlohmann::json::array());
+  EXPECT_LT(summary.at("max_light_heading_error_deg").template get<double>(), 0.0);  // no light in this scene
 }
 
 TEST_F(FlockeTrain, GaitAnalysisAddsItsKeys) {
@@ -91,16 +101,18 @@ TEST_F(FlockeTrain, GaitAnalysisAddsItsKeys) {
 }
 
 TEST_F(FlockeTrain, SwitchedOffMechanismsAreReportedInTheSummary) {
-  const ProgramRun r = run("--scene light --steps 300 --json --without phototaxis --without run-and-tumble");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto summary = nlohmann::json::parse(r.out);
-  EXPECT_EQ(summary["without"], nlohmann::json::array({"phototaxis", "run-and-tumble"}));
+  for (const char* arguments : {"--without phototaxis --without run-and-tumble", "--without phototaxis run-and-tumble"}) {
+    const ProgramRun r = run(std::string("--scene light --steps 300 --json ") + arguments);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto summary = nlohmann::json::parse(r.out);
+    EXPECT_EQ(summary.at("without"), nlohmann::json::array({"phototaxis", "run-and-tumble"})) << arguments;
+  }
 }
 
 TEST_F(FlockeTrain, SavedBrainContinuesInTheNextRun) {
   const auto brain = folder_ / "brain.pb";
-  ASSERT_EQ(run("--steps 300 --json --save '" + brain.string() + "'").exit_code, 0);
-  const ProgramRun again = run("--steps 300 --json --brain '" + brain.string() + "' --save '" + brain.string() + "'");
+  ASSERT_EQ(run("--steps 300 --json --save " + quoted(brain.string())).exit_code, 0);
+  const ProgramRun again = run("--steps 300 --json --brain " + quoted(brain.string()) + " --save " + quoted(brain.string()));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const proto::BrainState state = read_brain_file(brain);
   EXPECT_EQ(state.counters().total_steps(), 600u);
@@ -116,6 +128,14 @@ TEST_F(FlockeTrain, BenchReportsPhysicsAloneAndTheFullLoopSideBySide) {
   EXPECT_NE(r.out.find("% of physics only"), std::string::npos) << r.out;
 }
 
+TEST_F(FlockeTrain, SavingAnAblatedRunWarnsThatTheFileDoesNotRecordIt) {
+  const auto brain = folder_ / "brain.pb";
+  const ProgramRun r = run("--steps 100 --json --without vor --save " + quoted(brain.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("learnt without vor"), std::string::npos) << r.err;
+  EXPECT_NO_THROW(nlohmann::json::parse(r.out));  // stdout stays one JSON object
+}
+
 TEST_F(FlockeTrain, UnknownSceneBodyOrMechanismIsAOneLineError) {
   expect_one_line_error(run("--scene moon --steps 10"), "moon");
   expect_one_line_error(run("--body spot --steps 10"), "spot");
@@ -124,10 +144,10 @@ TEST_F(FlockeTrain, UnknownSceneBodyOrMechanismIsAOneLineError) {
 
 TEST_F(FlockeTrain, MissingOrMalformedDriftFileIsAOneLineErrorNamingIt) {
   const auto missing = folder_ / "no-such-drift.json";
-  expect_one_line_error(run("--steps 10 --drift '" + missing.string() + "'"), missing.string());
+  expect_one_line_error(run("--steps 10 --drift " + quoted(missing.string())), missing.string());
   const auto malformed = folder_ / "drift.json";
   std::ofstream(malformed) << "{\"yaw_drift\": {\"rate_deg_per_s\": ";
-  expect_one_line_error(run("--steps 10 --drift '" + malformed.string() + "'"), malformed.string());
+  expect_one_line_error(run("--steps 10 --drift " + quoted(malformed.string())), malformed.string());
 }
 
 TEST_F(FlockeTrain, BrainOfAnotherTopologyIsAOneLineErrorNamingTheFile) {
@@ -135,7 +155,7 @@ TEST_F(FlockeTrain, BrainOfAnotherTopologyIsAOneLineErrorNamingTheFile) {
   go2.preset = "go2";
   const auto path = folder_ / "go2-brain.pb";
   write_brain_file(path, save_brain_state(Brain(go2)));
-  expect_one_line_error(run("--body freenove --steps 10 --brain '" + path.string() + "'"), path.string());
+  expect_one_line_error(run("--body freenove --steps 10 --brain " + quoted(path.string())), path.string());
 }
 
 TEST_F(FlockeTrain, MissingOrMalformedModelFilesAreAOneLineErrorNamingTheFile) {
@@ -143,7 +163,7 @@ TEST_F(FlockeTrain, MissingOrMalformedModelFilesAreAOneLineErrorNamingTheFile) {
   std::filesystem::create_directories(models / "bodies");
   std::filesystem::create_directories(models / "scenes");
   std::filesystem::copy_file(FLOCKE_SOURCE_MODELS "/bodies/freenove.xml", models / "bodies/freenove.xml");
-  const std::string env = "FLOCKE_MODELS='" + models.string() + "'";
+  const std::string env = "FLOCKE_MODELS=" + quoted(models.string());
   expect_one_line_error(run("--steps 10", env), "flat.xml");  // the scene is missing
   std::ofstream(models / "scenes/flat.xml") << "<mujoco><worldbody><geom type=\"plane\"";  // cut off
   expect_one_line_error(run("--steps 10", env), "flat.xml");

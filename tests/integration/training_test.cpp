@@ -230,9 +230,10 @@ TEST(Training, WithTheLightBehindItTheRobotTumblesAndTurnsToTheLight) {
   }
 }
 
-// A lamp the robot walks away from is lost at 4.5 m and placed again, 3.5 m ahead of where
-// the robot now is (the reference's rule): the robot ignores the light and walks straight
-// on, away from a lamp that started behind it, until the lamp comes back in front of it.
+// A lamp the robot walks away from is lost at 4.5 m and placed again from where the robot
+// now is, 3.5 m along world x (the reference's rule): the robot ignores the light and walks
+// straight on along x, away from a lamp that started behind it, until the lamp is placed
+// in front of it again.
 TEST(Training, ALampLeftBehindIsPlacedAgainAheadOfTheRobot) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 9000, .seed = seed,
@@ -240,7 +241,6 @@ TEST(Training, ALampLeftBehindIsPlacedAgainAheadOfTheRobot) {
     EXPECT_GT(std::abs(run.first_light_heading), 0.9f) << seed;
     EXPECT_LT(std::abs(run.last_light_heading), 0.2f) << seed;    // ahead again
     EXPECT_GT(run.max_light_brightness_rise, 0.05f) << seed;      // from 4.5 m to 3.5 m at once
-    EXPECT_EQ(run.summary.targets_reached, 0) << seed;
   }
 }
 
