@@ -231,9 +231,8 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   const long report_every = std::max(1L, config.steps / 100);
   std::vector<JointArray> gait_trace;
   if (config.analyze_gait) gait_trace.reserve(static_cast<std::size_t>(std::min(config.steps, config.gait_window)));
-  const auto start = std::chrono::steady_clock::now();
-
   using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
   Clock::duration physics_time{};  // reading sensors, applying commands and stepping MuJoCo
   for (long step = 0; step < config.steps; ++step) {
     const auto read_start = Clock::now();
@@ -299,11 +298,15 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     }
   }
 
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto steps_per_second = [&config](Clock::duration time) {
+    const double seconds = std::chrono::duration<double>(time).count();
+    return seconds > 0.0 ? config.steps / seconds : 0.0;
+  };
+  const Clock::duration loop_time = Clock::now() - start;
+  summary.seconds = std::chrono::duration<double>(loop_time).count();
   summary.steps = config.steps;
-  summary.steps_per_second = summary.seconds > 0.0 ? config.steps / summary.seconds : 0.0;
-  const double physics_seconds = std::chrono::duration<double>(physics_time).count();
-  summary.physics_steps_per_second = physics_seconds > 0.0 ? config.steps / physics_seconds : 0.0;
+  summary.steps_per_second = steps_per_second(loop_time);
+  summary.physics_steps_per_second = steps_per_second(physics_time);
   summary.competence = brain.gate().competence();
   summary.cpg_weight = brain.gate().cpg_weight();
   summary.mean_da = config.steps > 0 ? da_sum / config.steps : 0.0;
