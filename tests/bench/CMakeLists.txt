@@ -5,3 +5,7 @@ target_link_libraries(flocke-bench PRIVATE flocke_core benchmark::benchmark)
 # flocke-registry-bench: commit and checkout of brain versions (storage/).
 add_executable(flocke-registry-bench registry_bench.cpp)
 target_link_libraries(flocke-registry-bench PRIVATE flocke_storage flocke_core benchmark::benchmark benchmark::benchmark_main)
+
+# flocke-dedup-bench: store bytes per version over real learning sessions (storage/).
+add_executable(flocke-dedup-bench session_dedup_bench.cpp)
+target_link_libraries(flocke-dedup-bench PRIVATE flocke_storage flocke_core CLI11::CLI11 fmt::fmt)

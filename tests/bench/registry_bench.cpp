@@ -4,6 +4,8 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <random>
 
@@ -55,14 +57,31 @@ struct RegistryFixture {
   std::mt19937 rng{7};
 };
 
+// The p50 and p99 of per-operation wall times, as counters (milliseconds).
+void set_percentiles(benchmark::State& bench, std::vector<double>& ms) {
+  if (ms.empty()) return;
+  std::sort(ms.begin(), ms.end());
+  bench.counters["p50_ms"] = ms[ms.size() / 2];
+  bench.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+}
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
 void BM_Commit(benchmark::State& bench, const std::string& preset) {
   RegistryFixture f(preset);
+  std::vector<double> ms;
   for (auto _ : bench) {
     bench.PauseTiming();
     f.learn();
     bench.ResumeTiming();
+    const auto start = Clock::now();
     benchmark::DoNotOptimize(f.push());
+    ms.push_back(ms_since(start));
   }
+  set_percentiles(bench, ms);
   bench.counters["store_bytes_per_version"] =
       static_cast<double>(f.registry->size().chunk_payload_bytes) / static_cast<double>(f.registry->size().versions);
 }
@@ -74,7 +93,13 @@ void BM_Checkout(benchmark::State& bench, const std::string& preset) {
     f.learn();
     f.push();
   }
-  for (auto _ : bench) benchmark::DoNotOptimize(f.registry->checkout(f.head));
+  std::vector<double> ms;
+  for (auto _ : bench) {
+    const auto start = Clock::now();
+    benchmark::DoNotOptimize(f.registry->checkout(f.head));
+    ms.push_back(ms_since(start));
+  }
+  set_percentiles(bench, ms);
 }
 
 // Telemetry as a robot streams it: freenove-560 on the synthetic body at 50 Hz.
