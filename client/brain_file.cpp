@@ -9,8 +9,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/brain_state.h"
 #include <string>
+#include "core/brain_state.h"
 
 namespace flocke {
 namespace {
@@ -23,7 +23,8 @@ void write_all(int fd, const std::string& bytes, const std::filesystem::path& pa
   while (written < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw BrainFileError(path.string() + ": cannot write brain file: " + system_error_text());
+    if (n <= 0)
+      throw BrainFileError(path.string() + ": cannot write brain file: " + system_error_text());
     written += static_cast<std::size_t>(n);
   }
 }
@@ -55,13 +56,16 @@ proto::BrainState read_brain_file(const std::filesystem::path& path) {
 // brain or the new one, never half of one.
 void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state) {
   std::string bytes;
-  if (!state.SerializeToString(&bytes)) throw BrainFileError(path.string() + ": cannot serialise brain state");
+  if (!state.SerializeToString(&bytes))
+    throw BrainFileError(path.string() + ": cannot serialise brain state");
   const std::filesystem::path temporary = path.string() + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw BrainFileError(temporary.string() + ": cannot create brain file: " + system_error_text());
+  if (fd < 0)
+    throw BrainFileError(temporary.string() + ": cannot create brain file: " + system_error_text());
   try {
     write_all(fd, bytes, temporary);
-    if (::fsync(fd) != 0) throw BrainFileError(temporary.string() + ": cannot sync brain file: " + system_error_text());
+    if (::fsync(fd) != 0)
+      throw BrainFileError(temporary.string() + ": cannot sync brain file: " + system_error_text());
   } catch (...) {
     ::close(fd);
     ::unlink(temporary.c_str());

@@ -1,9 +1,9 @@
 // flocke-train: a brain trained in a MuJoCo world for N steps, printing a summary (text or
 // one JSON object). --bench measures physics alone against the full loop.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -17,9 +17,9 @@
 #include "client/brain_file.h"
 #include "client/frame_file.h"
 #include "core/ablation.h"
-#include "core/telemetry_frame.h"
 #include "core/brain.h"
 #include "core/brain_state.h"
+#include "core/telemetry_frame.h"
 #include "models/mujoco_body.h"
 #include "models/training.h"
 
@@ -27,12 +27,16 @@ namespace {
 
 using flocke::TrainingSummary;
 
-void print_progress_bar(long step, long steps, const TrainingSummary& s, const flocke::Brain& brain) {
+void print_progress_bar(long step, long steps, const TrainingSummary& s,
+                        const flocke::Brain& brain) {
   const int width = 30;
   const int filled = static_cast<int>(width * step / std::max(1L, steps));
-  fmt::print(stderr, "\r[{:<{}}] {:>3}%  step {}/{}  distance {:.2f} m  falls {}  competence {:.2f}  CPG {:.0f}%",
-             std::string(static_cast<std::size_t>(filled), '#'), width, 100 * step / std::max(1L, steps), step, steps,
-             s.distance_m, s.falls, brain.gate().competence(), 100.0f * brain.gate().cpg_weight());
+  fmt::print(
+      stderr,
+      "\r[{:<{}}] {:>3}%  step {}/{}  distance {:.2f} m  falls {}  competence {:.2f}  CPG {:.0f}%",
+      std::string(static_cast<std::size_t>(filled), '#'), width, 100 * step / std::max(1L, steps),
+      step, steps, s.distance_m, s.falls, brain.gate().competence(),
+      100.0f * brain.gate().cpg_weight());
   std::fflush(stderr);
 }
 
@@ -44,7 +48,8 @@ double rounded(double value, int digits) {
 }
 
 // The run's summary as one JSON object, keys in this order.
-nlohmann::ordered_json json_summary(const TrainingSummary& s, const std::vector<std::string>& without) {
+nlohmann::ordered_json json_summary(const TrainingSummary& s,
+                                    const std::vector<std::string>& without) {
   nlohmann::ordered_json j;
   j["distance_m"] = rounded(s.distance_m, 4);
   j["falls"] = s.falls;
@@ -89,7 +94,8 @@ nlohmann::ordered_json json_summary(const TrainingSummary& s, const std::vector<
 // Physics alone (the same model stepping the recorded commands) against brain + physics,
 // in alternating rounds from the same start (a copy of the brain, the body reset), so both
 // see the same machine; the median round of each is reported, with the range.
-int run_bench(const flocke::Brain& initial_brain, flocke::MujocoBody& body, long steps, int rounds) {
+int run_bench(const flocke::Brain& initial_brain, flocke::MujocoBody& body, long steps,
+              int rounds) {
   using Clock = std::chrono::steady_clock;
   std::vector<flocke::MotorCommand> commands(static_cast<std::size_t>(steps));
   flocke::Sensors sensors;
@@ -123,9 +129,11 @@ int run_bench(const flocke::Brain& initial_brain, flocke::MujocoBody& body, long
   const auto [physics_min, physics_max] = std::minmax_element(physics.begin(), physics.end());
   const double full_median = median(full), physics_median = median(physics);
   fmt::print("{} rounds of {} steps, median (range):\n", rounds, steps);
-  fmt::print("physics only: {:.0f} steps/s ({:.0f}-{:.0f})\n", physics_median, *physics_min, *physics_max);
-  fmt::print("full loop (brain + physics): {:.0f} steps/s ({:.0f}-{:.0f}), {:.0f} % of physics only\n", full_median,
-             *full_min, *full_max, 100.0 * full_median / physics_median);
+  fmt::print("physics only: {:.0f} steps/s ({:.0f}-{:.0f})\n", physics_median, *physics_min,
+             *physics_max);
+  fmt::print(
+      "full loop (brain + physics): {:.0f} steps/s ({:.0f}-{:.0f}), {:.0f} % of physics only\n",
+      full_median, *full_min, *full_max, 100.0 * full_median / physics_median);
   return 0;
 }
 
@@ -134,7 +142,7 @@ int run_bench(const flocke::Brain& initial_brain, flocke::MujocoBody& body, long
 int main(int argc, char** argv) {
   CLI::App app{"flocke-train: train a spiking brain in a MuJoCo world and print what it did"};
   std::string body_name = "freenove", scene = "flat", cpg = "sine", preset, brain_path, save_path,
-      drift_path, telemetry_path;
+              drift_path, telemetry_path;
   long steps = 10000;
   std::uint64_t seed = 1;
   bool json = false, bench = false, gait = false;
@@ -143,27 +151,37 @@ int main(int argc, char** argv) {
   std::vector<std::string> without;
   app.add_option("--body", body_name, "body: freenove, go2")->capture_default_str();
   app.add_option("--scene", scene, "scene: flat, wall, light, ball")->capture_default_str();
-  app.add_option("--steps", steps, "control steps of 5 ms")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--seed", seed, "seed of a fresh brain and of the drift noise")->capture_default_str();
+  app.add_option("--steps", steps, "control steps of 5 ms")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "seed of a fresh brain and of the drift noise")
+      ->capture_default_str();
   app.add_option("--brain", brain_path, "continue from this brain file instead of a fresh brain");
   app.add_option("--save", save_path, "write the trained brain here");
-  app.add_option("--preset", preset,
-                 "topology of a fresh brain (a loaded one must match); default freenove-560, go2 for the Go2");
-  app.add_option("--cpg", cpg, "pattern generator of a fresh brain: sine, freenove, mogli")->capture_default_str();
+  app.add_option(
+      "--preset", preset,
+      "topology of a fresh brain (a loaded one must match); default freenove-560, go2 for the Go2");
+  app.add_option("--cpg", cpg, "pattern generator of a fresh brain: sine, freenove, mogli")
+      ->capture_default_str();
   app.add_option("--drift", drift_path, "hardware drift profile (JSON)");
   app.add_option("--light-bearing", light_bearing_deg,
-                 "light scene: bearing of the first lamp from the robot's heading, degrees (> 0 left; 180 = behind)")
+                 "light scene: bearing of the first lamp from the robot's heading, degrees (> 0 "
+                 "left; 180 = behind)")
       ->capture_default_str()
       ->check(CLI::Range(-180.0, 180.0));
   app.add_flag("--json", json, "print one JSON object instead of text");
-  app.add_option("--telemetry", telemetry_path, "write every step's Frame to this file (FrameBatch records)");
+  app.add_option("--telemetry", telemetry_path,
+                 "write every step's Frame to this file (FrameBatch records)");
   app.add_flag("--gait", gait, "add gait analysis of the last 8,192 steps to the summary");
-  app.add_flag("--bench", bench, "measure physics alone against the full loop (--steps each, in rounds), then exit");
+  app.add_flag("--bench", bench,
+               "measure physics alone against the full loop (--steps each, in rounds), then exit");
   app.add_option("--bench-rounds", bench_rounds, "rounds of --bench; the median is reported")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  std::string mechanisms_help = "switch a mechanism off for this run, to measure what it does (repeatable):";
-  for (const auto& m : flocke::ablatable_mechanisms()) mechanisms_help += fmt::format("\n  {}: {}", m.name, m.effect);
+  std::string mechanisms_help =
+      "switch a mechanism off for this run, to measure what it does (repeatable):";
+  for (const auto& m : flocke::ablatable_mechanisms())
+    mechanisms_help += fmt::format("\n  {}: {}", m.name, m.effect);
   app.add_option("--without", without, mechanisms_help);
   CLI11_PARSE(app, argc, argv);
 
@@ -175,12 +193,14 @@ int main(int argc, char** argv) {
     config.steps = steps;
     config.seed = seed;
     config.analyze_gait = gait;
-    config.light_first_bearing_rad = static_cast<float>(light_bearing_deg * 3.14159265358979 / 180.0);
+    config.light_first_bearing_rad =
+        static_cast<float>(light_bearing_deg * 3.14159265358979 / 180.0);
     if (!drift_path.empty()) config.drift = flocke::load_drift_profile(drift_path);
 
     const auto models = flocke::models_directory();
-    flocke::MujocoBody body(flocke::World::load(models / description.file, models / flocke::scene_file(scene_kind)),
-                            description);
+    flocke::MujocoBody body(
+        flocke::World::load(models / description.file, models / flocke::scene_file(scene_kind)),
+        description);
     flocke::BrainConfig brain_config;
     if (preset.empty()) preset = body_name == "go2" ? "go2" : "freenove-560";
     flocke::preset_by_name(preset);  // a clear error for an unknown name
@@ -203,9 +223,11 @@ int main(int argc, char** argv) {
     flocke::proto::Frame frame;
     if (!telemetry_path.empty()) {
       telemetry.emplace(telemetry_path);
-      config.observer = [&](long step, const flocke::Sensors& s, const flocke::MotorCommand& command,
-                            const flocke::Brain& b, const flocke::MujocoBody& m) {
-        flocke::fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(), frame);
+      config.observer = [&](long step, const flocke::Sensors& s,
+                            const flocke::MotorCommand& command, const flocke::Brain& b,
+                            const flocke::MujocoBody& m) {
+        flocke::fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(),
+                           frame);
         frame.set_x_m(m.x());
         frame.set_y_m(m.y());
         telemetry->add(frame);
@@ -223,38 +245,52 @@ int main(int argc, char** argv) {
     if (!save_path.empty()) {
       flocke::write_brain_file(save_path, flocke::save_brain_state(brain));
       if (!without.empty()) {
-        fmt::print(stderr, "flocke-train: note: {} learnt without {}; the file does not record that\n", save_path,
-                   fmt::join(without, ", "));
+        fmt::print(stderr,
+                   "flocke-train: note: {} learnt without {}; the file does not record that\n",
+                   save_path, fmt::join(without, ", "));
       }
     }
 
     if (json) {
       fmt::print("{}\n", json_summary(summary, without).dump());
     } else {
-      fmt::print("{} on {} ({} CPG{}), {} steps in {:.1f} s ({:.0f} steps/s; its time in physics, {:.0f} steps/s)\n",
-                 body_name, scene, cpg, without.empty() ? "" : fmt::format(", without {}", fmt::join(without, ", ")),
-                 summary.steps, summary.seconds, summary.steps_per_second, summary.physics_steps_per_second);
-      fmt::print("  distance {:.2f} m, falls {}, longest upright streak {}, resets {}\n", summary.distance_m,
-                 summary.falls, summary.upright_streak, summary.resets);
-      fmt::print("  competence {:.3f}, CPG weight {:.1f}%, mean DA {:.3f}, peak firing {:.3f}, mean |corr| {:.4f}\n",
-                 summary.competence, 100.0f * summary.cpg_weight, summary.mean_da, summary.peak_firing_rate,
-                 summary.mean_correction);
+      fmt::print(
+          "{} on {} ({} CPG{}), {} steps in {:.1f} s ({:.0f} steps/s; its time in physics, {:.0f} "
+          "steps/s)\n",
+          body_name, scene, cpg,
+          without.empty() ? "" : fmt::format(", without {}", fmt::join(without, ", ")),
+          summary.steps, summary.seconds, summary.steps_per_second,
+          summary.physics_steps_per_second);
+      fmt::print("  distance {:.2f} m, falls {}, longest upright streak {}, resets {}\n",
+                 summary.distance_m, summary.falls, summary.upright_streak, summary.resets);
+      fmt::print(
+          "  competence {:.3f}, CPG weight {:.1f}%, mean DA {:.3f}, peak firing {:.3f}, mean "
+          "|corr| {:.4f}\n",
+          summary.competence, 100.0f * summary.cpg_weight, summary.mean_da,
+          summary.peak_firing_rate, summary.mean_correction);
       if (summary.gait) {
         const auto& g = *summary.gait;
-        fmt::print("  gait: L/R r {:+.2f}, diagonal r {:+.2f}, {:.2f} Hz, spectral entropy {:.2f} bits, fundamental {:.1f}%,\n"
-                   "        periodicity CV {:.3f}, joint variance {:.4f}, diagonal asymmetry {:.4f}\n",
-                   g.lr_correlation, g.diagonal_correlation, g.gait_frequency_hz, g.spectral_entropy_bits,
-                   100.0 * g.fundamental_energy, g.periodicity_deviation, g.joint_variance, g.diagonal_asymmetry);
+        fmt::print(
+            "  gait: L/R r {:+.2f}, diagonal r {:+.2f}, {:.2f} Hz, spectral entropy {:.2f} bits, "
+            "fundamental {:.1f}%,\n"
+            "        periodicity CV {:.3f}, joint variance {:.4f}, diagonal asymmetry {:.4f}\n",
+            g.lr_correlation, g.diagonal_correlation, g.gait_frequency_hz, g.spectral_entropy_bits,
+            100.0 * g.fundamental_energy, g.periodicity_deviation, g.joint_variance,
+            g.diagonal_asymmetry);
       }
       if (scene_kind == flocke::SceneKind::kLight) {
-        fmt::print("  light targets reached {}, run-and-tumble events {}, largest heading error after 10 s {}\n",
-                   summary.targets_reached, summary.tumble_events,
-                   summary.max_light_heading_error_deg < 0.0 ? std::string("n/a (a run under 10 s)")
-                                                             : fmt::format("{:.0f} deg", summary.max_light_heading_error_deg));
+        fmt::print(
+            "  light targets reached {}, run-and-tumble events {}, largest heading error after 10 "
+            "s {}\n",
+            summary.targets_reached, summary.tumble_events,
+            summary.max_light_heading_error_deg < 0.0
+                ? std::string("n/a (a run under 10 s)")
+                : fmt::format("{:.0f} deg", summary.max_light_heading_error_deg));
       }
       if (scene_kind == flocke::SceneKind::kWall) {
-        fmt::print("  wall hits per quarter {} {} {} {}, trials that turned away {}\n", summary.wall_hits[0],
-                   summary.wall_hits[1], summary.wall_hits[2], summary.wall_hits[3], summary.wall_avoids);
+        fmt::print("  wall hits per quarter {} {} {} {}, trials that turned away {}\n",
+                   summary.wall_hits[0], summary.wall_hits[1], summary.wall_hits[2],
+                   summary.wall_hits[3], summary.wall_avoids);
         for (std::size_t i = 0; i < summary.wall_trials.size(); ++i) {
           const auto& t = summary.wall_trials[i];
           fmt::print("    trial {}: {} steps, closest {:.2f} m, {}\n", i + 1, t.steps, t.closest_m,
@@ -262,8 +298,8 @@ int main(int argc, char** argv) {
         }
       }
       if (scene_kind == flocke::SceneKind::kBall) {
-        fmt::print("  closest to the ball {:.2f} m, curriculum stage {}\n", summary.min_ball_distance_m,
-                   summary.curriculum_stage + 1);
+        fmt::print("  closest to the ball {:.2f} m, curriculum stage {}\n",
+                   summary.min_ball_distance_m, summary.curriculum_stage + 1);
       }
     }
     return 0;

@@ -1,6 +1,11 @@
 # The brain: pure C++ and Eigen, no I/O. Links only the proto layer (BrainState).
-file(GLOB FLOCKE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(flocke_core STATIC ${FLOCKE_CORE_SOURCES})
+add_library(flocke_core STATIC
+  ablation.cpp avoidance_microzone.cpp body_conventions.cpp brain.cpp brain_diff.cpp
+  brain_state.cpp cerebellum.cpp competence_gate.cpp freenove_cpg.cpp freenove_ik.cpp
+  inferior_olive.cpp mogli_cpg.cpp motor_decoder.cpp neuromodulators.cpp obstacle_reflex.cpp
+  posture_reflexes.cpp random.cpp reward.cpp reward_modulated_stdp.cpp run_and_tumble.cpp
+  sensor_encoder.cpp spiking_network.cpp spinal_cpg.cpp steering.cpp synthetic_body.cpp
+  task_error.cpp telemetry_frame.cpp topology.cpp)
 target_include_directories(flocke_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flocke_core PUBLIC Eigen3::Eigen flocke_proto)
 target_compile_definitions(flocke_core PUBLIC EIGEN_NO_DEBUG)

@@ -10,12 +10,15 @@ namespace flocke {
 namespace {
 
 constexpr std::array kMechanisms{
-    AblatableMechanism{"obstacle-reflex",
-                       "the brainstem's brake, stop, back-off and turn from the sonar are gone, and with them the "
-                       "avoidance microzone's teacher (the cerebellum's obstacle climbing fibres and DCN brake stay)"},
-    AblatableMechanism{"avoidance-learning",
-                       "the avoidance microzone neither learns nor turns (a loaded brain's learnt turn too): only "
-                       "the innate turn reflex turns away"},
+    AblatableMechanism{
+        "obstacle-reflex",
+        "the brainstem's brake, stop, back-off and turn from the sonar are gone, and with them the "
+        "avoidance microzone's teacher (the cerebellum's obstacle climbing fibres and DCN brake "
+        "stay)"},
+    AblatableMechanism{
+        "avoidance-learning",
+        "the avoidance microzone neither learns nor turns (a loaded brain's learnt turn too): only "
+        "the innate turn reflex turns away"},
     AblatableMechanism{"phototaxis", "the phototaxis PID and the light memory steer nothing"},
     AblatableMechanism{"run-and-tumble", "never tumbles towards the light"},
     AblatableMechanism{"vor", "the visual orienting reflex does not turn towards a seen ball"},
@@ -40,7 +43,8 @@ void disable_mechanism(BrainConfig& config, std::string_view name) {
   } else {
     std::string known;
     for (const auto& m : kMechanisms) known += (known.empty() ? "" : ", ") + std::string(m.name);
-    throw std::invalid_argument("unknown mechanism '" + std::string(name) + "' to switch off (known: " + known + ")");
+    throw std::invalid_argument("unknown mechanism '" + std::string(name) +
+                                "' to switch off (known: " + known + ")");
   }
 }
 

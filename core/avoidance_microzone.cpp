@@ -17,7 +17,8 @@ float AvoidanceMicrozone::update(float range_m, float climbing_fibre) {
   for (int k = 0; k < kRangeCellCount; ++k) {
     float rate = 0.0f;
     if (in_range) {
-      const float offset = (range_m - (c.first_centre_m + c.centre_spacing_m * k)) / c.tuning_width_m;
+      const float offset =
+          (range_m - (c.first_centre_m + c.centre_spacing_m * k)) / c.tuning_width_m;
       rate = std::exp(-0.5f * offset * offset);
       if (rate < 1e-6f) rate = 0.0f;  // far cells exactly silent (no denormal creep)
     }

@@ -15,18 +15,18 @@ inline constexpr int kRangeCellCount = 16;
 struct AvoidanceMicrozoneConfig {
   float first_centre_m = 0.05f;  // range cell k is tuned to first + k * spacing
   float centre_spacing_m = 0.05f;
-  float tuning_width_m = 0.04f;  // Gaussian sigma
-  float range_max_m = 4.0f;      // >= this (or < 0): nothing in range, every cell silent
+  float tuning_width_m = 0.04f;      // Gaussian sigma
+  float range_max_m = 4.0f;          // >= this (or < 0): nothing in range, every cell silent
   float eligibility_decay = 0.995f;  // per control step: ~1 s of history at 5 ms
-  float ltd_rate = 0.01f;        // per step of full climbing fibre, times eligibility
-  float ltp_rate = 0.0005f;      // extinction: active without a climbing fibre, back to 1
-  float turn_gain = 0.5f;        // steer of a fully disinhibited nucleus
+  float ltd_rate = 0.01f;            // per step of full climbing fibre, times eligibility
+  float ltp_rate = 0.0005f;          // extinction: active without a climbing fibre, back to 1
+  float turn_gain = 0.5f;            // steer of a fully disinhibited nucleus
 };
 
 struct AvoidanceMicrozoneState {
   std::array<float, kRangeCellCount> weight{};       // range cell -> Purkinje, 1 = naive
   std::array<float, kRangeCellCount> eligibility{};  // decayed recent activity
-  float response = 0.0f;  // nucleus output of the last update, 0..1
+  float response = 0.0f;                             // nucleus output of the last update, 0..1
 };
 
 class AvoidanceMicrozone {
@@ -34,7 +34,9 @@ class AvoidanceMicrozone {
   using Config = AvoidanceMicrozoneConfig;
   using State = AvoidanceMicrozoneState;
 
-  explicit AvoidanceMicrozone(const Config& config = {}) : config_(config) { state_.weight.fill(1.0f); }
+  explicit AvoidanceMicrozone(const Config& config = {}) : config_(config) {
+    state_.weight.fill(1.0f);
+  }
 
   // One control step: `range_m` the sonar reading, `climbing_fibre` 0..1 the innate
   // reflex's turn this step (its magnitude over its gain). Returns the learnt turn's

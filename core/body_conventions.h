@@ -61,7 +61,7 @@ struct Sensors {
   // so no error signal is made from a velocity nobody measured.
   float forward_velocity_m_s = std::numeric_limits<float>::quiet_NaN();
   float lateral_velocity_m_s = std::numeric_limits<float>::quiet_NaN();
-  float forward_progress_m = 0.0f;    // displacement along the heading during this step
+  float forward_progress_m = 0.0f;  // displacement along the heading during this step
 
   float range_m = kRangeMaxM;  // ultrasonic; >= kRangeMaxM or < 0 means nothing in range
 

@@ -30,7 +30,8 @@ CpgKind cpg_kind_from_name(std::string_view name) {
   if (name == "sine") return CpgKind::kSine;
   if (name == "freenove") return CpgKind::kFreenove;
   if (name == "mogli") return CpgKind::kMogli;
-  throw std::invalid_argument("unknown CPG '" + std::string(name) + "' (known: sine, freenove, mogli)");
+  throw std::invalid_argument("unknown CPG '" + std::string(name) +
+                              "' (known: sine, freenove, mogli)");
 }
 
 BrainConfig Brain::resolved(BrainConfig config, const Topology& topology) {
@@ -82,8 +83,8 @@ float Brain::network_firing_fraction() const {
   const auto& spiked = network_.state().spiked;
   float spikes = 0.0f;
   int neurons = 0;
-  for (Population p : {Population::kMossyFibre, Population::kOutput, Population::kGranule, Population::kGolgi,
-                       Population::kMotorHidden}) {
+  for (Population p : {Population::kMossyFibre, Population::kOutput, Population::kGranule,
+                       Population::kGolgi, Population::kMotorHidden}) {
     const auto r = t.range(p);
     spikes += spiked.segment(r.begin, r.size).sum();
     neurons += r.size;
@@ -116,8 +117,10 @@ float Brain::cpg_phase_rad() const {
 // run-and-tumble towards a light, and the obstacle turn. > 0 turns left.
 float Brain::steering_command(const Sensors& s) {
   const float w = gate_.cpg_weight();
-  float steer = s.ball_visible ? vor_.update(s.ball_heading, s.upright, w, olive_.vor_modulation()) : vor_.relax();
-  const bool remembering = light_memory_.update(s.yaw_rad, s.light_heading, s.light_brightness, s.dt_s);
+  float steer = s.ball_visible ? vor_.update(s.ball_heading, s.upright, w, olive_.vor_modulation())
+                               : vor_.relax();
+  const bool remembering =
+      light_memory_.update(s.yaw_rad, s.light_heading, s.light_brightness, s.dt_s);
   if (s.light_brightness > config_.phototaxis.min_brightness) {
     steer += phototaxis_.update(s.yaw_rad, s.light_heading, s.light_brightness, s.dt_s);
   } else if (remembering) {
@@ -139,12 +142,13 @@ void Brain::drive_network(const Sensors& s) {
   const Topology& t = network_.topology();
   Eigen::ArrayXf& external = network_.external_current();
   const auto mf = t.range(Population::kMossyFibre);
-  for (int c = 0; c < kInputChannelCount; ++c) external[mf.begin + c] = channel_current(channels_[c], config_.encoder);
+  for (int c = 0; c < kInputChannelCount; ++c)
+    external[mf.begin + c] = channel_current(channels_[c], config_.encoder);
   // Golgi feedback: a raised granule threshold (too many active granule cells) becomes an
   // inhibitory bias, so the Golgi controller sets the sparseness of the Izhikevich GrC.
   const auto grc = t.range(Population::kGranule);
-  const float golgi_bias = config_.golgi_inhibition *
-                           (cerebellum_.granule_threshold() - config_.cerebellum.granule_threshold_base);
+  const float golgi_bias = config_.golgi_inhibition * (cerebellum_.granule_threshold() -
+                                                       config_.cerebellum.granule_threshold_base);
   external.segment(grc.begin, grc.size).setConstant(config_.tonic_current - golgi_bias);
   const auto mh = t.range(Population::kMotorHidden);
   external.segment(mh.begin, mh.size).setConstant(config_.tonic_current);
@@ -167,7 +171,8 @@ float Brain::gait_amplitude(float obstacle_amplitude) const {
   for (float b : cerebellum_.rebound()) rebound = std::max(rebound, b);
   float brake = 1.0f;
   if (obstacle_cf > config_.olive.cf_threshold && rebound > 0.01f) {
-    brake = 1.0f - std::min(config_.obstacle_brake_max, config_.obstacle_brake_gain * rebound * obstacle_cf);
+    brake = 1.0f - std::min(config_.obstacle_brake_max,
+                            config_.obstacle_brake_gain * rebound * obstacle_cf);
   }
   return std::min(obstacle_amplitude, brake);
 }
@@ -189,22 +194,28 @@ void Brain::step(const Sensors& s, MotorCommand& command) {
   // Brainstem: obstacle reflex and steering. The reflex's turn teaches the avoidance
   // microzone, whose learnt turn (same side) comes earlier with experience.
   const ObstacleResponse obstacle = obstacle_.respond(s.range_m);
-  const float reflex_turn = config_.obstacle.turn_gain > 0.0f ? std::abs(obstacle.steer) / config_.obstacle.turn_gain : 0.0f;
+  const float reflex_turn = config_.obstacle.turn_gain > 0.0f
+                                ? std::abs(obstacle.steer) / config_.obstacle.turn_gain
+                                : 0.0f;
   const float avoidance_turn = avoidance_.update(s.range_m, reflex_turn);
   const float turn_side = config_.obstacle.turn_left ? 1.0f : -1.0f;
-  const float steer = steering_command(s) + obstacle.steer + (obstacle.reverse ? 0.0f : turn_side * avoidance_turn);
+  const float steer =
+      steering_command(s) + obstacle.steer + (obstacle.reverse ? 0.0f : turn_side * avoidance_turn);
 
   // Spiking network and the actor.
   drive_network(s);
   network_.run_step(mod.norepinephrine, random_);
   const Topology& t = network_.topology();
   const int substeps = config_.network.substeps_per_step;
-  decoder_.decode(network_.step_spike_count().data() + t.range(Population::kOutput).begin, substeps, actor_);
+  decoder_.decode(network_.step_spike_count().data() + t.range(Population::kOutput).begin, substeps,
+                  actor_);
 
   // Cerebellum on this step's granule activity and the olive's error signals.
-  const ClimbingFibres& cf = olive_.update(s, loop_.previous_command, loop_.previous_steer, step_index, mod.norepinephrine);
+  const ClimbingFibres& cf = olive_.update(s, loop_.previous_command, loop_.previous_steer,
+                                           step_index, mod.norepinephrine);
   const auto grc = t.range(Population::kGranule);
-  cerebellum_.update(std::span<const float>(network_.step_spike_count().data() + grc.begin, static_cast<std::size_t>(grc.size)),
+  cerebellum_.update(std::span<const float>(network_.step_spike_count().data() + grc.begin,
+                                            static_cast<std::size_t>(grc.size)),
                      substeps, cf, mod.dopamine, s.upright);
 
   // Pattern generator, reflexes, gate and blend.
@@ -218,7 +229,8 @@ void Brain::step(const Sensors& s, MotorCommand& command) {
   reflex_ = posture_.update(s);
   gate_.update(s.upright, s.fallen);
   const float cpg_weight = gate_.cpg_weight();
-  blend_motor_command(config_.blend, cpg_weight, cpg_output_, actor_, cerebellum_.correction(), reflex_, command);
+  blend_motor_command(config_.blend, cpg_weight, cpg_output_, actor_, cerebellum_.correction(),
+                      reflex_, command);
 
   // Reward, errors, neuromodulators and learning.
   const float reward = reward_.compute(s);
@@ -230,7 +242,8 @@ void Brain::step(const Sensors& s, MotorCommand& command) {
   }
   const float modulation_reward = reward - loop_.reward_baseline;
   loop_.reward_baseline += config_.reward_baseline_rate * (reward - loop_.reward_baseline);
-  neuromodulators_.update(reward, std::abs(prediction_error) + (1.0f - std::clamp(s.upright, 0.0f, 1.0f)));
+  neuromodulators_.update(reward,
+                          std::abs(prediction_error) + (1.0f - std::clamp(s.upright, 0.0f, 1.0f)));
   const RStdpResult learned = apply_rstdp(network_, modulation_reward, prediction_error,
                                           neuromodulators_.state().acetylcholine, config_.rstdp);
   if (config_.cpg == CpgKind::kMogli) mogli_cpg_.learn(modulation_reward);

@@ -25,8 +25,8 @@
 #include "core/reward_modulated_stdp.h"
 #include "core/run_and_tumble.h"
 #include "core/sensor_encoder.h"
-#include "core/spinal_cpg.h"
 #include "core/spiking_network.h"
+#include "core/spinal_cpg.h"
 #include "core/steering.h"
 #include "core/task_error.h"
 #include "core/topology.h"
@@ -43,29 +43,29 @@ struct BrainConfig {
   std::uint64_t seed = 1;
   CpgKind cpg = CpgKind::kSine;
   BlendMode blend = BlendMode::kAdditive;
-  float body_mass_kg = 0.532f;        // reflex gain scales with mass
-  float standing_height_m = 0.089f;   // the olive's low-height error
-  float tonic_current = 0.02f;        // on granule and motor-hidden cells
-  float purkinje_drive = 1.0f;        // SNN PkC current per unit of Purkinje soma voltage
-  float nuclear_drive = 1.0f;         // SNN DCN current per unit of DCN output
-  float golgi_inhibition = 0.5f;      // GrC current per unit of Golgi threshold above base
-  float reward_baseline_rate = 0.01f; // R-STDP learns from reward minus its running mean
-  float obstacle_brake_max = 0.7f;    // DCN rebound x obstacle CF brakes the CPG (§6)
+  float body_mass_kg = 0.532f;         // reflex gain scales with mass
+  float standing_height_m = 0.089f;    // the olive's low-height error
+  float tonic_current = 0.02f;         // on granule and motor-hidden cells
+  float purkinje_drive = 1.0f;         // SNN PkC current per unit of Purkinje soma voltage
+  float nuclear_drive = 1.0f;          // SNN DCN current per unit of DCN output
+  float golgi_inhibition = 0.5f;       // GrC current per unit of Golgi threshold above base
+  float reward_baseline_rate = 0.01f;  // R-STDP learns from reward minus its running mean
+  float obstacle_brake_max = 0.7f;     // DCN rebound x obstacle CF brakes the CPG (§6)
   float obstacle_brake_gain = 3.0f;
 
   SpikingNetworkConfig network;
   RStdpConfig rstdp;
   SensorEncoderConfig encoder;
   MotorDecoderConfig decoder;
-  CerebellumConfig cerebellum;   // granule_count is set from the preset
-  InferiorOliveConfig olive;     // standing_height_m is set from above
+  CerebellumConfig cerebellum;  // granule_count is set from the preset
+  InferiorOliveConfig olive;    // standing_height_m is set from above
   CompetenceGateConfig gate;
   NeuromodulatorConfig neuromodulators;
   RewardConfig reward;
   SpinalCpgConfig spinal_cpg;
   FreenoveCpgConfig freenove_cpg;
   MogliCpgConfig mogli_cpg;
-  PostureReflexConfig posture;   // body_mass_kg is set from above
+  PostureReflexConfig posture;  // body_mass_kg is set from above
   ObstacleReflexConfig obstacle;
   AvoidanceMicrozoneConfig avoidance;
   VorSteeringConfig vor;
@@ -93,11 +93,11 @@ struct BrainStepReport {
   float norepinephrine = 0.0f;
   float acetylcholine = 0.0f;
   float serotonin = 0.0f;
-  float firing_fraction = 0.0f;     // last substep, MF/OUT/GrC/GoC/MH (network_firing_fraction)
+  float firing_fraction = 0.0f;  // last substep, MF/OUT/GrC/GoC/MH (network_firing_fraction)
   float mean_abs_correction = 0.0f;
   float steer = 0.0f;
-  float avoidance_turn = 0.0f;      // learnt obstacle turn (magnitude), part of steer
-  float gait_amplitude = 1.0f;      // obstacle and DCN inhibition of the CPG
+  float avoidance_turn = 0.0f;  // learnt obstacle turn (magnitude), part of steer
+  float gait_amplitude = 1.0f;  // obstacle and DCN inhibition of the CPG
   int synapses_changed = 0;
 };
 

@@ -32,9 +32,10 @@ void finish(WeightChange& c) {
 }  // namespace
 
 BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainState& to) {
-  if (from.topology_fingerprint() != to.topology_fingerprint() || from.topology_preset() != to.topology_preset()) {
-    throw std::invalid_argument("states of different topologies (" + from.topology_preset() + ", " + to.topology_preset() +
-                                ") have no weight-by-weight diff");
+  if (from.topology_fingerprint() != to.topology_fingerprint() ||
+      from.topology_preset() != to.topology_preset()) {
+    throw std::invalid_argument("states of different topologies (" + from.topology_preset() + ", " +
+                                to.topology_preset() + ") have no weight-by-weight diff");
   }
   const Topology layout = layout_topology(preset_by_name(from.topology_preset()));
   const proto::Tensor& rows = tensor(to, "topology.row_begin");
@@ -42,9 +43,11 @@ BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainSta
   const proto::Tensor& w_from = tensor(from, "topology.weight");
   const proto::Tensor& w_to = tensor(to, "topology.weight");
   const auto same_ints = [](const proto::Tensor& a, const proto::Tensor& b) {
-    return a.ints_size() == b.ints_size() && std::equal(a.ints().begin(), a.ints().end(), b.ints().begin());
+    return a.ints_size() == b.ints_size() &&
+           std::equal(a.ints().begin(), a.ints().end(), b.ints().begin());
   };
-  if (!same_ints(rows, tensor(from, "topology.row_begin")) || !same_ints(post, tensor(from, "topology.post"))) {
+  if (!same_ints(rows, tensor(from, "topology.row_begin")) ||
+      !same_ints(post, tensor(from, "topology.post"))) {
     throw std::invalid_argument("the two states are wired differently (another seed?)");
   }
   if (w_from.floats_size() != w_to.floats_size() || w_to.floats_size() != post.ints_size() ||
@@ -59,7 +62,8 @@ BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainSta
     for (auto k = rows.ints(pre); k < rows.ints(pre + 1); ++k) {
       const int i = static_cast<int>(k);
       const auto target_neuron = post.ints(i);
-      if (target_neuron < 0 || target_neuron >= layout.neuron_count) throw std::invalid_argument("a synapse targets no neuron");
+      if (target_neuron < 0 || target_neuron >= layout.neuron_count)
+        throw std::invalid_argument("a synapse targets no neuron");
       const int target = static_cast<int>(layout.population_of(static_cast<int>(target_neuron)));
       account(groups[{source, target}], w_from.floats(i), w_to.floats(i));
       account(incoming[target], w_from.floats(i), w_to.floats(i));
@@ -68,21 +72,27 @@ BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainSta
   BrainDiff diff;
   for (auto& [key, change] : groups) {
     finish(change);
-    diff.synapse_groups.push_back({static_cast<Population>(key.first), static_cast<Population>(key.second), change});
+    diff.synapse_groups.push_back(
+        {static_cast<Population>(key.first), static_cast<Population>(key.second), change});
   }
   for (auto& [target, change] : incoming) {
     finish(change);
-    diff.populations.push_back({static_cast<Population>(target), static_cast<Population>(target), change});
+    diff.populations.push_back(
+        {static_cast<Population>(target), static_cast<Population>(target), change});
   }
   const proto::Tensor& pf_from = tensor(from, "cerebellum.pf_weight");
   const proto::Tensor& pf_to = tensor(to, "cerebellum.pf_weight");
   if (pf_from.floats_size() == pf_to.floats_size()) {
-    for (int i = 0; i < pf_to.floats_size(); ++i) account(diff.parallel_fibres, pf_from.floats(i), pf_to.floats(i));
+    for (int i = 0; i < pf_to.floats_size(); ++i)
+      account(diff.parallel_fibres, pf_from.floats(i), pf_to.floats(i));
     finish(diff.parallel_fibres);
   }
-  diff.total_steps = {static_cast<double>(from.counters().total_steps()), static_cast<double>(to.counters().total_steps())};
-  diff.session_count = {static_cast<double>(from.counters().session_count()), static_cast<double>(to.counters().session_count())};
-  diff.competence = {tensor(from, "gate.competence").floats(0), tensor(to, "gate.competence").floats(0)};
+  diff.total_steps = {static_cast<double>(from.counters().total_steps()),
+                      static_cast<double>(to.counters().total_steps())};
+  diff.session_count = {static_cast<double>(from.counters().session_count()),
+                        static_cast<double>(to.counters().session_count())};
+  diff.competence = {tensor(from, "gate.competence").floats(0),
+                     tensor(to, "gate.competence").floats(0)};
   diff.cpg_weight = {from.summary().cpg_weight(), to.summary().cpg_weight()};
   return diff;
 }

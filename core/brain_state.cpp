@@ -88,11 +88,13 @@ class TensorReader {
   // Every float of a brain is finite; a NaN or infinity would reach the servos.
   static void expect_finite(const proto::Tensor& t) {
     for (float x : t.floats()) {
-      if (!std::isfinite(x)) throw BrainStateError("brain state tensor '" + t.name() + "' holds a non-finite value");
+      if (!std::isfinite(x))
+        throw BrainStateError("brain state tensor '" + t.name() + "' holds a non-finite value");
     }
   }
   static std::int32_t to_int32(const proto::Tensor& t, std::int64_t x) {
-    if (x < INT32_MIN || x > INT32_MAX) throw BrainStateError("brain state tensor '" + t.name() + "' holds an integer out of range");
+    if (x < INT32_MIN || x > INT32_MAX)
+      throw BrainStateError("brain state tensor '" + t.name() + "' holds an integer out of range");
     return static_cast<std::int32_t>(x);
   }
   static void read(const proto::Tensor& t, float& v) {
@@ -147,7 +149,8 @@ class TensorReader {
   static void read(const proto::Tensor& t, std::vector<std::uint32_t>& v) {
     v.resize(static_cast<std::size_t>(t.ints_size()));
     for (int i = 0; i < t.ints_size(); ++i) {
-      if (t.ints(i) < 0 || t.ints(i) > 0xFFFFFFFFll) throw BrainStateError("brain state tensor '" + t.name() + "' has an index out of range");
+      if (t.ints(i) < 0 || t.ints(i) > 0xFFFFFFFFll)
+        throw BrainStateError("brain state tensor '" + t.name() + "' has an index out of range");
       v[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(t.ints(i));
     }
   }
@@ -330,7 +333,8 @@ void visit_brain(V& v, B& brain) {
   visit_avoidance(v, brain.avoidance().mutable_state());
   visit_steering(v, brain.vor().mutable_state(), brain.phototaxis().mutable_state(),
                  brain.light_memory().mutable_state(), brain.run_and_tumble().mutable_state());
-  visit_loop(v, brain.loop_state(), brain.reward_function().mutable_state(), brain.task_error().mutable_state());
+  visit_loop(v, brain.loop_state(), brain.reward_function().mutable_state(),
+             brain.task_error().mutable_state());
   visit_cpgs(v, brain);
   Random::State random_state = brain.random().state();
   v("random.state", random_state);
@@ -340,18 +344,24 @@ void visit_brain(V& v, B& brain) {
 void check_topology(const Topology& t) {
   const auto n = static_cast<std::size_t>(t.neuron_count);
   const auto& rows = t.synapses;
-  if (t.sign.size() != n) throw BrainStateError("brain state has " + std::to_string(t.sign.size()) + " neuron signs for " + std::to_string(n) + " neurons");
-  if (rows.row_begin.size() != n + 1 || rows.row_begin.front() != 0 || rows.row_begin.back() != rows.post.size() ||
-      rows.weight.size() != rows.post.size()) {
+  if (t.sign.size() != n)
+    throw BrainStateError("brain state has " + std::to_string(t.sign.size()) +
+                          " neuron signs for " + std::to_string(n) + " neurons");
+  if (rows.row_begin.size() != n + 1 || rows.row_begin.front() != 0 ||
+      rows.row_begin.back() != rows.post.size() || rows.weight.size() != rows.post.size()) {
     throw BrainStateError("brain state synapse rows are inconsistent");
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (rows.row_begin[i + 1] < rows.row_begin[i]) throw BrainStateError("brain state synapse rows are not ordered");
-    if (t.sign[i] != 1.0f && t.sign[i] != -1.0f) throw BrainStateError("brain state neuron sign is not +-1");
+    if (rows.row_begin[i + 1] < rows.row_begin[i])
+      throw BrainStateError("brain state synapse rows are not ordered");
+    if (t.sign[i] != 1.0f && t.sign[i] != -1.0f)
+      throw BrainStateError("brain state neuron sign is not +-1");
   }
   for (std::size_t s = 0; s < rows.post.size(); ++s) {
-    if (rows.post[s] >= n) throw BrainStateError("brain state synapse targets a neuron outside the network");
-    if (!std::isfinite(rows.weight[s])) throw BrainStateError("brain state synapse weight is not finite");
+    if (rows.post[s] >= n)
+      throw BrainStateError("brain state synapse targets a neuron outside the network");
+    if (!std::isfinite(rows.weight[s]))
+      throw BrainStateError("brain state synapse weight is not finite");
   }
 }
 
@@ -370,32 +380,49 @@ void check_ranges(Brain& brain) {
   expect_range((snn.trace >= 0.0f).all(), "snn.trace");
   const auto& gate = brain.gate().state();
   expect_range(gate.competence >= 0.0f && gate.competence <= 1.0f, "gate.competence");
-  expect_range(gate.stable_streak >= 0 && gate.stable_streak <= brain.config().gate.ramp_steps, "gate.stable_streak");
+  expect_range(gate.stable_streak >= 0 && gate.stable_streak <= brain.config().gate.ramp_steps,
+               "gate.stable_streak");
   const auto& mod = brain.neuromodulators().state();
   for (float level : {mod.dopamine, mod.serotonin, mod.norepinephrine, mod.acetylcholine}) {
     expect_range(level >= 0.0f && level <= 1.0f, "neuromodulators");
   }
   const auto& posture = brain.posture().mutable_state();
-  expect_range(static_cast<int>(posture.posture) >= 0 && static_cast<int>(posture.posture) <= static_cast<int>(Posture::kDestabilized), "posture.posture");
+  expect_range(static_cast<int>(posture.posture) >= 0 &&
+                   static_cast<int>(posture.posture) <= static_cast<int>(Posture::kDestabilized),
+               "posture.posture");
   expect_range(posture.steps_in_posture >= 0 && posture.total_steps >= 0, "posture steps");
-  for (float w : brain.avoidance().state().weight) expect_range(w >= 0.0f && w <= 1.0f, "avoidance.weight");
-  for (float e : brain.avoidance().state().eligibility) expect_range(e >= 0.0f && e <= 1.0f, "avoidance.eligibility");
+  for (float w : brain.avoidance().state().weight)
+    expect_range(w >= 0.0f && w <= 1.0f, "avoidance.weight");
+  for (float e : brain.avoidance().state().eligibility)
+    expect_range(e >= 0.0f && e <= 1.0f, "avoidance.eligibility");
   const auto& tumble = brain.run_and_tumble().mutable_state();
-  expect_range(static_cast<int>(tumble.phase) >= 0 && static_cast<int>(tumble.phase) <= static_cast<int>(TumblePhase::kTumble), "tumble.phase");
+  expect_range(static_cast<int>(tumble.phase) >= 0 &&
+                   static_cast<int>(tumble.phase) <= static_cast<int>(TumblePhase::kTumble),
+               "tumble.phase");
   const auto& tumble_config = brain.config().run_and_tumble;
-  const int longest_phase = std::max({tumble_config.max_run_steps, tumble_config.sniff_steps, tumble_config.tumble_steps});
-  expect_range(tumble.steps_in_phase >= 0 && tumble.steps_in_phase <= longest_phase, "tumble.steps_in_phase");
-  expect_range(tumble.run_length >= 1 && tumble.run_length <= tumble_config.max_run_steps, "tumble.run_length");
+  const int longest_phase = std::max(
+      {tumble_config.max_run_steps, tumble_config.sniff_steps, tumble_config.tumble_steps});
+  expect_range(tumble.steps_in_phase >= 0 && tumble.steps_in_phase <= longest_phase,
+               "tumble.steps_in_phase");
+  expect_range(tumble.run_length >= 1 && tumble.run_length <= tumble_config.max_run_steps,
+               "tumble.run_length");
   expect_range(tumble.tumble_count >= 0, "tumble.tumble_count");
-  expect_range(brain.light_memory().mutable_state().remaining_s >= 0.0f, "light_memory.remaining_s");
-  expect_range(brain.spinal_cpg().mutable_state().maturation_step >= 0, "spinal_cpg.maturation_step");
+  expect_range(brain.light_memory().mutable_state().remaining_s >= 0.0f,
+               "light_memory.remaining_s");
+  expect_range(brain.spinal_cpg().mutable_state().maturation_step >= 0,
+               "spinal_cpg.maturation_step");
   const auto& mogli = brain.mogli_cpg().mutable_state();
   expect_range(mogli.maturation_step >= 0, "mogli.maturation_step");
-  expect_range(mogli.substep_carry_ms >= 0.0f && mogli.substep_carry_ms < 1000.0f, "mogli.substep_carry_ms");
-  expect_range(mogli.half_period_s > 0.0f && mogli.half_period_s < 100.0f && mogli.time_in_half_s >= 0.0f, "mogli half period");
+  expect_range(mogli.substep_carry_ms >= 0.0f && mogli.substep_carry_ms < 1000.0f,
+               "mogli.substep_carry_ms");
+  expect_range(
+      mogli.half_period_s > 0.0f && mogli.half_period_s < 100.0f && mogli.time_in_half_s >= 0.0f,
+      "mogli half period");
   expect_range(mogli.fl_hip_flexing == 0 || mogli.fl_hip_flexing == 1, "mogli.fl_hip_flexing");
-  expect_range(brain.olive().state().primed == 0 || brain.olive().state().primed == 1, "olive.primed");
-  expect_range(brain.loop_state().reward_baseline_primed == 0 || brain.loop_state().reward_baseline_primed == 1,
+  expect_range(brain.olive().state().primed == 0 || brain.olive().state().primed == 1,
+               "olive.primed");
+  expect_range(brain.loop_state().reward_baseline_primed == 0 ||
+                   brain.loop_state().reward_baseline_primed == 1,
                "loop.reward_baseline_primed");
 }
 
@@ -422,7 +449,8 @@ proto::BrainState save_brain_state(const Brain& const_brain) {
   summary->set_cpg_weight(brain.gate().cpg_weight());
   summary->set_dopamine(brain.neuromodulators().state().dopamine);
   summary->set_mean_firing_fraction(brain.network_firing_fraction());
-  summary->set_plastic_synapses(static_cast<std::uint32_t>(brain.network().plastic_synapses().size()));
+  summary->set_plastic_synapses(
+      static_cast<std::uint32_t>(brain.network().plastic_synapses().size()));
   summary->set_synapses(static_cast<std::uint32_t>(t.synapses.size()));
 
   TensorWriter writer(out);
@@ -434,7 +462,8 @@ proto::BrainState save_brain_state(const Brain& const_brain) {
 Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   if (state.format_version() != kBrainStateFormatVersion) {
     throw BrainStateError("brain state format " + std::to_string(state.format_version()) +
-                          " is not supported (this build reads format " + std::to_string(kBrainStateFormatVersion) + ")");
+                          " is not supported (this build reads format " +
+                          std::to_string(kBrainStateFormatVersion) + ")");
   }
   TopologyPreset preset;
   try {
@@ -448,10 +477,12 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   } catch (const std::invalid_argument& e) {
     throw BrainStateError(std::string("brain configuration: ") + e.what());
   }
-  if (config.preset != state.topology_preset() || state.topology_fingerprint() != topology_fingerprint(preset)) {
-    throw BrainStateError("brain topology mismatch: the brain is '" + state.topology_preset() + "' (fingerprint " +
-                          fingerprint_hex(state.topology_fingerprint()) + "), expected '" + config.preset +
-                          "' (fingerprint " + fingerprint_hex(wanted_fingerprint) + ")");
+  if (config.preset != state.topology_preset() ||
+      state.topology_fingerprint() != topology_fingerprint(preset)) {
+    throw BrainStateError("brain topology mismatch: the brain is '" + state.topology_preset() +
+                          "' (fingerprint " + fingerprint_hex(state.topology_fingerprint()) +
+                          "), expected '" + config.preset + "' (fingerprint " +
+                          fingerprint_hex(wanted_fingerprint) + ")");
   }
   try {
     config.cpg = cpg_kind_from_name(state.cpg());
@@ -463,8 +494,9 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   TensorReader reader(state);
   Topology topology = layout_topology(preset);
   if (state.neuron_count() != static_cast<std::uint32_t>(topology.neuron_count)) {
-    throw BrainStateError("brain state has " + std::to_string(state.neuron_count()) + " neurons, preset '" +
-                          preset.name + "' has " + std::to_string(topology.neuron_count));
+    throw BrainStateError("brain state has " + std::to_string(state.neuron_count()) +
+                          " neurons, preset '" + preset.name + "' has " +
+                          std::to_string(topology.neuron_count));
   }
   visit_topology(reader, topology);
   check_topology(topology);

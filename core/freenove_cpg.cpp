@@ -45,8 +45,8 @@ FootPointMm FreenoveCpg::foot_target(int leg, const CpgDrive& drive) const {
 void FreenoveCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
   const FreenoveCpgConfig& c = config_;
   const float direction = drive.reverse ? -1.0f : 1.0f;
-  state_.phase_rad = wrap_phase(state_.phase_rad + direction * kTwoPi * c.frequency_hz *
-                                                       c.speed * drive.frequency_scale * dt_s);
+  state_.phase_rad = wrap_phase(state_.phase_rad + direction * kTwoPi * c.frequency_hz * c.speed *
+                                                       drive.frequency_scale * dt_s);
   for (int leg = 0; leg < kLegCount; ++leg) {
     const FreenoveLegAngles angles = ik_.solve(foot_target(leg, drive));
     const std::array<float, kJointsPerLeg> offsets = ik_.joint_offsets_rad(leg, angles);

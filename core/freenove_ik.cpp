@@ -57,7 +57,8 @@ FootPointMm FreenoveIk::foot_point(const FreenoveLegAngles& angles) const {
   const double c = angles.c_deg / kDegPerRad;
   // The first link lies along the leg plane's down ray; thigh and shank swing in that
   // plane, the shank turned by c from the thigh toward +x.
-  const double along = config_.l1_mm + config_.l2_mm * std::cos(b) + config_.l3_mm * std::cos(b + c);
+  const double along =
+      config_.l1_mm + config_.l2_mm * std::cos(b) + config_.l3_mm * std::cos(b + c);
   const double forward = config_.l2_mm * std::sin(b) + config_.l3_mm * std::sin(b + c);
   return {static_cast<float>(forward), static_cast<float>(along * std::sin(a)),
           static_cast<float>(along * std::cos(a))};
@@ -77,8 +78,7 @@ FreenoveLegAngles FreenoveIk::angles_from_offsets(
   const FreenoveLegAngles& stand = stand_angles_[leg];
   const float deg_per_rad = static_cast<float>(kDegPerRad);
   return {stand.a_deg - side_sign(leg) * offsets[kYaw] * deg_per_rad,
-          stand.b_deg + offsets[kPitch] * deg_per_rad,
-          stand.c_deg + offsets[kKnee] * deg_per_rad};
+          stand.b_deg + offsets[kPitch] * deg_per_rad, stand.c_deg + offsets[kKnee] * deg_per_rad};
 }
 
 std::array<float, kJointsPerLeg> FreenoveIk::servo_angles_deg(int leg,

@@ -27,9 +27,9 @@ struct FreenoveLegAngles {
 };
 
 struct FreenoveIkConfig {
-  float l1_mm = 23.0f;  // abduction axis to pitch axis
-  float l2_mm = 55.0f;  // thigh
-  float l3_mm = 55.0f;  // shank
+  float l1_mm = 23.0f;                          // abduction axis to pitch axis
+  float l2_mm = 55.0f;                          // thigh
+  float l3_mm = 55.0f;                          // shank
   FootPointMm stand_left{10.0f, 99.0f, 10.0f};  // right legs mirror z
   // The kit rounds the asin/acos arguments to 0.01 and the angles to whole degrees
   // (half to even, as Python's round); off gives the exact continuous solution.

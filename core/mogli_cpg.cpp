@@ -93,8 +93,8 @@ float MogliCpg::tonic_drive(const CpgDrive& drive, bool left_side) const {
                              : std::max(config_.autonomy_floor, amplitude);
   const float steer = std::clamp(drive.steer, -config_.max_steer, config_.max_steer);
   // + = left turn: the left half-centres get less drive.
-  const float side = left_side ? 1.0f - config_.steer_drive * steer
-                               : 1.0f + config_.steer_drive * steer;
+  const float side =
+      left_side ? 1.0f - config_.steer_drive * steer : 1.0f + config_.steer_drive * steer;
   const float base = config_.drive_base + config_.drive_per_norepinephrine * drive.norepinephrine;
   return std::max(0.0f, base * std::max(0.0f, drive.frequency_scale) * autonomy * side);
 }
@@ -223,8 +223,8 @@ void MogliCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
   const float steer = std::clamp(drive.steer, -c.max_steer, c.max_steer);
   const float inhibition = std::clamp(drive.inhibition, 0.0f, 1.0f);
   for (int leg = 0; leg < kLegCount; ++leg) {
-    const float side = is_left_leg(leg) ? 1.0f - c.steer_amplitude * steer
-                                        : 1.0f + c.steer_amplitude * steer;
+    const float side =
+        is_left_leg(leg) ? 1.0f - c.steer_amplitude * steer : 1.0f + c.steer_amplitude * steer;
     for (int kind = 0; kind < kJointsPerLeg; ++kind) {
       const int j = joint_index(leg, kind);
       const float u = s.output_ema[j] * gain * c.joint_factor[kind] * side * inhibition;

@@ -25,7 +25,7 @@ struct MogliCpgConfig {
   IzhikevichParams neuron = kIntrinsicallyBursting;
   float spike_peak_mv = kSpikePeakMv;
   float substep_ms = 1.0f;
-  int max_substeps_per_step = 100;  // a very late control step is not caught up in full
+  int max_substeps_per_step = 100;   // a very late control step is not caught up in full
   float max_input_current = 150.0f;  // numerical guards of the explicit integration
   float membrane_floor_mv = -100.0f;
 
@@ -116,10 +116,10 @@ class MogliCpg {
     std::array<float, kMogliNeuronCount> synapse_drive{};  // opens per spike, decays
     std::array<float, kMogliNeuronCount> synapse{};        // what the partner receives
     std::array<float, kMogliNeuronCount> adaptation{};
-    std::array<float, kMogliNeuronCount> rate{};            // spikes per ms
-    JointArray output_ema{};                                // EMA of r_f - r_e
-    std::array<float, kLegCount> hip_integral{};            // slow hip -> knee synapse
-    std::array<float, kMogliCouplingCount> coupling{};      // W[target * 12 + source]
+    std::array<float, kMogliNeuronCount> rate{};        // spikes per ms
+    JointArray output_ema{};                            // EMA of r_f - r_e
+    std::array<float, kLegCount> hip_integral{};        // slow hip -> knee synapse
+    std::array<float, kMogliCouplingCount> coupling{};  // W[target * 12 + source]
     std::array<float, kMogliCouplingCount> eligibility{};
     float substep_carry_ms = 0.0f;  // neuron time owed to the next step
     int maturation_step = 0;        // steps counted toward the mature gain (saturates)

@@ -8,9 +8,9 @@
 namespace flocke {
 
 struct MotorDecoderConfig {
-  float rate_smoothing = 0.2f;      // rate EMA weight of the new step
+  float rate_smoothing = 0.2f;        // rate EMA weight of the new step
   float baseline_smoothing = 0.001f;  // slow per-neuron mean (about 1,000 steps)
-  float gain = 2.0f;                // actor = clip(gain * (rate - baseline), +-1)
+  float gain = 2.0f;                  // actor = clip(gain * (rate - baseline), +-1)
 };
 
 // The actor is each output neuron's spike rate (spikes per substep, smoothed) minus its

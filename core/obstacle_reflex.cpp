@@ -21,8 +21,8 @@ ObstacleResponse ObstacleReflex::respond(float range_m) const {
   if (range_m < c.stop_below_m) {
     r.amplitude = 0.0f;
   } else if (range_m < c.slow_below_m) {
-    r.amplitude = std::max(c.min_amplitude,
-                           (range_m - c.stop_below_m) / (c.slow_below_m - c.stop_below_m));
+    r.amplitude =
+        std::max(c.min_amplitude, (range_m - c.stop_below_m) / (c.slow_below_m - c.stop_below_m));
   }
   if (range_m < c.slow_below_m) {
     const float turn = (1.0f - range_m / c.slow_below_m) * c.turn_gain;

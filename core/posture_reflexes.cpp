@@ -88,13 +88,13 @@ void PostureReflexes::advance_posture(float vertical, float roll_rad, float spee
   Posture next;
   if (vertical < c.supine_below) {
     next = (current == Posture::kRolling && steps < c.rolling_steps) ? Posture::kRolling
-                                                                      : Posture::kSupine;
+                                                                     : Posture::kSupine;
   } else if (vertical < c.prone_below) {
     next = (current == Posture::kPushingUp && steps < c.pushing_up_steps) ? Posture::kPushingUp
-                                                                           : Posture::kProne;
+                                                                          : Posture::kProne;
   } else if (vertical < c.crouch_below) {
     next = (current == Posture::kRising && steps < c.rising_steps) ? Posture::kRising
-                                                                    : Posture::kCrouching;
+                                                                   : Posture::kCrouching;
   } else if (vertical < c.standing_from) {
     const bool was_up = current == Posture::kStanding || current == Posture::kWalking ||
                         current == Posture::kDestabilized;
@@ -137,8 +137,8 @@ JointArray PostureReflexes::update(const Sensors& sensors) {
     case Posture::kSupine: {
       const float g = c.tlr_gain * f;
       extend_knees(0.5f * g, raw);
-      s.kick_phase_rad = std::fmod(s.kick_phase_rad + kTwoPi * c.kick_frequency_hz * sensors.dt_s,
-                                   kTwoPi);
+      s.kick_phase_rad =
+          std::fmod(s.kick_phase_rad + kTwoPi * c.kick_frequency_hz * sensors.dt_s, kTwoPi);
       if (s.steps_in_posture > c.kick_onset_steps) {
         // Diagonal pairs kick together, the pairs in anti-phase; effort grows with time.
         constexpr float kLegPhase[kLegCount] = {0.0f, std::numbers::pi_v<float>,

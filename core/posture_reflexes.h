@@ -44,10 +44,10 @@ struct PostureReflexConfig {
   int kick_onset_steps = 30;     // supine: kicks start after this many steps
 
   // Pattern gains (MotorCommand units before k_r).
-  float tlr_gain = 1.0f;        // supine extension
-  float righting_gain = 0.9f;   // rolling, crouching, rising
-  float extensor_gain = 0.8f;   // prone, pushing up
-  float crossed_gain = 0.4f;    // crossed extension
+  float tlr_gain = 1.0f;       // supine extension
+  float righting_gain = 0.9f;  // rolling, crouching, rising
+  float extensor_gain = 0.8f;  // prone, pushing up
+  float crossed_gain = 0.4f;   // crossed extension
   float kick_frequency_hz = 2.5f;
   float kick_amplitude = 0.7f;
 
@@ -78,10 +78,10 @@ struct PostureReflexConfig {
 
 struct PostureReflexState {
   Posture posture = Posture::kStanding;  // a session starts standing
-  int steps_in_posture = 0;  // steps this posture has produced the output, current included
-  int total_steps = 0;       // for the fade; saturates at fade_end_steps
-  float kick_phase_rad = 0.0f;   // supine kick oscillator
-  float roll_direction = 1.0f;   // +1: roll over the right side (roll > 0), -1: left
+  int steps_in_posture = 0;     // steps this posture has produced the output, current included
+  int total_steps = 0;          // for the fade; saturates at fade_end_steps
+  float kick_phase_rad = 0.0f;  // supine kick oscillator
+  float roll_direction = 1.0f;  // +1: roll over the right side (roll > 0), -1: left
 };
 
 class PostureReflexes {

@@ -66,7 +66,8 @@ class Random {
       out[i + 3] = kNormalQuantiles[(bits >> 36) & 0xFFF];
       out[i + 4] = kNormalQuantiles[(bits >> 48) & 0xFFF];
     }
-    for (std::uint64_t bits = next_u64(); i < count; ++i, bits >>= 12) out[i] = kNormalQuantiles[bits & 0xFFF];
+    for (std::uint64_t bits = next_u64(); i < count; ++i, bits >>= 12)
+      out[i] = kNormalQuantiles[bits & 0xFFF];
   }
 
   const State& state() const { return state_; }

@@ -10,12 +10,12 @@ struct RewardConfig {
   float progress_gain = 15.0f;       // per metre of heading-aligned displacement
   float backward_extra_gain = 5.0f;  // extra weight on backward steps
   float upright_gain = 2.0f;
-  float stable_bonus_above = 0.9f;   // +30 (up - 0.9) above
+  float stable_bonus_above = 0.9f;  // +30 (up - 0.9) above
   float stable_bonus_gain = 30.0f;
   float unstable_penalty_below = 0.7f;  // -5 (0.7 - up) below
   float unstable_penalty_gain = 5.0f;
-  float recovery_gain = 30.0f;       // fallen: 30 max(0, d upright)
-  bool obstacle_penalty = true;      // the wall task's range shaping
+  float recovery_gain = 30.0f;   // fallen: 30 max(0, d upright)
+  bool obstacle_penalty = true;  // the wall task's range shaping
 };
 
 struct RewardState {

@@ -29,10 +29,11 @@ RStdpResult apply_rstdp(SpikingNetwork& network, float reward, float prediction_
                         float acetylcholine, const RStdpConfig& config) {
   RStdpResult result;
   auto& eligibility = network.mutable_state().eligibility;
-  const bool skip = std::abs(reward) <= config.min_reward &&
-                    std::abs(prediction_error) <= config.min_error;
+  const bool skip =
+      std::abs(reward) <= config.min_reward && std::abs(prediction_error) <= config.min_error;
   if (!skip) {
-    const float gain = config.base_rate * (1.0f + acetylcholine) * rstdp_modulation(reward, prediction_error, config);
+    const float gain = config.base_rate * (1.0f + acetylcholine) *
+                       rstdp_modulation(reward, prediction_error, config);
     const float* __restrict e = eligibility.data();
     const float* __restrict lo = network.plastic_weight_min().data();
     const float* __restrict hi = network.plastic_weight_max().data();

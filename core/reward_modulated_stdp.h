@@ -7,14 +7,14 @@
 namespace flocke {
 
 struct RStdpConfig {
-  float base_rate = 0.01f;          // lr = base_rate * (1 + ACh)
-  float error_threshold = 0.05f;    // |PE| above this blends the error into M
-  float reward_share = 0.1f;        // M = reward_share * R + error_share * (-PE)
+  float base_rate = 0.01f;        // lr = base_rate * (1 + ACh)
+  float error_threshold = 0.05f;  // |PE| above this blends the error into M
+  float reward_share = 0.1f;      // M = reward_share * R + error_share * (-PE)
   float error_share = 0.9f;
-  float max_weight_step = 0.05f;    // |dw| per step
-  float eligibility_clip = 1.0f;    // |e| used per step
-  float eligibility_keep = 0.3f;    // e *= keep after each update
-  float min_reward = 1e-6f;         // below both minima the update is skipped
+  float max_weight_step = 0.05f;  // |dw| per step
+  float eligibility_clip = 1.0f;  // |e| used per step
+  float eligibility_keep = 0.3f;  // e *= keep after each update
+  float min_reward = 1e-6f;       // below both minima the update is skipped
   float min_error = 0.01f;
 };
 

@@ -8,23 +8,23 @@ namespace flocke {
 enum class TumblePhase : int { kRun = 0, kSniff = 1, kTumble = 2 };
 
 struct RunAndTumbleConfig {
-  int run_steps = 40;          // a run's base length
-  float run_growth = 1.5f;     // a run that brightened the light is followed by a longer one
+  int run_steps = 40;       // a run's base length
+  float run_growth = 1.5f;  // a run that brightened the light is followed by a longer one
   int max_run_steps = 120;
   float rise_threshold = 0.02f;  // brightness gain over a run that counts as "rose"
   // The reference does not give SNIFF a length; a few steps average out camera noise.
   int sniff_steps = 5;
   int tumble_steps = 12;
-  float tumble_gain = 0.5f;            // steer increment 0.5 o per tumble step
-  float tumble_min_brightness = 0.10f; // tumble only with light this bright ...
-  float tumble_min_offset = 0.15f;     // ... and this far off to one side (|o|)
-  float offset_dead_zone = 0.05f;      // o = clip(heading) * brightness, 0 below this
+  float tumble_gain = 0.5f;             // steer increment 0.5 o per tumble step
+  float tumble_min_brightness = 0.10f;  // tumble only with light this bright ...
+  float tumble_min_offset = 0.15f;      // ... and this far off to one side (|o|)
+  float offset_dead_zone = 0.05f;       // o = clip(heading) * brightness, 0 below this
 };
 
 struct RunAndTumbleState {
   TumblePhase phase = TumblePhase::kRun;
   int steps_in_phase = 0;
-  int run_length = 40;              // steps of the current run
+  int run_length = 40;                // steps of the current run
   float run_start_brightness = 0.0f;  // recorded on a run's first step
   float sniff_brightness_sum = 0.0f;
   float sniff_offset_sum = 0.0f;

@@ -24,7 +24,8 @@ void encode_sensors(const Sensors& sensors, float cpg_phase_rad, InputChannels& 
   const float d = sensors.range_m;
   channels[kUltrasonicChannel] = obstacle_within(d) ? std::sqrt(1.0f - d / kRangeMaxM) : 0.0f;
   channels[kLightBrightnessChannel] = std::clamp(sensors.light_brightness, 0.0f, 1.0f);
-  const float light_heading = std::clamp(sensors.light_heading, -1.0f, 1.0f) * channels[kLightBrightnessChannel];
+  const float light_heading =
+      std::clamp(sensors.light_heading, -1.0f, 1.0f) * channels[kLightBrightnessChannel];
   channels[kLightLeftChannel] = std::max(0.0f, light_heading);
   channels[kLightRightChannel] = std::max(0.0f, -light_heading);
   if (sensors.ball_visible) {
@@ -35,7 +36,8 @@ void encode_sensors(const Sensors& sensors, float cpg_phase_rad, InputChannels& 
   }
 }
 
-void apply_vision_boost(float task_error, const SensorEncoderConfig& config, InputChannels& channels) {
+void apply_vision_boost(float task_error, const SensorEncoderConfig& config,
+                        InputChannels& channels) {
   if (task_error <= config.vision_boost_threshold) return;
   const float gain = 1.0f + config.vision_boost_gain * task_error;
   for (int c = kFirstEnvironmentChannel; c < kEnvironmentChannelEnd; ++c) channels[c] *= gain;

@@ -11,8 +11,9 @@ namespace {
 // compiler vectorises: Izhikevich with two half-steps of v (numerical stability) and one
 // of u, v capped at the peak between half-steps so a runaway half-step cannot reach
 // infinity, refractory neurons held at c, spike detection, reset, one held substep.
-void izhikevich_pass(int n, float noise_sd, const float* __restrict input, const float* __restrict noise,
-                     const float* __restrict external, const float* __restrict a, const float* __restrict b,
+void izhikevich_pass(int n, float noise_sd, const float* __restrict input,
+                     const float* __restrict noise, const float* __restrict external,
+                     const float* __restrict a, const float* __restrict b,
                      const float* __restrict c, const float* __restrict d, float* __restrict v,
                      float* __restrict u, float* __restrict refractory, float* __restrict spiked) {
   for (int i = 0; i < n; ++i) {
@@ -83,7 +84,8 @@ SpikingNetwork::SpikingNetwork(Topology topology, const SpikingNetworkConfig& co
   for (int i = 0; i < n; ++i) plastic_column_begin_[i + 1] = plastic_column_begin_[i] + incoming[i];
   plastic_column_.resize(plastic_synapse_.size());
   std::vector<std::uint32_t> fill(plastic_column_begin_.begin(), plastic_column_begin_.end() - 1);
-  for (std::uint32_t k = 0; k < plastic_synapse_.size(); ++k) plastic_column_[fill[plastic_post_[k]]++] = k;
+  for (std::uint32_t k = 0; k < plastic_synapse_.size(); ++k)
+    plastic_column_[fill[plastic_post_[k]]++] = k;
   reset_state();
 }
 
@@ -140,7 +142,8 @@ void SpikingNetwork::update_eligibility() {
   const float* trace = state_.trace.data();
   for (std::size_t j = 0; j < spike_list_size_; ++j) {
     const std::uint32_t neuron = spike_list_[j];
-    for (std::uint32_t c = plastic_column_begin_[neuron]; c < plastic_column_begin_[neuron + 1]; ++c) {
+    for (std::uint32_t c = plastic_column_begin_[neuron]; c < plastic_column_begin_[neuron + 1];
+         ++c) {
       const std::uint32_t k = plastic_column_[c];
       eligibility[k] += trace[plastic_pre_[k]];
     }
@@ -156,12 +159,14 @@ void SpikingNetwork::substep(float norepinephrine, Random& random) {
 
   deliver_spikes();  // 1. I = W^T spikes of the previous substep
   // 2. arousal noise, one draw per neuron while NE is above its minimum
-  const float noise_sd = norepinephrine > config_.noise_min_ne ? config_.noise_per_ne * norepinephrine : 0.0f;
+  const float noise_sd =
+      norepinephrine > config_.noise_min_ne ? config_.noise_per_ne * norepinephrine : 0.0f;
   if (noise_sd > 0.0f) random.fill_normal(noise_.data(), static_cast<std::size_t>(n));
 
   // 3.-6. Izhikevich, refractory hold, spike detection and reset in one vectorised pass.
-  izhikevich_pass(n, noise_sd, input_.data(), noise_.data(), external_.data(), a_.data(), b_.data(), c_.data(),
-                  d_.data(), s.v.data(), s.u.data(), s.refractory.data(), s.spiked.data());
+  izhikevich_pass(n, noise_sd, input_.data(), noise_.data(), external_.data(), a_.data(), b_.data(),
+                  c_.data(), d_.data(), s.v.data(), s.u.data(), s.refractory.data(),
+                  s.spiked.data());
   const float* spiked = s.spiked.data();
   spike_list_size_ = 0;
   for (int i = 0; i < n; ++i) {

@@ -13,11 +13,11 @@
 namespace flocke {
 
 struct SpikingNetworkConfig {
-  int substeps_per_step = 3;       // K (reference trainer default)
-  float trace_decay = 0.95f;       // per substep, pre and post traces alike
-  float eligibility_decay = 0.95f; // per substep
-  float noise_per_ne = 0.1f;       // I += noise_per_ne * NE * N(0, 1)
-  float noise_min_ne = 0.01f;      // no noise below this NE level
+  int substeps_per_step = 3;        // K (reference trainer default)
+  float trace_decay = 0.95f;        // per substep, pre and post traces alike
+  float eligibility_decay = 0.95f;  // per substep
+  float noise_per_ne = 0.1f;        // I += noise_per_ne * NE * N(0, 1)
+  float noise_min_ne = 0.01f;       // no noise below this NE level
   // Traces and eligibilities below this are set to 0: decaying values would otherwise
   // turn into denormal floats, which cost x86 cores about 100 cycles per operation.
   float flush_below = 1e-12f;
@@ -25,12 +25,12 @@ struct SpikingNetworkConfig {
 
 // Everything of the network that changes while it runs (weights live in SynapseRows).
 struct SpikingNetworkState {
-  Eigen::ArrayXf v;           // membrane potential, mV
-  Eigen::ArrayXf u;           // recovery variable
-  Eigen::ArrayXf trace;       // spike trace x (pre = post)
-  Eigen::ArrayXf refractory;  // held substeps left; the neuron integrates when <= 0
-  Eigen::ArrayXf spiked;      // 1 where the neuron spiked in the last substep
-  Eigen::ArrayXf eligibility; // one per plastic synapse, in plastic-synapse order
+  Eigen::ArrayXf v;            // membrane potential, mV
+  Eigen::ArrayXf u;            // recovery variable
+  Eigen::ArrayXf trace;        // spike trace x (pre = post)
+  Eigen::ArrayXf refractory;   // held substeps left; the neuron integrates when <= 0
+  Eigen::ArrayXf spiked;       // 1 where the neuron spiked in the last substep
+  Eigen::ArrayXf eligibility;  // one per plastic synapse, in plastic-synapse order
   std::uint64_t substep_count = 0;
 };
 

@@ -17,11 +17,11 @@ float wrap_phase(float phase) {
 SpinalCpg::SpinalCpg(const SpinalCpgConfig& config) : config_(config) {}
 
 float SpinalCpg::amplitude(const CpgDrive& drive) const {
-  const float maturity =
-      std::min({1.0f, std::max(0.0f, drive.maturity_limit),
-                static_cast<float>(state_.maturation_step) / static_cast<float>(std::max(1, config_.maturation_steps))});
-  const float base = config_.amplitude_start +
-                     (config_.amplitude_mature - config_.amplitude_start) * maturity;
+  const float maturity = std::min({1.0f, std::max(0.0f, drive.maturity_limit),
+                                   static_cast<float>(state_.maturation_step) /
+                                       static_cast<float>(std::max(1, config_.maturation_steps))});
+  const float base =
+      config_.amplitude_start + (config_.amplitude_mature - config_.amplitude_start) * maturity;
   const float arousal =
       config_.norepinephrine_base + config_.norepinephrine_gain * drive.norepinephrine;
   return base * arousal * std::max(0.0f, drive.amplitude_scale);
@@ -30,8 +30,8 @@ float SpinalCpg::amplitude(const CpgDrive& drive) const {
 void SpinalCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
   const SpinalCpgConfig& c = config_;
   const float direction = drive.reverse ? -1.0f : 1.0f;
-  state_.phase_rad = wrap_phase(state_.phase_rad + direction * kTwoPi * c.frequency_hz *
-                                                       drive.frequency_scale * dt_s);
+  state_.phase_rad = wrap_phase(state_.phase_rad +
+                                direction * kTwoPi * c.frequency_hz * drive.frequency_scale * dt_s);
 
   const float a = amplitude(drive);
   const float steer = std::clamp(drive.steer, -c.max_steer, c.max_steer);
@@ -50,10 +50,12 @@ void SpinalCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
     const float stride = side_sign(leg) * steer < 0.0f ? outer_stride : inner_stride;
     // Rearward half (pitch < 0) is the stance push.
     const float excursion = s > 0.0f ? c.stance_gain : c.swing_gain;
-    out[joint_index(leg, kYaw)] = std::clamp(c.abduction_amplitude * a * inhibition * s, -1.0f, 1.0f);
+    out[joint_index(leg, kYaw)] =
+        std::clamp(c.abduction_amplitude * a * inhibition * s, -1.0f, 1.0f);
     out[joint_index(leg, kPitch)] =
         std::clamp(-c.hip_amplitude * a * stride * excursion * s, -1.0f, 1.0f);
-    out[joint_index(leg, kKnee)] = std::clamp(-c.knee_amplitude * a * std::abs(stride) * co, -1.0f, 1.0f);
+    out[joint_index(leg, kKnee)] =
+        std::clamp(-c.knee_amplitude * a * std::abs(stride) * co, -1.0f, 1.0f);
   }
   if (state_.maturation_step < c.maturation_steps) ++state_.maturation_step;
 }

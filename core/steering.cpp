@@ -63,8 +63,8 @@ float PhototaxisPid::steer_to_yaw(float target_yaw_rad, float yaw_rad, float dt_
   const float de = (s.has_previous && dt_s > 0.0f) ? (e - s.previous_error) / dt_s : 0.0f;
   s.previous_error = e;
   s.has_previous = true;
-  const float out = std::clamp(c.kp * e + c.ki * s.integral + c.kd * de, -c.output_limit,
-                               c.output_limit);
+  const float out =
+      std::clamp(c.kp * e + c.ki * s.integral + c.kd * de, -c.output_limit, c.output_limit);
   s.smoothed_steer = c.smoothing * s.smoothed_steer + (1.0f - c.smoothing) * out;
   return s.smoothed_steer;
 }

@@ -18,10 +18,10 @@ float wrap_angle(float angle_rad);
 
 struct VorSteeringConfig {
   float gain = 0.45f;
-  float smoothing = 0.6f;   // s <- smoothing s + (1 - smoothing) raw
+  float smoothing = 0.6f;  // s <- smoothing s + (1 - smoothing) raw
   float max_output = 0.55f;
-  float dead_zone = 0.05f;  // |heading| below this: no command
-  float min_upright = 0.5f; // below: off (the output decays to 0)
+  float dead_zone = 0.05f;   // |heading| below this: no command
+  float min_upright = 0.5f;  // below: off (the output decays to 0)
   // D term: damping * (change of heading this step). Positive damping brakes while the
   // heading closes (see the report: the reference's "- 0.5 dh" accelerated instead).
   float damping = 0.5f;
@@ -72,10 +72,10 @@ struct PhototaxisPidConfig {
   // Set point yaw* = yaw + setpoint_gain * o, o = clip(heading, +-1) * brightness.
   float setpoint_gain_deg = 31.0f;
   float offset_dead_zone = 0.05f;  // |o| below this counts as straight ahead
-  float kp = 0.08f;              // per degree
-  float ki = 0.005f;             // per degree second
-  float kd = 0.02f;              // per degree per second
-  float integral_limit = 30.0f;  // degree seconds
+  float kp = 0.08f;                // per degree
+  float ki = 0.005f;               // per degree second
+  float kd = 0.02f;                // per degree per second
+  float integral_limit = 30.0f;    // degree seconds
   float output_limit = 0.6f;
   float smoothing = 0.7f;  // s <- smoothing s + (1 - smoothing) out
 };
@@ -119,7 +119,7 @@ class PhototaxisPid {
 
 struct LightMemoryConfig {
   float min_brightness = kLightSeenBrightness;
-  float hold_s = 10.0f;          // control time the last direction is kept
+  float hold_s = 10.0f;  // control time the last direction is kept
   // Remembered direction = yaw + bearing_per_heading * heading: pi is the light's bearing
   // by the heading convention (the reference kept yaw + 31 deg * heading).
   float bearing_per_heading_rad = std::numbers::pi_v<float>;
@@ -129,7 +129,7 @@ struct LightMemoryState {
   bool has_direction = false;  // a direction was seen and not yet forgotten
   bool remembering = false;    // the light is lost and the direction is held
   float target_yaw_rad = 0.0f;
-  float remaining_s = 0.0f;    // hold time left
+  float remaining_s = 0.0f;  // hold time left
 };
 
 class LightMemory {

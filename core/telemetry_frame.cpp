@@ -3,8 +3,8 @@
 
 namespace flocke {
 
-void fill_frame(std::uint64_t sequence, double time_s, const Sensors& s, const MotorCommand& command,
-                const BrainStepReport& r, proto::Frame& frame) {
+void fill_frame(std::uint64_t sequence, double time_s, const Sensors& s,
+                const MotorCommand& command, const BrainStepReport& r, proto::Frame& frame) {
   frame.set_sequence(sequence);
   frame.set_time_s(time_s);
   frame.mutable_joint_angle_rad()->Resize(kMotorCount, 0.0f);

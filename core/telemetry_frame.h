@@ -8,7 +8,7 @@
 namespace flocke {
 
 // Fills `frame` (reusing its storage) for step `sequence` at `time_s`.
-void fill_frame(std::uint64_t sequence, double time_s, const Sensors& sensors, const MotorCommand& command,
-                const BrainStepReport& report, proto::Frame& frame);
+void fill_frame(std::uint64_t sequence, double time_s, const Sensors& sensors,
+                const MotorCommand& command, const BrainStepReport& report, proto::Frame& frame);
 
 }  // namespace flocke

@@ -109,7 +109,8 @@ void equalise_mirror_outputs(Topology& topology) {
   std::vector<float> target(static_cast<std::size_t>(out.size), -1.0f);
   for (const auto& [left, right] : kMirrorActuators) {
     if (right >= out.size || count[left] == 0 || count[right] == 0) continue;
-    const double mean = 0.5 * (magnitude_sum[left] / count[left] + magnitude_sum[right] / count[right]);
+    const double mean =
+        0.5 * (magnitude_sum[left] / count[left] + magnitude_sum[right] / count[right]);
     target[left] = target[right] = static_cast<float>(mean);
   }
   for (int pre = 0; pre < topology.neuron_count; ++pre) {
@@ -149,9 +150,7 @@ TopologyPreset freenove_560_preset() {
 
 // Go2: the HEAD Go2 cell counts (567 GrC, 99 GoC, 286 MH) on our single 48-channel
 // encoder (so 48 MF, not the reference's 304) and 12 actuators; 4 mossy fibres per GrC.
-TopologyPreset go2_preset() {
-  return make_preset("go2", {48, 12, 567, 99, 24, 24, 286}, 4);
-}
+TopologyPreset go2_preset() { return make_preset("go2", {48, 12, 567, 99, 24, 24, 286}, 4); }
 
 std::vector<std::string> preset_names() { return {"freenove-232", "freenove-560", "go2"}; }
 
@@ -252,7 +251,8 @@ Topology build_topology(const TopologyPreset& preset, Random& random) {
         for (int i = 0; i < from.size; ++i) sources[i] = from.begin + i;
         // Partial Fisher-Yates: the first fan_in entries are distinct random sources.
         for (int i = 0; i < fan_in; ++i) {
-          const int j = i + static_cast<int>(random.below(static_cast<std::uint32_t>(from.size - i)));
+          const int j =
+              i + static_cast<int>(random.below(static_cast<std::uint32_t>(from.size - i)));
           std::swap(sources[i], sources[j]);
           connect(sources[i], post);
         }

@@ -7,6 +7,7 @@ packages=(
   build-essential cmake pkg-config git
   libeigen3-dev
   libmujoco-dev libqhull-dev  # Debian's mujoco CMake config names libqhull_r's headers
+  libgl-dev libopengl-dev libglx-dev  # Debian's mujoco CMake config calls find_dependency(OpenGL)
   libboost-dev libboost-system-dev
   libprotobuf-dev protobuf-compiler
   libsqlite3-dev

@@ -17,8 +17,8 @@ enum class DriveKind {
 };
 
 struct BodyDescription {
-  std::string name;        // "freenove"
-  std::string file;        // relative to models_directory()
+  std::string name;                                // "freenove"
+  std::string file;                                // relative to models_directory()
   std::array<std::string, kMotorCount> joints;     // brain actuator order
   std::array<std::string, kMotorCount> actuators;  // brain actuator order
   // anatomical offset = sign * (q - home); a command u targets home + sign * u * unit.
@@ -34,7 +34,7 @@ struct BodyDescription {
   std::string orientation_sensor = "imu_quat";  // framequat of the IMU site
   std::string gyro_sensor = "imu_gyro";
   std::string velocity_sensor = "imu_velocity";
-  std::string range_sensor = "ultrasonic";      // "" for none
+  std::string range_sensor = "ultrasonic";  // "" for none
   std::array<std::string, kLegCount> foot_touch_sensors;
 
   // Yaw torque per deg/s of a drift profile's rate, calibrated so that the body walking

@@ -8,7 +8,8 @@
 namespace flocke {
 namespace {
 
-float number(const nlohmann::json& object, const char* key, const std::filesystem::path& path, const char* section) {
+float number(const nlohmann::json& object, const char* key, const std::filesystem::path& path,
+             const char* section) {
   if (!object.contains(key)) return 0.0f;
   const auto& value = object.at(key);
   if (!value.is_number()) {
@@ -28,7 +29,8 @@ DriftProfile load_drift_profile(const std::filesystem::path& path) {
   } catch (const nlohmann::json::parse_error& e) {
     throw DriftProfileError(path.string() + ": not valid JSON (" + e.what() + ")");
   }
-  if (!json.is_object()) throw DriftProfileError(path.string() + ": a drift profile is a JSON object");
+  if (!json.is_object())
+    throw DriftProfileError(path.string() + ": a drift profile is a JSON object");
   DriftProfile profile;
   profile.enabled = true;
   if (json.contains("yaw_drift")) {
@@ -39,7 +41,8 @@ DriftProfile load_drift_profile(const std::filesystem::path& path) {
     profile.yaw_max_rate_deg_per_s = number(yaw, "max_rate_deg_per_s", path, "yaw_drift");
     if (yaw.contains("accelerates_under_load")) {
       if (!yaw.at("accelerates_under_load").is_boolean()) {
-        throw DriftProfileError(path.string() + ": yaw_drift.accelerates_under_load must be true or false");
+        throw DriftProfileError(path.string() +
+                                ": yaw_drift.accelerates_under_load must be true or false");
       }
       profile.yaw_accelerates_under_load = yaw.at("accelerates_under_load").get<bool>();
     }
@@ -53,7 +56,9 @@ DriftProfile load_drift_profile(const std::filesystem::path& path) {
   if (profile.yaw_noise_std_deg_per_s < 0.0f || profile.roll_noise_std_deg < 0.0f) {
     throw DriftProfileError(path.string() + ": noise standard deviations must not be negative");
   }
-  if (profile.yaw_max_rate_deg_per_s == 0.0f) profile.yaw_max_rate_deg_per_s = std::abs(profile.yaw_rate_deg_per_s) + 3.0f * profile.yaw_noise_std_deg_per_s;
+  if (profile.yaw_max_rate_deg_per_s == 0.0f)
+    profile.yaw_max_rate_deg_per_s =
+        std::abs(profile.yaw_rate_deg_per_s) + 3.0f * profile.yaw_noise_std_deg_per_s;
   return profile;
 }
 

@@ -37,8 +37,11 @@ double pearson(const std::vector<double>& x, const std::vector<double>& y) {
 class PowerSpectrum {
  public:
   explicit PowerSpectrum(std::size_t n)
-      : n_(n), input_(fftw_alloc_real(n)), output_(fftw_alloc_complex(n / 2 + 1)),
-        plan_(fftw_plan_dft_r2c_1d(static_cast<int>(n), input_.get(), output_.get(), FFTW_ESTIMATE)) {}
+      : n_(n),
+        input_(fftw_alloc_real(n)),
+        output_(fftw_alloc_complex(n / 2 + 1)),
+        plan_(fftw_plan_dft_r2c_1d(static_cast<int>(n), input_.get(), output_.get(),
+                                   FFTW_ESTIMATE)) {}
   ~PowerSpectrum() { fftw_destroy_plan(plan_); }
   PowerSpectrum(const PowerSpectrum&) = delete;
   PowerSpectrum& operator=(const PowerSpectrum&) = delete;
@@ -96,7 +99,8 @@ GaitMetrics analyze_gait(const std::vector<JointArray>& joints, double dt_s) {
       }
       entropy_sum += entropy;
       double at_gait = 0.0;
-      for (std::size_t k = peak > 0 ? peak - 1 : 0; k <= std::min(peak + 1, power.size() - 1); ++k) at_gait += power[k];
+      for (std::size_t k = peak > 0 ? peak - 1 : 0; k <= std::min(peak + 1, power.size() - 1); ++k)
+        at_gait += power[k];
       fundamental_sum += at_gait / total;
     }
     const double m = mean(x);

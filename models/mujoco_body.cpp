@@ -21,7 +21,8 @@ MujocoBody::MujocoBody(World world, BodyDescription description)
   for (int j = 0; j < kMotorCount; ++j) {
     const int joint = world_.id_of(mjOBJ_JOINT, description_.joints[j], "joint");
     if (m->jnt_type[joint] != mjJNT_HINGE) {
-      throw ModelError(world_.body_file().string() + ": joint '" + description_.joints[j] + "' must be a hinge");
+      throw ModelError(world_.body_file().string() + ": joint '" + description_.joints[j] +
+                       "' must be a hinge");
     }
     qpos_adr_[j] = m->jnt_qposadr[joint];
     dof_adr_[j] = m->jnt_dofadr[joint];
@@ -29,7 +30,8 @@ MujocoBody::MujocoBody(World world, BodyDescription description)
   }
   const int root = world_.id_of(mjOBJ_JOINT, description_.root_joint, "joint");
   if (m->jnt_type[root] != mjJNT_FREE) {
-    throw ModelError(world_.body_file().string() + ": joint '" + description_.root_joint + "' must be a free joint");
+    throw ModelError(world_.body_file().string() + ": joint '" + description_.root_joint +
+                     "' must be a free joint");
   }
   root_qpos_ = m->jnt_qposadr[root];
   root_dof_ = m->jnt_dofadr[root];
@@ -37,8 +39,10 @@ MujocoBody::MujocoBody(World world, BodyDescription description)
   orientation_adr_ = sensor_adr(world_, description_.orientation_sensor);
   gyro_adr_ = sensor_adr(world_, description_.gyro_sensor);
   velocity_adr_ = sensor_adr(world_, description_.velocity_sensor);
-  if (!description_.range_sensor.empty()) range_adr_ = sensor_adr(world_, description_.range_sensor);
-  for (int leg = 0; leg < kLegCount; ++leg) touch_adr_[leg] = sensor_adr(world_, description_.foot_touch_sensors[leg]);
+  if (!description_.range_sensor.empty())
+    range_adr_ = sensor_adr(world_, description_.range_sensor);
+  for (int leg = 0; leg < kLegCount; ++leg)
+    touch_adr_[leg] = sensor_adr(world_, description_.foot_touch_sensors[leg]);
   mj_resetData(m, world_.data());
   reset();
 }
@@ -69,7 +73,8 @@ void MujocoBody::reset(float x, float y, float yaw_rad) {
   for (int j = 0; j < kMotorCount; ++j) {
     d->qpos[qpos_adr_[j]] = description_.joint_home[j];
     target_[j] = description_.joint_home[j];
-    d->ctrl[actuator_[j]] = description_.drive == DriveKind::kPositionServo ? description_.joint_home[j] : 0.0;
+    d->ctrl[actuator_[j]] =
+        description_.drive == DriveKind::kPositionServo ? description_.joint_home[j] : 0.0;
   }
   mj_forward(m, d);
   previous_x_ = x;
@@ -82,11 +87,13 @@ void MujocoBody::apply(const MotorCommand& command) {
   mjData* d = world_.data();
   for (int j = 0; j < kMotorCount; ++j) {
     const float u = std::isfinite(command.u[j]) ? std::clamp(command.u[j], -1.0f, 1.0f) : 0.0f;
-    target_[j] = description_.joint_home[j] + description_.joint_sign[j] * u * description_.units.of(j % kJointsPerLeg);
+    target_[j] = description_.joint_home[j] +
+                 description_.joint_sign[j] * u * description_.units.of(j % kJointsPerLeg);
     if (description_.drive == DriveKind::kPositionServo) {
       const int a = actuator_[j];
       double target = target_[j];
-      if (m->actuator_ctrllimited[a]) target = std::clamp(target, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+      if (m->actuator_ctrllimited[a])
+        target = std::clamp(target, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
       d->ctrl[a] = target;
     }
   }
@@ -99,8 +106,10 @@ void MujocoBody::apply_pd() {
   for (int j = 0; j < kMotorCount; ++j) {
     const int kind = j % kJointsPerLeg;
     const int a = actuator_[j];
-    double torque = description_.pd_kp[kind] * (target_[j] - d->qpos[qpos_adr_[j]]) - description_.pd_kd[kind] * d->qvel[dof_adr_[j]];
-    if (m->actuator_ctrllimited[a]) torque = std::clamp(torque, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+    double torque = description_.pd_kp[kind] * (target_[j] - d->qpos[qpos_adr_[j]]) -
+                    description_.pd_kd[kind] * d->qvel[dof_adr_[j]];
+    if (m->actuator_ctrllimited[a])
+      torque = std::clamp(torque, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
     d->ctrl[a] = torque;
   }
 }
@@ -114,10 +123,12 @@ void MujocoBody::apply_pd() {
 void MujocoBody::apply_drift() {
   double* force = world_.data()->xfrc_applied + 6 * base_body_;
   if (!drift_.enabled) return;
-  const float rate = drift_.yaw_rate_deg_per_s + drift_.yaw_noise_std_deg_per_s * drift_random_.normal();
+  const float rate =
+      drift_.yaw_rate_deg_per_s + drift_.yaw_noise_std_deg_per_s * drift_random_.normal();
   const float limit = drift_.yaw_max_rate_deg_per_s;
   force[5] = description_.drift_torque_per_deg_s * std::clamp(rate, -limit, limit);
-  roll_bias_rad_ = (drift_.roll_mean_deg + drift_.roll_noise_std_deg * drift_random_.normal()) * kDegToRad;
+  roll_bias_rad_ =
+      (drift_.roll_mean_deg + drift_.roll_noise_std_deg * drift_random_.normal()) * kDegToRad;
 }
 
 void MujocoBody::step() {
@@ -136,7 +147,8 @@ float MujocoBody::height() const { return static_cast<float>(world_.data()->qpos
 
 float MujocoBody::yaw() const {
   const double* q = world_.data()->qpos + root_qpos_ + 3;
-  return static_cast<float>(std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3])));
+  return static_cast<float>(
+      std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3])));
 }
 
 float MujocoBody::vertical() const {
@@ -169,14 +181,16 @@ void MujocoBody::read(Sensors& s) const {
   const mjData* d = world_.data();
   for (int j = 0; j < kMotorCount; ++j) {
     const float sign = description_.joint_sign[j];
-    s.joint_angle_rad[j] = sign * static_cast<float>(d->qpos[qpos_adr_[j]] - description_.joint_home[j]);
+    s.joint_angle_rad[j] =
+        sign * static_cast<float>(d->qpos[qpos_adr_[j]] - description_.joint_home[j]);
     s.joint_velocity_rad_s[j] = sign * static_cast<float>(d->qvel[dof_adr_[j]]);
   }
   // ZYX Euler angles of the IMU orientation; with x forward, y left, z up, roll + is the
   // right side down and pitch + the nose down (body_conventions.h).
   const float w = sensor(orientation_adr_), qx = sensor(orientation_adr_ + 1);
   const float qy = sensor(orientation_adr_ + 2), qz = sensor(orientation_adr_ + 3);
-  s.roll_rad = std::atan2(2.0f * (w * qx + qy * qz), 1.0f - 2.0f * (qx * qx + qy * qy)) + roll_bias_rad_;
+  s.roll_rad =
+      std::atan2(2.0f * (w * qx + qy * qz), 1.0f - 2.0f * (qx * qx + qy * qy)) + roll_bias_rad_;
   s.pitch_rad = std::asin(std::clamp(2.0f * (w * qy - qz * qx), -1.0f, 1.0f));
   s.yaw_rad = std::atan2(2.0f * (w * qz + qx * qy), 1.0f - 2.0f * (qy * qy + qz * qz));
   s.gyro_x_rad_s = sensor(gyro_adr_);

@@ -78,7 +78,8 @@ class BallTask {
   void update(Sensors& s, long step, TrainingSummary& summary) {
     const float d = distance();
     episode_min_ = std::min(episode_min_, d);
-    if (summary.min_ball_distance_m < 0.0 || d < summary.min_ball_distance_m) summary.min_ball_distance_m = d;
+    if (summary.min_ball_distance_m < 0.0 || d < summary.min_ball_distance_m)
+      summary.min_ball_distance_m = d;
     if (d < 0.5f && linger_ < 0) linger_ = kLingerSteps;  // reached: stay with the ball a while
     if (linger_ > 0 && --linger_ == 0) {
       linger_ = -1;  // then the next, harder start (the last stage repeats)
@@ -97,7 +98,8 @@ class BallTask {
 
  private:
   void place() {
-    static constexpr float kStages[5][2] = {{1.5f, 0.0f}, {2.0f, 0.5f}, {2.5f, 1.0f}, {3.0f, 1.5f}, {3.0f, 2.0f}};
+    static constexpr float kStages[5][2] = {
+        {1.5f, 0.0f}, {2.0f, 0.5f}, {2.5f, 1.0f}, {3.0f, 1.5f}, {3.0f, 2.0f}};
     mjData* d = body_.world().data();
     d->qpos[qpos_] = body_.x() + kStages[stage_][0];
     d->qpos[qpos_ + 1] = body_.y() + kStages[stage_][1];
@@ -126,7 +128,8 @@ class WallTask {
  public:
   using Outcome = WallTrial::Outcome;
 
-  explicit WallTask(MujocoBody& body) : body_(body), wall_(body.world().id_of(mjOBJ_GEOM, "wall", "geom")) {}
+  explicit WallTask(MujocoBody& body)
+      : body_(body), wall_(body.world().id_of(mjOBJ_GEOM, "wall", "geom")) {}
 
   // The sonar's hysteresis (reference wall scene): a reading under 2 m is held for 50 steps
   // after the echo is lost, so a robot turning away does not forget the wall at once.
@@ -144,7 +147,8 @@ class WallTask {
   std::optional<Outcome> update(const Sensors& s, long step, int grace_steps) {
     ++trial_.steps;
     if (obstacle_within(s.range_m, trial_.closest_m)) trial_.closest_m = s.range_m;
-    if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_))) return Outcome::kHit;
+    if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_)))
+      return Outcome::kHit;
     if (obstacle_within(s.range_m, kCloseRangeM)) came_close_ = true;
     clear_steps_ = came_close_ && !obstacle_within(s.range_m, kClearRangeM) ? clear_steps_ + 1 : 0;
     if (clear_steps_ >= kClearSteps) return Outcome::kAvoided;
@@ -205,10 +209,13 @@ SceneKind scene_from_name(std::string_view name) {
   if (name == "wall") return SceneKind::kWall;
   if (name == "light") return SceneKind::kLight;
   if (name == "ball") return SceneKind::kBall;
-  throw std::invalid_argument("unknown scene '" + std::string(name) + "' (known: flat, wall, light, ball)");
+  throw std::invalid_argument("unknown scene '" + std::string(name) +
+                              "' (known: flat, wall, light, ball)");
 }
 
-std::string scene_file(SceneKind scene) { return "scenes/" + std::string(scene_name(scene)) + ".xml"; }
+std::string scene_file(SceneKind scene) {
+  return "scenes/" + std::string(scene_name(scene)) + ".xml";
+}
 
 TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfig& config,
                              const TrainingProgress& progress) {
@@ -230,7 +237,8 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   const int tumbles_before = brain.run_and_tumble().tumble_count();
   const long report_every = std::max(1L, config.steps / 100);
   std::vector<JointArray> gait_trace;
-  if (config.analyze_gait) gait_trace.reserve(static_cast<std::size_t>(std::min(config.steps, config.gait_window)));
+  if (config.analyze_gait)
+    gait_trace.reserve(static_cast<std::size_t>(std::min(config.steps, config.gait_window)));
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   Clock::duration physics_time{};  // reading sensors, applying commands and stepping MuJoCo
@@ -259,7 +267,8 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     correction_sum += report.mean_abs_correction;
     summary.peak_firing_rate = std::max(summary.peak_firing_rate, report.firing_fraction);
     summary.distance_m += sensors.forward_progress_m;
-    if (config.analyze_gait && step >= config.steps - config.gait_window) gait_trace.push_back(sensors.joint_angle_rad);
+    if (config.analyze_gait && step >= config.steps - config.gait_window)
+      gait_trace.push_back(sensors.joint_angle_rad);
 
     const bool fallen = body.fallen();
     if (fallen && !was_fallen) ++summary.falls;
@@ -267,10 +276,12 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     streak = fallen ? 0 : streak + 1;
     summary.upright_streak = std::max(summary.upright_streak, streak);
     fallen_steps = fallen ? fallen_steps + 1 : 0;
-    const bool slow_and_tilted = std::abs(sensors.forward_progress_m) < 0.005f * sensors.dt_s && sensors.upright < 0.7f;
+    const bool slow_and_tilted =
+        std::abs(sensors.forward_progress_m) < 0.005f * sensors.dt_s && sensors.upright < 0.7f;
     stuck_steps = slow_and_tilted ? stuck_steps + 1 : 0;
 
-    bool reset = fallen_steps >= config.reset_after_fallen_steps || stuck_steps >= config.stuck_steps;
+    bool reset =
+        fallen_steps >= config.reset_after_fallen_steps || stuck_steps >= config.stuck_steps;
     if (wall) {
       const auto outcome = wall->update(sensors, step, config.wall_grace_steps);
       if (outcome == WallTrial::Outcome::kHit) {

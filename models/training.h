@@ -26,8 +26,9 @@ std::string scene_file(SceneKind scene);
 
 class MujocoBody;
 // Called after every control step with what the brain saw and commanded (telemetry).
-using StepObserver = std::function<void(long step, const Sensors& sensors, const MotorCommand& command,
-                                        const Brain& brain, const MujocoBody& body)>;
+using StepObserver =
+    std::function<void(long step, const Sensors& sensors, const MotorCommand& command,
+                       const Brain& brain, const MujocoBody& body)>;
 
 struct TrainingConfig {
   SceneKind scene = SceneKind::kFlat;
@@ -57,27 +58,27 @@ std::string_view wall_outcome_name(WallTrial::Outcome outcome);
 
 struct TrainingSummary {
   long steps = 0;
-  double distance_m = 0.0;    // net forward travel: the sum of per-step progress along the heading
-  int falls = 0;              // transitions into fallen
-  long upright_streak = 0;    // longest run of steps not fallen
-  float competence = 0.0f;    // at the end
-  float cpg_weight = 0.0f;    // at the end
+  double distance_m = 0.0;  // net forward travel: the sum of per-step progress along the heading
+  int falls = 0;            // transitions into fallen
+  long upright_streak = 0;  // longest run of steps not fallen
+  float competence = 0.0f;  // at the end
+  float cpg_weight = 0.0f;  // at the end
   double mean_da = 0.0;
   float peak_firing_rate = 0.0f;
   double mean_correction = 0.0;
-  int targets_reached = 0;    // light waypoints
+  int targets_reached = 0;  // light waypoints
   // Light scene: the largest |heading| to the lamp after the first 2,000 steps (10 s to
   // start walking and turn to it), degrees; < 0 without a light or in a shorter run.
   double max_light_heading_error_deg = -1.0;
-  std::array<int, 4> wall_hits{};  // per quarter of the run
-  int wall_avoids = 0;             // wall trials that turned away without a hit
+  std::array<int, 4> wall_hits{};      // per quarter of the run
+  int wall_avoids = 0;                 // wall trials that turned away without a hit
   std::vector<WallTrial> wall_trials;  // in order; the last may be unfinished
   int tumble_events = 0;
   double min_ball_distance_m = -1.0;  // < 0: no ball
-  int curriculum_stage = 0;   // ball stage reached (0-based)
+  int curriculum_stage = 0;           // ball stage reached (0-based)
   int resets = 0;
   double seconds = 0.0;
-  double steps_per_second = 0.0;          // the whole loop
+  double steps_per_second = 0.0;  // the whole loop
   // The loop's own time in physics (sensor reads, commands, MuJoCo steps) as a rate; not
   // flocke-train --bench's physics-only replay, but close to it.
   double physics_steps_per_second = 0.0;

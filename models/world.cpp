@@ -41,8 +41,9 @@ World World::load(const std::filesystem::path& body_file, const std::filesystem:
   auto files = std::make_unique<MemoryFiles>();
   files->add(body_name, body_text);
   files->add(scene_name, scene_text);
-  files->add("world.xml", "<mujoco model=\"" + body_file.stem().string() + "-" + scene_file.stem().string() +
-                              "\"><include file=\"" + body_name + "\"/><include file=\"" + scene_name + "\"/></mujoco>");
+  files->add("world.xml", "<mujoco model=\"" + body_file.stem().string() + "-" +
+                              scene_file.stem().string() + "\"><include file=\"" + body_name +
+                              "\"/><include file=\"" + scene_name + "\"/></mujoco>");
   char error[1024] = "";
   mjModel* model = mj_loadXML("world.xml", &files->vfs, error, sizeof(error));
   if (!model) {

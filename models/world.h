@@ -22,7 +22,8 @@ class World {
  public:
   // Composes `body_file` with `scene_file` (both MJCF with a <mujoco> root). Throws
   // ModelError naming the file for a missing file or MuJoCo's parse or compile error.
-  static World load(const std::filesystem::path& body_file, const std::filesystem::path& scene_file);
+  static World load(const std::filesystem::path& body_file,
+                    const std::filesystem::path& scene_file);
 
   mjModel* model() const { return model_.get(); }
   mjData* data() const { return data_.get(); }

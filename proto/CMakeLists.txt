@@ -1,7 +1,6 @@
 # Wire and state schema. protoc runs at build time; generated code lands in the build tree
 # and is included as "proto/<name>.pb.h".
-file(GLOB FLOCKE_PROTO_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.proto)
-add_library(flocke_proto STATIC ${FLOCKE_PROTO_FILES})
+add_library(flocke_proto STATIC brain_state.proto frame.proto)
 protobuf_generate(TARGET flocke_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)

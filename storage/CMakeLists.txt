@@ -4,7 +4,8 @@ find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-file(GLOB FLOCKE_STORAGE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(flocke_storage STATIC ${FLOCKE_STORAGE_SOURCES})
+add_library(flocke_storage STATIC
+  accounts.cpp brain_registry.cpp chunk_store.cpp database.cpp job_queue.cpp lookups.cpp
+  manifest.cpp schema.cpp session_log.cpp)
 target_include_directories(flocke_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flocke_storage PUBLIC flocke_proto SQLite::SQLite3 OpenSSL::Crypto PkgConfig::ZSTD)

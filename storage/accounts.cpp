@@ -40,7 +40,8 @@ Role role_from_name(std::string_view name) {
   for (Role r : {Role::kAdmin, Role::kRobot, Role::kViewer}) {
     if (role_name(r) == name) return r;
   }
-  throw StorageError(StorageErrorKind::kInvalidArgument, "unknown role '" + std::string(name) + "' (admin, robot, viewer)");
+  throw StorageError(StorageErrorKind::kInvalidArgument,
+                     "unknown role '" + std::string(name) + "' (admin, robot, viewer)");
 }
 
 std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) {
@@ -48,10 +49,14 @@ std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) 
   WriteTransaction tx(db_);
   auto exists = db_.prepare("SELECT 1 FROM principals WHERE name = ?");
   exists.bind(1, name);
-  if (exists.step()) throw StorageError(StorageErrorKind::kConflict, "'" + std::string(name) + "' already exists");
+  if (exists.step())
+    throw StorageError(StorageErrorKind::kConflict, "'" + std::string(name) + "' already exists");
   const std::string token = new_token();
-  auto q = db_.prepare("INSERT INTO principals (name, kind, role, token_hash, created_ms) VALUES (?, ?, ?, ?, ?)");
-  q.bind(1, name).bind(2, kind == PrincipalKind::kRobot ? "robot" : "user").bind(3, role_name(role));
+  auto q = db_.prepare(
+      "INSERT INTO principals (name, kind, role, token_hash, created_ms) VALUES (?, ?, ?, ?, ?)");
+  q.bind(1, name)
+      .bind(2, kind == PrincipalKind::kRobot ? "robot" : "user")
+      .bind(3, role_name(role));
   q.bind_blob(4, token_hash(token)).bind(5, now_unix_ms()).run();
   tx.commit();
   return token;
@@ -63,7 +68,9 @@ std::string Accounts::rotate_token(std::string_view name) {
   const std::string token = new_token();
   auto q = db_.prepare("UPDATE principals SET token_hash = ? WHERE name = ?");
   q.bind_blob(1, token_hash(token)).bind(2, name).run();
-  if (db_.changes() != 1) throw StorageError(StorageErrorKind::kNotFound, "no robot or user named '" + std::string(name) + "'");
+  if (db_.changes() != 1)
+    throw StorageError(StorageErrorKind::kNotFound,
+                       "no robot or user named '" + std::string(name) + "'");
   tx.commit();
   return token;
 }
@@ -73,7 +80,9 @@ void Accounts::remove(std::string_view name) {
   WriteTransaction tx(db_);
   auto q = db_.prepare("DELETE FROM principals WHERE name = ?");
   q.bind(1, name).run();
-  if (db_.changes() != 1) throw StorageError(StorageErrorKind::kNotFound, "no robot or user named '" + std::string(name) + "'");
+  if (db_.changes() != 1)
+    throw StorageError(StorageErrorKind::kNotFound,
+                       "no robot or user named '" + std::string(name) + "'");
   tx.commit();
 }
 
@@ -82,7 +91,8 @@ std::optional<Principal> Accounts::authenticate(std::string_view token) {
   auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals WHERE token_hash = ?");
   q.bind_blob(1, token_hash(token));
   if (!q.step()) return std::nullopt;
-  return Principal{q.column_text(0), q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
+  return Principal{q.column_text(0),
+                   q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
                    role_from_name(q.column_text(2)), q.column_int(3)};
 }
 
@@ -90,8 +100,10 @@ std::vector<Principal> Accounts::list() {
   auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals ORDER BY name");
   std::vector<Principal> out;
   while (q.step()) {
-    out.push_back(Principal{q.column_text(0), q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
-                            role_from_name(q.column_text(2)), q.column_int(3)});
+    out.push_back(
+        Principal{q.column_text(0),
+                  q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
+                  role_from_name(q.column_text(2)), q.column_int(3)});
   }
   return out;
 }

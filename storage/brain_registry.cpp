@@ -31,7 +31,8 @@ std::string fingerprint_text(std::uint64_t fingerprint) {
 }
 
 AuthorKind author_kind_from(std::string_view name) {
-  for (AuthorKind k : {AuthorKind::kRobot, AuthorKind::kJob, AuthorKind::kUser, AuthorKind::kImport}) {
+  for (AuthorKind k :
+       {AuthorKind::kRobot, AuthorKind::kJob, AuthorKind::kUser, AuthorKind::kImport}) {
     if (author_kind_name(k) == name) return k;
   }
   throw StorageError(StorageErrorKind::kCorrupt, "unknown author kind " + in_quotes(name));
@@ -42,7 +43,8 @@ AuthorKind author_kind_from(std::string_view name) {
 // An empty tensor is one empty piece.
 std::vector<ChunkHash> put_chunked(ChunkStore& chunks, std::span<const std::uint8_t> bytes,
                                    const std::vector<ChunkHash>* base) {
-  const std::size_t pieces = std::max<std::size_t>(1, (bytes.size() + kChunkBytes - 1) / kChunkBytes);
+  const std::size_t pieces =
+      std::max<std::size_t>(1, (bytes.size() + kChunkBytes - 1) / kChunkBytes);
   std::vector<ChunkHash> hashes;
   hashes.reserve(pieces);
   for (std::size_t i = 0; i < pieces; ++i) {
@@ -55,10 +57,12 @@ std::vector<ChunkHash> put_chunked(ChunkStore& chunks, std::span<const std::uint
 }
 
 std::vector<ChunkHash> hashes_from_blob(std::span<const std::uint8_t> blob) {
-  if (blob.size() % sizeof(ChunkHash) != 0) throw StorageError(StorageErrorKind::kCorrupt, "manifest hash list is misshapen");
+  if (blob.size() % sizeof(ChunkHash) != 0)
+    throw StorageError(StorageErrorKind::kCorrupt, "manifest hash list is misshapen");
   std::vector<ChunkHash> hashes(blob.size() / sizeof(ChunkHash));
   for (std::size_t i = 0; i < hashes.size(); ++i) {
-    std::copy_n(blob.begin() + static_cast<std::ptrdiff_t>(i * sizeof(ChunkHash)), sizeof(ChunkHash), hashes[i].begin());
+    std::copy_n(blob.begin() + static_cast<std::ptrdiff_t>(i * sizeof(ChunkHash)),
+                sizeof(ChunkHash), hashes[i].begin());
   }
   return hashes;
 }
@@ -104,7 +108,8 @@ struct BrainRegistry::Impl {
   }
 
   BrainInfo brain_info(Statement& q) {
-    return BrainInfo{q.column_text(0), q.column_text(1), q.column_text(2), q.column_text(3), q.column_int(4)};
+    return BrainInfo{q.column_text(0), q.column_text(1), q.column_text(2), q.column_text(3),
+                     q.column_int(4)};
   }
 
   // The manifest of a version (verified against the id), and its chunk list.
@@ -113,20 +118,25 @@ struct BrainRegistry::Impl {
     std::vector<ChunkHash> chunk_list;
   };
   StoredManifest load_manifest(std::string_view id) {
-    auto q = db.cached("SELECT v.manifest, b.name FROM versions v JOIN brains b ON b.id = v.brain_id WHERE v.id = ?");
+    auto q = db.cached(
+        "SELECT v.manifest, b.name FROM versions v JOIN brains b ON b.id = v.brain_id WHERE v.id = "
+        "?");
     q->bind(1, id);
-    if (!q->step()) throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
+    if (!q->step())
+      throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
     StoredManifest stored;
     const std::string brain = q->column_text(1);
     std::vector<std::uint8_t> bytes;
     try {
       stored.chunk_list = hashes_from_blob(q->column_blob_view(0));
       for (const ChunkHash& h : stored.chunk_list) chunks.get(h, bytes);
-      if (version_id(brain, bytes) != id) throw StorageError(StorageErrorKind::kCorrupt, "manifest does not match the id");
+      if (version_id(brain, bytes) != id)
+        throw StorageError(StorageErrorKind::kCorrupt, "manifest does not match the id");
       stored.manifest = decode_manifest(bytes);
     } catch (const StorageError& e) {
       if (e.kind() != StorageErrorKind::kCorrupt && e.kind() != StorageErrorKind::kNotFound) throw;
-      throw StorageError(StorageErrorKind::kCorrupt, "version " + std::string(id) + " of brain " + in_quotes(brain) + ": " + e.what());
+      throw StorageError(StorageErrorKind::kCorrupt, "version " + std::string(id) + " of brain " +
+                                                         in_quotes(brain) + ": " + e.what());
     }
     return stored;
   }
@@ -146,22 +156,24 @@ struct BrainRegistry::Impl {
   }
 
   std::string first_parent(std::string_view id) {
-    auto q = db.prepare("SELECT parent_id FROM version_parents WHERE version_id = ? AND position = 0");
+    auto q =
+        db.prepare("SELECT parent_id FROM version_parents WHERE version_id = ? AND position = 0");
     q.bind(1, id);
     return q.step() ? q.column_text(0) : std::string();
   }
 
-
   // Inside a write transaction.
-  void move_ref_locked(std::int64_t brain, std::string_view brain_name, std::string_view ref, std::string_view expected,
-                       std::string_view target, std::string_view who, std::string_view why) {
+  void move_ref_locked(std::int64_t brain, std::string_view brain_name, std::string_view ref,
+                       std::string_view expected, std::string_view target, std::string_view who,
+                       std::string_view why) {
     require_name("ref", ref);
     require_version_of(db, brain, brain_name, target);
     const auto current = ref_target(brain, ref);
     if (current.value_or("") != expected) {
       throw StorageError(StorageErrorKind::kConflict,
-                         "ref " + in_quotes(ref) + " of brain " + in_quotes(brain_name) + " is at " +
-                             (current ? *current : std::string("nothing")) + ", not at " +
+                         "ref " + in_quotes(ref) + " of brain " + in_quotes(brain_name) +
+                             " is at " + (current ? *current : std::string("nothing")) +
+                             ", not at " +
                              (expected.empty() ? std::string("nothing") : std::string(expected)) +
                              " as the writer expected");
     }
@@ -172,7 +184,9 @@ struct BrainRegistry::Impl {
       auto i = db.prepare("INSERT INTO refs (brain_id, name, version_id) VALUES (?, ?, ?)");
       i.bind(1, brain).bind(2, ref).bind(3, target).run();
     }
-    auto log = db.prepare("INSERT INTO ref_log (brain_id, ref, old_version, new_version, who, why, at_ms) VALUES (?, ?, ?, ?, ?, ?, ?)");
+    auto log = db.prepare(
+        "INSERT INTO ref_log (brain_id, ref, old_version, new_version, who, why, at_ms) VALUES (?, "
+        "?, ?, ?, ?, ?, ?)");
     log.bind(1, brain).bind(2, ref);
     if (current) {
       log.bind(3, *current);
@@ -183,9 +197,11 @@ struct BrainRegistry::Impl {
   }
 
   // Inside a write transaction. Returns the id and whether the content was new.
-  std::pair<VersionInfo, bool> commit_locked(std::string_view brain_name, const proto::BrainState& state,
-                                             const std::vector<std::string>& parents, const Author& author,
-                                             std::string_view message, std::optional<std::int64_t> session) {
+  std::pair<VersionInfo, bool> commit_locked(std::string_view brain_name,
+                                             const proto::BrainState& state,
+                                             const std::vector<std::string>& parents,
+                                             const Author& author, std::string_view message,
+                                             std::optional<std::int64_t> session) {
     const std::int64_t brain = brain_id(brain_name);
     {
       auto q = db.prepare("SELECT topology_fingerprint FROM brains WHERE id = ?");
@@ -194,16 +210,18 @@ struct BrainRegistry::Impl {
       const std::string expected = q.column_text(0);
       if (fingerprint_text(state.topology_fingerprint()) != expected) {
         throw StorageError(StorageErrorKind::kInvalidArgument,
-                           "brain " + in_quotes(brain_name) + " has topology " + expected + ", the state has " +
-                               fingerprint_text(state.topology_fingerprint()));
+                           "brain " + in_quotes(brain_name) + " has topology " + expected +
+                               ", the state has " + fingerprint_text(state.topology_fingerprint()));
       }
     }
     if (state.ByteSizeLong() > limits.max_state_bytes) {
-      throw StorageError(StorageErrorKind::kTooLarge, "state of " + std::to_string(state.ByteSizeLong()) +
-                                                          " bytes is over the registry's limit of " +
-                                                          std::to_string(limits.max_state_bytes));
+      throw StorageError(StorageErrorKind::kTooLarge,
+                         "state of " + std::to_string(state.ByteSizeLong()) +
+                             " bytes is over the registry's limit of " +
+                             std::to_string(limits.max_state_bytes));
     }
-    if (state.tensors_size() == 0) throw StorageError(StorageErrorKind::kInvalidArgument, "state has no tensors");
+    if (state.tensors_size() == 0)
+      throw StorageError(StorageErrorKind::kInvalidArgument, "state has no tensors");
     for (const std::string& p : parents) require_version_of(db, brain, brain_name, p);
 
     // The first parent's pieces are the delta bases.
@@ -217,34 +235,46 @@ struct BrainRegistry::Impl {
     Manifest manifest;
     proto::BrainState header = state;
     header.clear_tensors();
-    if (!header.SerializeToString(&manifest.header)) throw StorageError(StorageErrorKind::kInvalidArgument, "state does not serialise");
+    if (!header.SerializeToString(&manifest.header))
+      throw StorageError(StorageErrorKind::kInvalidArgument, "state does not serialise");
     std::vector<std::uint8_t> bytes;
     for (const proto::Tensor& t : state.tensors()) {
       TensorEntry entry{t.name(), tensor_type(t), tensor_count(t), {}};
       tensor_bytes(t, bytes);
       const auto base = base_tensors.find(t.name());
       const std::vector<ChunkHash>* base_chunks =
-          base != base_tensors.end() && base->second->type == entry.type ? &base->second->chunks : nullptr;
+          base != base_tensors.end() && base->second->type == entry.type ? &base->second->chunks
+                                                                         : nullptr;
       entry.chunks = put_chunked(chunks, bytes, base_chunks);
       manifest.tensors.push_back(std::move(entry));
     }
     const auto manifest_bytes = encode_manifest(manifest);
     const std::string id = version_id(brain_name, manifest_bytes);
 
-    VersionInfo info{id, std::string(brain_name), parents, author, session, std::string(message),
-                     state.counters().total_steps(), state.counters().session_count(), now_unix_ms()};
+    VersionInfo info{id,
+                     std::string(brain_name),
+                     parents,
+                     author,
+                     session,
+                     std::string(message),
+                     state.counters().total_steps(),
+                     state.counters().session_count(),
+                     now_unix_ms()};
     {
       auto q = db.prepare("SELECT 1 FROM versions WHERE id = ?");
       q.bind(1, id);
       if (q.step()) return {version_info(id), false};
     }
-    const auto manifest_chunks = put_chunked(chunks, manifest_bytes, parents.empty() ? nullptr : &parent.chunk_list);
+    const auto manifest_chunks =
+        put_chunked(chunks, manifest_bytes, parents.empty() ? nullptr : &parent.chunk_list);
     std::vector<std::uint8_t> list;
     for (const ChunkHash& h : manifest_chunks) list.insert(list.end(), h.begin(), h.end());
     auto insert = db.prepare(
-        "INSERT INTO versions (id, brain_id, manifest, manifest_size, author_kind, author_name, session_id, message, "
+        "INSERT INTO versions (id, brain_id, manifest, manifest_size, author_kind, author_name, "
+        "session_id, message, "
         "total_steps, session_count, created_ms) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    insert.bind(1, id).bind(2, brain).bind_blob(3, list).bind(4, static_cast<std::int64_t>(manifest_bytes.size()));
+    insert.bind(1, id).bind(2, brain).bind_blob(3, list).bind(
+        4, static_cast<std::int64_t>(manifest_bytes.size()));
     insert.bind(5, author_kind_name(author.kind)).bind(6, author.name);
     if (session) {
       insert.bind(7, *session);
@@ -255,7 +285,8 @@ struct BrainRegistry::Impl {
     insert.bind(10, static_cast<std::int64_t>(info.session_count)).bind(11, info.created_unix_ms);
     insert.run();
     for (std::size_t i = 0; i < parents.size(); ++i) {
-      auto p = db.prepare("INSERT INTO version_parents (version_id, position, parent_id) VALUES (?, ?, ?)");
+      auto p = db.prepare(
+          "INSERT INTO version_parents (version_id, position, parent_id) VALUES (?, ?, ?)");
       p.bind(1, id).bind(2, static_cast<std::int64_t>(i)).bind(3, parents[i]).run();
     }
     return {info, true};
@@ -263,7 +294,8 @@ struct BrainRegistry::Impl {
 
   VersionInfo version_info(std::string_view id) {
     auto q = db.prepare(
-        "SELECT v.id, b.name, v.author_kind, v.author_name, v.session_id, v.message, v.total_steps, v.session_count, "
+        "SELECT v.id, b.name, v.author_kind, v.author_name, v.session_id, v.message, "
+        "v.total_steps, v.session_count, "
         "v.created_ms FROM versions v JOIN brains b ON b.id = v.brain_id WHERE v.id = ?");
     q.bind(1, id);
     if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
@@ -276,7 +308,8 @@ struct BrainRegistry::Impl {
     v.total_steps = static_cast<std::uint64_t>(q.column_int(6));
     v.session_count = static_cast<std::uint64_t>(q.column_int(7));
     v.created_unix_ms = q.column_int(8);
-    auto p = db.prepare("SELECT parent_id FROM version_parents WHERE version_id = ? ORDER BY position");
+    auto p =
+        db.prepare("SELECT parent_id FROM version_parents WHERE version_id = ? ORDER BY position");
     p.bind(1, id);
     while (p.step()) v.parents.push_back(p.column_text(0));
     return v;
@@ -291,7 +324,8 @@ BrainRegistry& BrainRegistry::operator=(BrainRegistry&&) noexcept = default;
 
 int BrainRegistry::schema_version() { return kSchemaVersion; }
 
-BrainInfo BrainRegistry::create_brain(std::string_view name, std::string_view body, std::string_view topology_preset,
+BrainInfo BrainRegistry::create_brain(std::string_view name, std::string_view body,
+                                      std::string_view topology_preset,
                                       std::uint64_t topology_fingerprint) {
   require_name("brain", name);
   require_name("body", body);
@@ -299,11 +333,18 @@ BrainInfo BrainRegistry::create_brain(std::string_view name, std::string_view bo
   WriteTransaction tx(impl_->db);
   auto exists = impl_->db.prepare("SELECT 1 FROM brains WHERE name = ?");
   exists.bind(1, name);
-  if (exists.step()) throw StorageError(StorageErrorKind::kConflict, "a brain named " + in_quotes(name) + " already exists");
-  BrainInfo info{std::string(name), std::string(body), std::string(topology_preset), fingerprint_text(topology_fingerprint), now_unix_ms()};
+  if (exists.step())
+    throw StorageError(StorageErrorKind::kConflict,
+                       "a brain named " + in_quotes(name) + " already exists");
+  BrainInfo info{std::string(name), std::string(body), std::string(topology_preset),
+                 fingerprint_text(topology_fingerprint), now_unix_ms()};
   auto q = impl_->db.prepare(
-      "INSERT INTO brains (name, body, topology_preset, topology_fingerprint, created_ms) VALUES (?, ?, ?, ?, ?)");
-  q.bind(1, info.name).bind(2, info.body).bind(3, info.topology_preset).bind(4, info.topology_fingerprint);
+      "INSERT INTO brains (name, body, topology_preset, topology_fingerprint, created_ms) VALUES "
+      "(?, ?, ?, ?, ?)");
+  q.bind(1, info.name)
+      .bind(2, info.body)
+      .bind(3, info.topology_preset)
+      .bind(4, info.topology_fingerprint);
   q.bind(5, info.created_unix_ms).run();
   tx.commit();
   return info;
@@ -311,37 +352,45 @@ BrainInfo BrainRegistry::create_brain(std::string_view name, std::string_view bo
 
 BrainInfo BrainRegistry::brain(std::string_view name) {
   require_name("brain", name);
-  auto q = impl_->db.prepare("SELECT name, body, topology_preset, topology_fingerprint, created_ms FROM brains WHERE name = ?");
+  auto q = impl_->db.prepare(
+      "SELECT name, body, topology_preset, topology_fingerprint, created_ms FROM brains WHERE name "
+      "= ?");
   q.bind(1, name);
-  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no brain named " + in_quotes(name));
+  if (!q.step())
+    throw StorageError(StorageErrorKind::kNotFound, "no brain named " + in_quotes(name));
   return impl_->brain_info(q);
 }
 
 std::vector<BrainInfo> BrainRegistry::brains() {
-  auto q = impl_->db.prepare("SELECT name, body, topology_preset, topology_fingerprint, created_ms FROM brains ORDER BY name");
+  auto q = impl_->db.prepare(
+      "SELECT name, body, topology_preset, topology_fingerprint, created_ms FROM brains ORDER BY "
+      "name");
   std::vector<BrainInfo> out;
   while (q.step()) out.push_back(impl_->brain_info(q));
   return out;
 }
 
 VersionInfo BrainRegistry::commit(std::string_view brain, const proto::BrainState& state,
-                                  const std::vector<std::string>& parents, const Author& author, std::string_view message,
-                                  std::optional<std::int64_t> session) {
+                                  const std::vector<std::string>& parents, const Author& author,
+                                  std::string_view message, std::optional<std::int64_t> session) {
   WriteTransaction tx(impl_->db);
   auto [info, created] = impl_->commit_locked(brain, state, parents, author, message, session);
   tx.commit();
   return info;
 }
 
-PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& state, const PushOptions& options) {
+PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& state,
+                               const PushOptions& options) {
   if (!options.branch_on_conflict.empty()) require_name("branch", options.branch_on_conflict);
   WriteTransaction tx(impl_->db);
   std::vector<std::string> parents;
   if (!options.parent.empty()) parents.push_back(options.parent);
-  auto [info, created] = impl_->commit_locked(brain, state, parents, options.author, options.message, options.session);
+  auto [info, created] =
+      impl_->commit_locked(brain, state, parents, options.author, options.message, options.session);
   const std::int64_t id = impl_->brain_id(brain);
   const auto head = impl_->ref_target(id, "head");
-  const std::string why = options.message.empty() ? std::string("push") : "push: " + options.message;
+  const std::string why =
+      options.message.empty() ? std::string("push") : "push: " + options.message;
   PushResult result{info, "head", created};
   if (head.value_or("") == options.parent) {
     impl_->move_ref_locked(id, brain, "head", options.parent, info.id, options.author.name, why);
@@ -349,12 +398,14 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
     // The same content is already the head: an idempotent resend.
   } else if (!options.branch_on_conflict.empty()) {
     const auto branch = impl_->ref_target(id, options.branch_on_conflict);
-    impl_->move_ref_locked(id, brain, options.branch_on_conflict, branch.value_or(""), info.id, options.author.name, why);
+    impl_->move_ref_locked(id, brain, options.branch_on_conflict, branch.value_or(""), info.id,
+                           options.author.name, why);
     result.ref = options.branch_on_conflict;
   } else {
     throw StorageError(StorageErrorKind::kConflict,
-                       "push to brain " + in_quotes(brain) + " refused: head is at " + head.value_or("nothing") +
-                           ", the push was based on " + (options.parent.empty() ? std::string("nothing") : options.parent) +
+                       "push to brain " + in_quotes(brain) + " refused: head is at " +
+                           head.value_or("nothing") + ", the push was based on " +
+                           (options.parent.empty() ? std::string("nothing") : options.parent) +
                            " (pull the head and merge, or push to a branch)");
   }
   tx.commit();
@@ -363,13 +414,15 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
 
 proto::BrainState BrainRegistry::checkout(std::string_view version_id) {
   if (version_id.size() != 64 || !is_hex(version_id)) {
-    throw StorageError(StorageErrorKind::kInvalidArgument, in_quotes(version_id) + " is not a version id (64 hex digits)");
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       in_quotes(version_id) + " is not a version id (64 hex digits)");
   }
   ReadTransaction snapshot(impl_->db);
   const auto stored = impl_->load_manifest(version_id);
   proto::BrainState state;
   if (!state.ParseFromString(stored.manifest.header)) {
-    throw StorageError(StorageErrorKind::kCorrupt, "version " + std::string(version_id) + ": header does not parse");
+    throw StorageError(StorageErrorKind::kCorrupt,
+                       "version " + std::string(version_id) + ": header does not parse");
   }
   std::vector<std::uint8_t> bytes;
   for (const TensorEntry& t : stored.manifest.tensors) {
@@ -381,18 +434,21 @@ proto::BrainState BrainRegistry::checkout(std::string_view version_id) {
       fill_tensor(t.type, t.count, bytes, *tensor);
     } catch (const StorageError& e) {
       if (e.kind() != StorageErrorKind::kCorrupt && e.kind() != StorageErrorKind::kNotFound) throw;
-      throw StorageError(StorageErrorKind::kCorrupt,
-                         "version " + std::string(version_id) + ": tensor " + t.name + ": " + e.what());
+      throw StorageError(StorageErrorKind::kCorrupt, "version " + std::string(version_id) +
+                                                         ": tensor " + t.name + ": " + e.what());
     }
   }
   return state;
 }
 
-VersionInfo BrainRegistry::version(std::string_view version_id) { return impl_->version_info(version_id); }
+VersionInfo BrainRegistry::version(std::string_view version_id) {
+  return impl_->version_info(version_id);
+}
 
 std::vector<VersionInfo> BrainRegistry::versions(std::string_view brain) {
   const std::int64_t id = impl_->brain_id(brain);
-  auto q = impl_->db.prepare("SELECT id FROM versions WHERE brain_id = ? ORDER BY created_ms DESC, rowid DESC");
+  auto q = impl_->db.prepare(
+      "SELECT id FROM versions WHERE brain_id = ? ORDER BY created_ms DESC, rowid DESC");
   q.bind(1, id);
   std::vector<std::string> ids;
   while (q.step()) ids.push_back(q.column_text(0));
@@ -411,34 +467,43 @@ std::string BrainRegistry::resolve(std::string_view brain, std::string_view spec
     char* end = nullptr;
     back = std::strtol(n.c_str(), &end, 10);
     if (n.empty() || *end != '\0' || back < 0) {
-      throw StorageError(StorageErrorKind::kInvalidArgument, in_quotes(spec) + ": after '~' comes a number of versions back");
+      throw StorageError(StorageErrorKind::kInvalidArgument,
+                         in_quotes(spec) + ": after '~' comes a number of versions back");
     }
   }
   std::string version;
   if (const auto r = is_valid_name(base) ? impl_->ref_target(id, base) : std::nullopt) {
     version = *r;
   } else if (base.size() >= 8 && base.size() <= 64 && is_hex(base)) {
-    auto q = impl_->db.prepare("SELECT id FROM versions WHERE brain_id = ? AND substr(id, 1, ?) = ? LIMIT 2");
+    auto q = impl_->db.prepare(
+        "SELECT id FROM versions WHERE brain_id = ? AND substr(id, 1, ?) = ? LIMIT 2");
     q.bind(1, id).bind(2, static_cast<std::int64_t>(base.size())).bind(3, base);
-    if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "brain " + in_quotes(brain) + " has no version " + std::string(base));
+    if (!q.step())
+      throw StorageError(StorageErrorKind::kNotFound,
+                         "brain " + in_quotes(brain) + " has no version " + std::string(base));
     version = q.column_text(0);
-    if (q.step()) throw StorageError(StorageErrorKind::kInvalidArgument, in_quotes(base) + " names more than one version: give more digits");
+    if (q.step())
+      throw StorageError(StorageErrorKind::kInvalidArgument,
+                         in_quotes(base) + " names more than one version: give more digits");
   } else {
-    throw StorageError(StorageErrorKind::kNotFound, "brain " + in_quotes(brain) + " has no ref or version " + in_quotes(base));
+    throw StorageError(StorageErrorKind::kNotFound,
+                       "brain " + in_quotes(brain) + " has no ref or version " + in_quotes(base));
   }
   for (long i = 0; i < back; ++i) {
     const std::string parent = impl_->first_parent(version);
     if (parent.empty()) {
-      throw StorageError(StorageErrorKind::kNotFound,
-                         in_quotes(spec) + ": the history of brain " + in_quotes(brain) + " is only " + std::to_string(i) + " versions deep");
+      throw StorageError(StorageErrorKind::kNotFound, in_quotes(spec) + ": the history of brain " +
+                                                          in_quotes(brain) + " is only " +
+                                                          std::to_string(i) + " versions deep");
     }
     version = parent;
   }
   return version;
 }
 
-void BrainRegistry::move_ref(std::string_view brain, std::string_view ref, std::string_view expected,
-                             std::string_view new_version, std::string_view who, std::string_view why) {
+void BrainRegistry::move_ref(std::string_view brain, std::string_view ref,
+                             std::string_view expected, std::string_view new_version,
+                             std::string_view who, std::string_view why) {
   WriteTransaction tx(impl_->db);
   impl_->move_ref_locked(impl_->brain_id(brain), brain, ref, expected, new_version, who, why);
   tx.commit();
@@ -457,32 +522,45 @@ std::vector<std::pair<std::string, std::string>> BrainRegistry::refs(std::string
   return out;
 }
 
-std::string BrainRegistry::rollback(std::string_view brain, std::string_view ref, std::string_view target,
-                                    std::string_view who, std::string_view why) {
+std::string BrainRegistry::rollback(std::string_view brain, std::string_view ref,
+                                    std::string_view target, std::string_view who,
+                                    std::string_view why) {
   WriteTransaction tx(impl_->db);
   const std::int64_t id = impl_->brain_id(brain);
   require_name("ref", ref);
   const auto current = impl_->ref_target(id, ref);
-  if (!current) throw StorageError(StorageErrorKind::kNotFound, "brain " + in_quotes(brain) + " has no ref " + in_quotes(ref));
+  if (!current)
+    throw StorageError(StorageErrorKind::kNotFound,
+                       "brain " + in_quotes(brain) + " has no ref " + in_quotes(ref));
   const std::string to = resolve(brain, target);
-  impl_->move_ref_locked(id, brain, ref, *current, to, who, "rollback to " + std::string(target) + (why.empty() ? "" : ": " + std::string(why)));
+  impl_->move_ref_locked(
+      id, brain, ref, *current, to, who,
+      "rollback to " + std::string(target) + (why.empty() ? "" : ": " + std::string(why)));
   tx.commit();
   return to;
 }
 
-std::string BrainRegistry::undo(std::string_view brain, std::string_view ref, std::string_view who) {
+std::string BrainRegistry::undo(std::string_view brain, std::string_view ref,
+                                std::string_view who) {
   WriteTransaction tx(impl_->db);
   const std::int64_t id = impl_->brain_id(brain);
   require_name("ref", ref);
-  auto q = impl_->db.prepare("SELECT old_version, new_version FROM ref_log WHERE brain_id = ? AND ref = ? ORDER BY id DESC LIMIT 1");
+  auto q = impl_->db.prepare(
+      "SELECT old_version, new_version FROM ref_log WHERE brain_id = ? AND ref = ? ORDER BY id "
+      "DESC LIMIT 1");
   q.bind(1, id).bind(2, ref);
-  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "ref " + in_quotes(ref) + " of brain " + in_quotes(brain) + " has never moved");
+  if (!q.step())
+    throw StorageError(StorageErrorKind::kNotFound, "ref " + in_quotes(ref) + " of brain " +
+                                                        in_quotes(brain) + " has never moved");
   if (q.column_is_null(0)) {
-    throw StorageError(StorageErrorKind::kInvalidArgument, "the last move of ref " + in_quotes(ref) + " created it: nothing to go back to");
+    throw StorageError(
+        StorageErrorKind::kInvalidArgument,
+        "the last move of ref " + in_quotes(ref) + " created it: nothing to go back to");
   }
   const std::string old_version = q.column_text(0);
   const std::string new_version = q.column_text(1);
-  impl_->move_ref_locked(id, brain, ref, new_version, old_version, who, "undo: back to " + old_version);
+  impl_->move_ref_locked(id, brain, ref, new_version, old_version, who,
+                         "undo: back to " + old_version);
   tx.commit();
   return old_version;
 }
@@ -490,10 +568,13 @@ std::string BrainRegistry::undo(std::string_view brain, std::string_view ref, st
 std::vector<RefMove> BrainRegistry::ref_log(std::string_view brain, std::string_view ref) {
   require_name("ref", ref);
   auto q = impl_->db.prepare(
-      "SELECT ref, old_version, new_version, who, why, at_ms FROM ref_log WHERE brain_id = ? AND ref = ? ORDER BY id DESC");
+      "SELECT ref, old_version, new_version, who, why, at_ms FROM ref_log WHERE brain_id = ? AND "
+      "ref = ? ORDER BY id DESC");
   q.bind(1, impl_->brain_id(brain)).bind(2, ref);
   std::vector<RefMove> out;
-  while (q.step()) out.push_back(RefMove{q.column_text(0), q.column_text(1), q.column_text(2), q.column_text(3), q.column_text(4), q.column_int(5)});
+  while (q.step())
+    out.push_back(RefMove{q.column_text(0), q.column_text(1), q.column_text(2), q.column_text(3),
+                          q.column_text(4), q.column_int(5)});
   return out;
 }
 
@@ -517,7 +598,8 @@ VerifyReport BrainRegistry::verify_chunks() {
   }
   for (const ChunkHash& h : all) {
     ++report.chunks_checked;
-    if (!impl_->chunks.verify(h)) report.problems.push_back("chunk " + to_hex(h) + " does not verify");
+    if (!impl_->chunks.verify(h))
+      report.problems.push_back("chunk " + to_hex(h) + " does not verify");
   }
   return report;
 }
@@ -545,7 +627,8 @@ SessionLog& BrainRegistry::sessions() { return impl_->sessions; }
 JobQueue& BrainRegistry::jobs() { return impl_->jobs; }
 Accounts& BrainRegistry::accounts() { return impl_->accounts; }
 
-std::vector<TensorDiff> BrainRegistry::diff(std::string_view from_version, std::string_view to_version) {
+std::vector<TensorDiff> BrainRegistry::diff(std::string_view from_version,
+                                            std::string_view to_version) {
   const proto::BrainState a = checkout(from_version);
   const proto::BrainState b = checkout(to_version);
   std::unordered_map<std::string, const proto::Tensor*> before;
@@ -569,7 +652,8 @@ std::vector<TensorDiff> BrainRegistry::diff(std::string_view from_version, std::
     };
     for (int i = 0; i < t.floats_size(); ++i) {
       // NaN-safe: a changed bit pattern counts as a change.
-      if (std::bit_cast<std::uint32_t>(t.floats(i)) != std::bit_cast<std::uint32_t>(old->floats(i))) {
+      if (std::bit_cast<std::uint32_t>(t.floats(i)) !=
+          std::bit_cast<std::uint32_t>(old->floats(i))) {
         const double delta = static_cast<double>(t.floats(i)) - old->floats(i);
         account(delta == 0.0 || !std::isfinite(delta) ? 1.0 : delta);
       }
@@ -594,19 +678,31 @@ RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
   // The roots: refs, sessions of any status (DESIGN.md: nothing a session reaches), jobs,
   // and anything young; then all their ancestors.
   db.exec("INSERT OR IGNORE INTO keep_versions SELECT version_id FROM refs");
-  db.exec("INSERT OR IGNORE INTO keep_versions SELECT start_version FROM sessions WHERE start_version IS NOT NULL");
-  db.exec("INSERT OR IGNORE INTO keep_versions SELECT end_version FROM sessions WHERE end_version IS NOT NULL");
-  db.exec("INSERT OR IGNORE INTO keep_versions SELECT base_version FROM jobs WHERE base_version IS NOT NULL");
-  db.exec("INSERT OR IGNORE INTO keep_versions SELECT result_version FROM jobs WHERE result_version IS NOT NULL");
+  db.exec(
+      "INSERT OR IGNORE INTO keep_versions SELECT start_version FROM sessions WHERE start_version "
+      "IS NOT NULL");
+  db.exec(
+      "INSERT OR IGNORE INTO keep_versions SELECT end_version FROM sessions WHERE end_version IS "
+      "NOT NULL");
+  db.exec(
+      "INSERT OR IGNORE INTO keep_versions SELECT base_version FROM jobs WHERE base_version IS NOT "
+      "NULL");
+  db.exec(
+      "INSERT OR IGNORE INTO keep_versions SELECT result_version FROM jobs WHERE result_version IS "
+      "NOT NULL");
   {
-    auto young = db.prepare("INSERT OR IGNORE INTO keep_versions SELECT id FROM versions WHERE created_ms >= ?");
+    auto young = db.prepare(
+        "INSERT OR IGNORE INTO keep_versions SELECT id FROM versions WHERE created_ms >= ?");
     young.bind(1, now_unix_ms() - policy.min_age.count()).run();
   }
   db.exec(
-      "INSERT OR IGNORE INTO keep_versions WITH RECURSIVE up(id) AS (SELECT id FROM keep_versions UNION "
-      "SELECT p.parent_id FROM version_parents p JOIN up ON p.version_id = up.id) SELECT id FROM up");
+      "INSERT OR IGNORE INTO keep_versions WITH RECURSIVE up(id) AS (SELECT id FROM keep_versions "
+      "UNION "
+      "SELECT p.parent_id FROM version_parents p JOIN up ON p.version_id = up.id) SELECT id FROM "
+      "up");
   {
-    auto n = db.prepare("SELECT count(*) FROM versions WHERE id NOT IN (SELECT id FROM keep_versions)");
+    auto n =
+        db.prepare("SELECT count(*) FROM versions WHERE id NOT IN (SELECT id FROM keep_versions)");
     n.step();
     report.versions_removed = n.column_int(0);
   }
@@ -637,8 +733,10 @@ RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
     }
   }
   db.exec(
-      "INSERT OR IGNORE INTO keep_chunks WITH RECURSIVE down(hash) AS (SELECT hash FROM keep_chunks UNION "
-      "SELECT c.base FROM chunks c JOIN down ON c.hash = down.hash WHERE c.base IS NOT NULL) SELECT hash FROM down");
+      "INSERT OR IGNORE INTO keep_chunks WITH RECURSIVE down(hash) AS (SELECT hash FROM "
+      "keep_chunks UNION "
+      "SELECT c.base FROM chunks c JOIN down ON c.hash = down.hash WHERE c.base IS NOT NULL) "
+      "SELECT hash FROM down");
   db.exec("DELETE FROM chunks WHERE hash NOT IN (SELECT hash FROM keep_chunks)");
   tx.commit();
   const StoreSize after = size();

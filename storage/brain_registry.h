@@ -32,8 +32,8 @@ struct Author {
 
 struct BrainInfo {
   std::string name;
-  std::string body;             // "freenove" | "go2" | any validated name
-  std::string topology_preset;  // "freenove-560"
+  std::string body;                  // "freenove" | "go2" | any validated name
+  std::string topology_preset;       // "freenove-560"
   std::string topology_fingerprint;  // 16 hex digits
   std::int64_t created_unix_ms = 0;
 };
@@ -72,7 +72,7 @@ struct PushOptions {
 
 struct PushResult {
   VersionInfo version;
-  std::string ref;     // "head", or the branch it was kept under
+  std::string ref;          // "head", or the branch it was kept under
   bool new_content = true;  // false when identical content was already stored
 };
 
@@ -129,17 +129,19 @@ class BrainRegistry {
 
   static int schema_version();  // the schema this binary writes
 
-  BrainInfo create_brain(std::string_view name, std::string_view body, std::string_view topology_preset,
-                         std::uint64_t topology_fingerprint);
+  BrainInfo create_brain(std::string_view name, std::string_view body,
+                         std::string_view topology_preset, std::uint64_t topology_fingerprint);
   BrainInfo brain(std::string_view name);
   std::vector<BrainInfo> brains();
 
   // Stores the state as a version of the brain (no ref moves). Identical content is one
   // version: committing it again returns the existing one.
-  VersionInfo commit(std::string_view brain, const proto::BrainState& state, const std::vector<std::string>& parents,
-                     const Author& author, std::string_view message, std::optional<std::int64_t> session = {});
+  VersionInfo commit(std::string_view brain, const proto::BrainState& state,
+                     const std::vector<std::string>& parents, const Author& author,
+                     std::string_view message, std::optional<std::int64_t> session = {});
   // commit() and a compare-and-swap of head from options.parent to the new version.
-  PushResult push(std::string_view brain, const proto::BrainState& state, const PushOptions& options);
+  PushResult push(std::string_view brain, const proto::BrainState& state,
+                  const PushOptions& options);
 
   proto::BrainState checkout(std::string_view version_id);
   VersionInfo version(std::string_view version_id);
@@ -151,13 +153,13 @@ class BrainRegistry {
 
   // Moves (or creates, when expected is empty) a ref iff it points to `expected`;
   // otherwise StorageError(kConflict) naming where it actually is.
-  void move_ref(std::string_view brain, std::string_view ref, std::string_view expected, std::string_view new_version,
-                std::string_view who, std::string_view why);
+  void move_ref(std::string_view brain, std::string_view ref, std::string_view expected,
+                std::string_view new_version, std::string_view who, std::string_view why);
   std::optional<std::string> ref(std::string_view brain, std::string_view ref);
   std::vector<std::pair<std::string, std::string>> refs(std::string_view brain);
   // Moves a ref back to `target` (resolved as above); returns the version it now points to.
-  std::string rollback(std::string_view brain, std::string_view ref, std::string_view target, std::string_view who,
-                       std::string_view why);
+  std::string rollback(std::string_view brain, std::string_view ref, std::string_view target,
+                       std::string_view who, std::string_view why);
   // Undoes the ref's last move (a rollback included): it goes back where it was before.
   std::string undo(std::string_view brain, std::string_view ref, std::string_view who);
   // The ref's moves, newest first.

@@ -16,7 +16,8 @@ constexpr int kZstdLevel = 3;
 ChunkHash sha256(std::span<const std::uint8_t> bytes) {
   ChunkHash hash{};
   unsigned int length = 0;
-  if (EVP_Digest(bytes.data(), bytes.size(), hash.data(), &length, EVP_sha256(), nullptr) != 1 || length != hash.size()) {
+  if (EVP_Digest(bytes.data(), bytes.size(), hash.data(), &length, EVP_sha256(), nullptr) != 1 ||
+      length != hash.size()) {
     throw StorageError(StorageErrorKind::kIo, "SHA-256 failed (OpenSSL)");
   }
   return hash;
@@ -32,7 +33,8 @@ std::string to_hex(std::span<const std::uint8_t> bytes) {
   return hex;
 }
 
-ChunkStore::ChunkStore(Database& db) : db_(db), cctx_(ZSTD_createCCtx()), dctx_(ZSTD_createDCtx()) {}
+ChunkStore::ChunkStore(Database& db)
+    : db_(db), cctx_(ZSTD_createCCtx()), dctx_(ZSTD_createDCtx()) {}
 
 ChunkStore::~ChunkStore() {
   ZSTD_freeCCtx(cctx_);
@@ -41,8 +43,10 @@ ChunkStore::~ChunkStore() {
 
 void ChunkStore::compress(std::span<const std::uint8_t> plain, std::vector<std::uint8_t>& out) {
   out.resize(ZSTD_compressBound(plain.size()));
-  const std::size_t n = ZSTD_compressCCtx(cctx_, out.data(), out.size(), plain.data(), plain.size(), kZstdLevel);
-  if (ZSTD_isError(n)) throw StorageError(StorageErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(n));
+  const std::size_t n =
+      ZSTD_compressCCtx(cctx_, out.data(), out.size(), plain.data(), plain.size(), kZstdLevel);
+  if (ZSTD_isError(n))
+    throw StorageError(StorageErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(n));
   out.resize(n);
 }
 
@@ -108,7 +112,8 @@ ChunkHash ChunkStore::put(std::span<const std::uint8_t> plain, const ChunkHash* 
   int depth = 0;
   if (base) {
     const Record b = record(*base);
-    if (b.found && b.plain_size == static_cast<std::int64_t>(plain.size()) && b.depth < kMaxDeltaDepth) {
+    if (b.found && b.plain_size == static_cast<std::int64_t>(plain.size()) &&
+        b.depth < kMaxDeltaDepth) {
       base_plain_.clear();
       if (const auto cached = base_cache_.find(*base); cached != base_cache_.end()) {
         base_plain_ = cached->second;
@@ -124,50 +129,68 @@ ChunkHash ChunkStore::put(std::span<const std::uint8_t> plain, const ChunkHash* 
       }
     }
   }
-  auto insert = db_.cached("INSERT INTO chunks (hash, base, depth, plain_size, payload) VALUES (?, ?, ?, ?, ?)");
+  auto insert = db_.cached(
+      "INSERT INTO chunks (hash, base, depth, plain_size, payload) VALUES (?, ?, ?, ?, ?)");
   insert->bind_blob(1, hash);
   if (delta_base) {
     insert->bind_blob(2, *delta_base);
   } else {
     insert->bind_null(2);
   }
-  insert->bind(3, static_cast<std::int64_t>(depth)).bind(4, static_cast<std::int64_t>(plain.size())).bind_blob(5, *payload);
+  insert->bind(3, static_cast<std::int64_t>(depth))
+      .bind(4, static_cast<std::int64_t>(plain.size()))
+      .bind_blob(5, *payload);
   insert->run();
   remember_base(hash, plain);
   return hash;
 }
 
-void ChunkStore::reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& plain, int depth_left) {
+void ChunkStore::reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& plain,
+                             int depth_left) {
   auto q = db_.cached("SELECT base, plain_size, payload FROM chunks WHERE hash = ?");
   q->bind_blob(1, hash);
-  if (!q->step()) throw StorageError(StorageErrorKind::kNotFound, "chunk " + to_hex(hash) + " is missing");
+  if (!q->step())
+    throw StorageError(StorageErrorKind::kNotFound, "chunk " + to_hex(hash) + " is missing");
   const bool is_delta = !q->column_is_null(0);
   const auto plain_size = static_cast<std::size_t>(q->column_int(1));
   if (is_delta) {
-    if (depth_left <= 0) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": delta chain too long");
+    if (depth_left <= 0)
+      throw StorageError(StorageErrorKind::kCorrupt,
+                         "chunk " + to_hex(hash) + ": delta chain too long");
     const auto base_blob = q->column_blob_view(0);
     ChunkHash base{};
-    if (base_blob.size() != base.size()) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": bad base");
+    if (base_blob.size() != base.size())
+      throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": bad base");
     std::copy(base_blob.begin(), base_blob.end(), base.begin());
     const auto payload = q->column_blob(2);
     reconstruct(base, plain, depth_left - 1);
-    if (plain.size() != plain_size) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": base size differs");
+    if (plain.size() != plain_size)
+      throw StorageError(StorageErrorKind::kCorrupt,
+                         "chunk " + to_hex(hash) + ": base size differs");
     delta_.resize(plain_size);
-    const std::size_t n = ZSTD_decompressDCtx(dctx_, delta_.data(), delta_.size(), payload.data(), payload.size());
-    if (ZSTD_isError(n) || n != plain_size) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": payload does not decompress");
+    const std::size_t n =
+        ZSTD_decompressDCtx(dctx_, delta_.data(), delta_.size(), payload.data(), payload.size());
+    if (ZSTD_isError(n) || n != plain_size)
+      throw StorageError(StorageErrorKind::kCorrupt,
+                         "chunk " + to_hex(hash) + ": payload does not decompress");
     xor_into(plain.data(), delta_.data(), plain_size);
     return;
   }
   const auto payload = q->column_blob_view(2);
   plain.resize(plain_size);
-  const std::size_t n = ZSTD_decompressDCtx(dctx_, plain.data(), plain.size(), payload.data(), payload.size());
-  if (ZSTD_isError(n) || n != plain_size) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": payload does not decompress");
+  const std::size_t n =
+      ZSTD_decompressDCtx(dctx_, plain.data(), plain.size(), payload.data(), payload.size());
+  if (ZSTD_isError(n) || n != plain_size)
+    throw StorageError(StorageErrorKind::kCorrupt,
+                       "chunk " + to_hex(hash) + ": payload does not decompress");
 }
 
 void ChunkStore::get(const ChunkHash& hash, std::vector<std::uint8_t>& out) {
   std::vector<std::uint8_t> plain;
   reconstruct(hash, plain, kMaxDeltaDepth);
-  if (sha256(plain) != hash) throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + " does not match its hash");
+  if (sha256(plain) != hash)
+    throw StorageError(StorageErrorKind::kCorrupt,
+                       "chunk " + to_hex(hash) + " does not match its hash");
   out.insert(out.end(), plain.begin(), plain.end());
 }
 
@@ -177,7 +200,8 @@ bool ChunkStore::verify(const ChunkHash& hash) {
     get(hash, plain);
     return true;
   } catch (const StorageError& e) {
-    if (e.kind() == StorageErrorKind::kCorrupt || e.kind() == StorageErrorKind::kNotFound) return false;
+    if (e.kind() == StorageErrorKind::kCorrupt || e.kind() == StorageErrorKind::kNotFound)
+      return false;
     throw;
   }
 }

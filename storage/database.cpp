@@ -19,11 +19,13 @@ std::string_view error_kind_name(StorageErrorKind kind) {
 }
 
 void throw_sqlite(sqlite3* db, std::string_view what) {
-  throw StorageError(StorageErrorKind::kIo, std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "no database"));
+  throw StorageError(StorageErrorKind::kIo,
+                     std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "no database"));
 }
 
 Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
-  if (sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) != SQLITE_OK) {
+  if (sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) !=
+      SQLITE_OK) {
     throw_sqlite(db, "preparing '" + std::string(sql.substr(0, 60)) + "'");
   }
 }
@@ -39,7 +41,8 @@ Statement& Statement::bind(int index, double value) {
   return *this;
 }
 Statement& Statement::bind(int index, std::string_view text) {
-  if (sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT) != SQLITE_OK) {
+  if (sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()),
+                        SQLITE_TRANSIENT) != SQLITE_OK) {
     throw_sqlite(db_, "binding");
   }
   return *this;
@@ -48,7 +51,8 @@ Statement& Statement::bind_blob(int index, std::span<const std::uint8_t> blob) {
   // A zero-length blob is still a blob, not NULL.
   static const std::uint8_t empty = 0;
   const void* data = blob.empty() ? &empty : blob.data();
-  if (sqlite3_bind_blob64(stmt_, index, data, blob.size(), SQLITE_TRANSIENT) != SQLITE_OK) throw_sqlite(db_, "binding");
+  if (sqlite3_bind_blob64(stmt_, index, data, blob.size(), SQLITE_TRANSIENT) != SQLITE_OK)
+    throw_sqlite(db_, "binding");
   return *this;
 }
 Statement& Statement::bind_null(int index) {
@@ -77,18 +81,23 @@ std::int64_t Statement::column_int(int column) const { return sqlite3_column_int
 double Statement::column_double(int column) const { return sqlite3_column_double(stmt_, column); }
 std::string Statement::column_text(int column) const {
   const auto* text = sqlite3_column_text(stmt_, column);
-  return text ? std::string(reinterpret_cast<const char*>(text), sqlite3_column_bytes(stmt_, column)) : std::string();
+  return text
+             ? std::string(reinterpret_cast<const char*>(text), sqlite3_column_bytes(stmt_, column))
+             : std::string();
 }
 std::span<const std::uint8_t> Statement::column_blob_view(int column) const {
   const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, column));
   const int size = sqlite3_column_bytes(stmt_, column);
-  return data ? std::span<const std::uint8_t>(data, static_cast<std::size_t>(size)) : std::span<const std::uint8_t>();
+  return data ? std::span<const std::uint8_t>(data, static_cast<std::size_t>(size))
+              : std::span<const std::uint8_t>();
 }
 std::vector<std::uint8_t> Statement::column_blob(int column) const {
   const auto view = column_blob_view(column);
   return {view.begin(), view.end()};
 }
-bool Statement::column_is_null(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
+bool Statement::column_is_null(int column) const {
+  return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
+}
 
 Database::Database(const std::filesystem::path& path, bool create) : path_(path) {
   const int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX;
@@ -96,7 +105,8 @@ Database::Database(const std::filesystem::path& path, bool create) : path_(path)
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
-    throw StorageError(StorageErrorKind::kIo, "cannot open store " + path.string() + ": " + message);
+    throw StorageError(StorageErrorKind::kIo,
+                       "cannot open store " + path.string() + ": " + message);
   }
   // Writers wait for each other rather than failing at once.
   sqlite3_busy_timeout(db_, 10000);
@@ -113,7 +123,8 @@ Database::~Database() {
 
 Database::CachedStatement Database::cached(std::string_view sql) {
   auto it = cache_.find(std::string(sql));
-  if (it == cache_.end()) it = cache_.emplace(std::string(sql), std::make_unique<Statement>(db_, sql)).first;
+  if (it == cache_.end())
+    it = cache_.emplace(std::string(sql), std::make_unique<Statement>(db_, sql)).first;
   it->second->reset();
   return CachedStatement(*it->second);
 }
@@ -123,13 +134,16 @@ void Database::exec(std::string_view sql) {
   if (sqlite3_exec(db_, std::string(sql).c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
     const std::string message = error ? error : sqlite3_errmsg(db_);
     sqlite3_free(error);
-    throw StorageError(StorageErrorKind::kIo, path_.string() + ": '" + std::string(sql.substr(0, 60)) + "': " + message);
+    throw StorageError(StorageErrorKind::kIo,
+                       path_.string() + ": '" + std::string(sql.substr(0, 60)) + "': " + message);
   }
 }
 
 ReadTransaction::ReadTransaction(Database& db) : db_(db) { db_.exec("BEGIN"); }
 
-ReadTransaction::~ReadTransaction() { sqlite3_exec(db_.handle(), "COMMIT", nullptr, nullptr, nullptr); }
+ReadTransaction::~ReadTransaction() {
+  sqlite3_exec(db_.handle(), "COMMIT", nullptr, nullptr, nullptr);
+}
 
 WriteTransaction::WriteTransaction(Database& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
 

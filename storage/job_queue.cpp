@@ -9,15 +9,18 @@ namespace flocke::storage {
 namespace {
 
 JobStatus status_from(std::string_view name) {
-  for (JobStatus s : {JobStatus::kQueued, JobStatus::kRunning, JobStatus::kSucceeded, JobStatus::kFailed, JobStatus::kCancelled}) {
+  for (JobStatus s : {JobStatus::kQueued, JobStatus::kRunning, JobStatus::kSucceeded,
+                      JobStatus::kFailed, JobStatus::kCancelled}) {
     if (job_status_name(s) == name) return s;
   }
   throw StorageError(StorageErrorKind::kCorrupt, "unknown job status '" + std::string(name) + "'");
 }
 
 constexpr const char* kJobColumns =
-    "SELECT j.id, b.name, j.spec, j.status, j.progress, coalesce(j.base_version, ''), coalesce(j.result_version, ''), "
-    "j.error, j.worker, j.lease_expires_ms, j.attempts, j.created_ms FROM jobs j JOIN brains b ON b.id = j.brain_id ";
+    "SELECT j.id, b.name, j.spec, j.status, j.progress, coalesce(j.base_version, ''), "
+    "coalesce(j.result_version, ''), "
+    "j.error, j.worker, j.lease_expires_ms, j.attempts, j.created_ms FROM jobs j JOIN brains b ON "
+    "b.id = j.brain_id ";
 
 JobInfo read_job(Statement& q) {
   JobInfo j;
@@ -51,13 +54,15 @@ std::string_view job_status_name(JobStatus status) {
 
 JobQueue::JobQueue(Database& db, Clock now_ms) : db_(db), now_(now_ms ? now_ms : now_unix_ms) {}
 
-std::int64_t JobQueue::submit(std::string_view brain, std::string_view spec_json, std::string_view base_version) {
+std::int64_t JobQueue::submit(std::string_view brain, std::string_view spec_json,
+                              std::string_view base_version) {
   require_json_object("a job spec", spec_json);
   WriteTransaction tx(db_);
   const std::int64_t brain_id = brain_id_by_name(db_, brain);
   if (!base_version.empty()) require_version_of(db_, brain_id, brain, base_version);
   auto q = db_.prepare(
-      "INSERT INTO jobs (brain_id, spec, status, base_version, created_ms, updated_ms) VALUES (?, ?, 'queued', ?, ?, ?)");
+      "INSERT INTO jobs (brain_id, spec, status, base_version, created_ms, updated_ms) VALUES (?, "
+      "?, 'queued', ?, ?, ?)");
   q.bind(1, brain_id).bind(2, spec_json);
   if (base_version.empty()) {
     q.bind_null(3);
@@ -76,12 +81,14 @@ std::optional<JobInfo> JobQueue::claim(std::string_view worker, std::chrono::mil
   WriteTransaction tx(db_);
   const std::int64_t now = now_();
   auto pick = db_.prepare(
-      "SELECT id FROM jobs WHERE status = 'queued' OR (status = 'running' AND lease_expires_ms < ?) ORDER BY id LIMIT 1");
+      "SELECT id FROM jobs WHERE status = 'queued' OR (status = 'running' AND lease_expires_ms < "
+      "?) ORDER BY id LIMIT 1");
   pick.bind(1, now);
   if (!pick.step()) return std::nullopt;
   const std::int64_t id = pick.column_int(0);
   auto take = db_.prepare(
-      "UPDATE jobs SET status = 'running', worker = ?, lease_expires_ms = ?, attempts = attempts + 1, updated_ms = ? "
+      "UPDATE jobs SET status = 'running', worker = ?, lease_expires_ms = ?, attempts = attempts + "
+      "1, updated_ms = ? "
       "WHERE id = ?");
   take.bind(1, worker).bind(2, now + lease.count()).bind(3, now).bind(4, id).run();
   tx.commit();
@@ -93,31 +100,48 @@ void JobQueue::require_holder(std::int64_t job, std::string_view worker) {
   q.bind(1, job);
   if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no job " + std::to_string(job));
   if (q.column_text(0) != "running" || q.column_text(1) != worker) {
-    throw StorageError(StorageErrorKind::kConflict, "job " + std::to_string(job) + " is " + q.column_text(0) +
-                                                        (q.column_text(0) == "running" ? " on worker '" + q.column_text(1) + "'" : "") +
-                                                        ", not held by '" + std::string(worker) + "'");
+    throw StorageError(
+        StorageErrorKind::kConflict,
+        "job " + std::to_string(job) + " is " + q.column_text(0) +
+            (q.column_text(0) == "running" ? " on worker '" + q.column_text(1) + "'" : "") +
+            ", not held by '" + std::string(worker) + "'");
   }
   if (q.column_int(2) < now_()) {
-    throw StorageError(StorageErrorKind::kConflict, "job " + std::to_string(job) + ": the lease of '" + std::string(worker) + "' has expired");
+    throw StorageError(
+        StorageErrorKind::kConflict,
+        "job " + std::to_string(job) + ": the lease of '" + std::string(worker) + "' has expired");
   }
 }
 
-void JobQueue::heartbeat(std::int64_t job, std::string_view worker, double progress, std::chrono::milliseconds lease) {
+void JobQueue::heartbeat(std::int64_t job, std::string_view worker, double progress,
+                         std::chrono::milliseconds lease) {
   WriteTransaction tx(db_);
   require_holder(job, worker);
-  auto q = db_.prepare("UPDATE jobs SET progress = ?, lease_expires_ms = ?, updated_ms = ? WHERE id = ?");
+  auto q = db_.prepare(
+      "UPDATE jobs SET progress = ?, lease_expires_ms = ?, updated_ms = ? WHERE id = ?");
   const std::int64_t now = now_();
-  q.bind(1, std::clamp(progress, 0.0, 1.0)).bind(2, now + lease.count()).bind(3, now).bind(4, job).run();
+  q.bind(1, std::clamp(progress, 0.0, 1.0))
+      .bind(2, now + lease.count())
+      .bind(3, now)
+      .bind(4, job)
+      .run();
   tx.commit();
 }
 
 void JobQueue::succeed(std::int64_t job, std::string_view worker, std::string_view result_version) {
   WriteTransaction tx(db_);
   require_holder(job, worker);
-  auto v = db_.prepare("SELECT 1 FROM versions v JOIN jobs j ON j.brain_id = v.brain_id WHERE v.id = ? AND j.id = ?");
+  auto v = db_.prepare(
+      "SELECT 1 FROM versions v JOIN jobs j ON j.brain_id = v.brain_id WHERE v.id = ? AND j.id = "
+      "?");
   v.bind(1, result_version).bind(2, job);
-  if (!v.step()) throw StorageError(StorageErrorKind::kNotFound, "job " + std::to_string(job) + ": its brain has no version " + std::string(result_version));
-  auto q = db_.prepare("UPDATE jobs SET status = 'succeeded', progress = 1, result_version = ?, updated_ms = ? WHERE id = ?");
+  if (!v.step())
+    throw StorageError(
+        StorageErrorKind::kNotFound,
+        "job " + std::to_string(job) + ": its brain has no version " + std::string(result_version));
+  auto q = db_.prepare(
+      "UPDATE jobs SET status = 'succeeded', progress = 1, result_version = ?, updated_ms = ? "
+      "WHERE id = ?");
   q.bind(1, result_version).bind(2, now_()).bind(3, job).run();
   tx.commit();
 }
@@ -132,11 +156,15 @@ void JobQueue::fail(std::int64_t job, std::string_view worker, std::string_view 
 
 void JobQueue::cancel(std::int64_t job) {
   WriteTransaction tx(db_);
-  auto q = db_.prepare("UPDATE jobs SET status = 'cancelled', updated_ms = ? WHERE id = ? AND status IN ('queued', 'running')");
+  auto q = db_.prepare(
+      "UPDATE jobs SET status = 'cancelled', updated_ms = ? WHERE id = ? AND status IN ('queued', "
+      "'running')");
   q.bind(1, now_()).bind(2, job).run();
   if (db_.changes() != 1) {
     const JobInfo j = info(job);  // kNotFound for an unknown job
-    throw StorageError(StorageErrorKind::kInvalidArgument, "job " + std::to_string(job) + " has " + std::string(job_status_name(j.status)));
+    throw StorageError(
+        StorageErrorKind::kInvalidArgument,
+        "job " + std::to_string(job) + " has " + std::string(job_status_name(j.status)));
   }
   tx.commit();
 }

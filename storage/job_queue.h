@@ -22,15 +22,15 @@ std::string_view job_status_name(JobStatus status);
 struct JobInfo {
   std::int64_t id = 0;
   std::string brain;
-  std::string spec_json;      // what to run: body, scene, steps, seed (the server's schema)
+  std::string spec_json;  // what to run: body, scene, steps, seed (the server's schema)
   JobStatus status = JobStatus::kQueued;
-  double progress = 0.0;      // [0, 1]
-  std::string base_version;   // the brain version the job starts from ("" = fresh)
+  double progress = 0.0;     // [0, 1]
+  std::string base_version;  // the brain version the job starts from ("" = fresh)
   std::string result_version;
   std::string error;
   std::string worker;
   std::int64_t lease_expires_unix_ms = 0;
-  int attempts = 0;           // claims so far
+  int attempts = 0;  // claims so far
   std::int64_t created_unix_ms = 0;
 };
 
@@ -40,11 +40,13 @@ class JobQueue {
   using Clock = std::int64_t (*)();
   explicit JobQueue(Database& db, Clock now_ms = nullptr);
 
-  std::int64_t submit(std::string_view brain, std::string_view spec_json, std::string_view base_version);
+  std::int64_t submit(std::string_view brain, std::string_view spec_json,
+                      std::string_view base_version);
   // The oldest queued job, or a running one whose lease has expired; nullopt if none.
   std::optional<JobInfo> claim(std::string_view worker, std::chrono::milliseconds lease);
   // Renews the lease and records progress; kConflict if `worker` no longer holds the job.
-  void heartbeat(std::int64_t job, std::string_view worker, double progress, std::chrono::milliseconds lease);
+  void heartbeat(std::int64_t job, std::string_view worker, double progress,
+                 std::chrono::milliseconds lease);
   void succeed(std::int64_t job, std::string_view worker, std::string_view result_version);
   void fail(std::int64_t job, std::string_view worker, std::string_view error);
   // A queued or running job stops being handed out; its worker's next heartbeat fails.

@@ -13,7 +13,8 @@ namespace flocke::storage {
 // StorageError(kNotFound) naming the brain when there is none of that name.
 std::int64_t brain_id_by_name(Database& db, std::string_view brain);
 // StorageError(kNotFound) naming the brain and the version when it is not one of its.
-void require_version_of(Database& db, std::int64_t brain_id, std::string_view brain, std::string_view version);
+void require_version_of(Database& db, std::int64_t brain_id, std::string_view brain,
+                        std::string_view version);
 // StorageError(kInvalidArgument) naming `what` ("brain", "robot", ...) and the rule
 // unless is_valid_name(name).
 void require_name(std::string_view what, std::string_view name);

@@ -30,7 +30,8 @@ class Reader {
     return value;
   }
   std::span<const std::uint8_t> take(std::size_t n) {
-    if (n > bytes_.size() - at_) throw StorageError(StorageErrorKind::kCorrupt, "manifest is truncated");
+    if (n > bytes_.size() - at_)
+      throw StorageError(StorageErrorKind::kCorrupt, "manifest is truncated");
     const auto s = bytes_.subspan(at_, n);
     at_ += n;
     return s;
@@ -65,7 +66,8 @@ std::vector<std::uint8_t> encode_manifest(const Manifest& m) {
 Manifest decode_manifest(std::span<const std::uint8_t> bytes) {
   Reader r(bytes);
   const auto magic = r.take(kMagic.size());
-  if (std::memcmp(magic.data(), kMagic.data(), magic.size()) != 0) throw StorageError(StorageErrorKind::kCorrupt, "manifest has no magic");
+  if (std::memcmp(magic.data(), kMagic.data(), magic.size()) != 0)
+    throw StorageError(StorageErrorKind::kCorrupt, "manifest has no magic");
   Manifest m;
   const auto header = r.take(r.get<std::uint32_t>());
   m.header.assign(header.begin(), header.end());
@@ -75,13 +77,16 @@ Manifest decode_manifest(std::span<const std::uint8_t> bytes) {
     const auto name = r.take(r.get<std::uint16_t>());
     t.name.assign(name.begin(), name.end());
     const auto type = r.get<std::uint8_t>();
-    if (type < 1 || type > 3) throw StorageError(StorageErrorKind::kCorrupt, "manifest: tensor " + t.name + " has an unknown type");
+    if (type < 1 || type > 3)
+      throw StorageError(StorageErrorKind::kCorrupt,
+                         "manifest: tensor " + t.name + " has an unknown type");
     t.type = static_cast<TensorType>(type);
     t.count = r.get<std::uint64_t>();
     const auto chunks = r.get<std::uint32_t>();
     const auto hashes = r.take(static_cast<std::size_t>(chunks) * sizeof(ChunkHash));
     t.chunks.resize(chunks);
-    for (std::uint32_t c = 0; c < chunks; ++c) std::memcpy(t.chunks[c].data(), hashes.data() + c * sizeof(ChunkHash), sizeof(ChunkHash));
+    for (std::uint32_t c = 0; c < chunks; ++c)
+      std::memcpy(t.chunks[c].data(), hashes.data() + c * sizeof(ChunkHash), sizeof(ChunkHash));
     m.tensors.push_back(std::move(t));
   }
   if (!r.done()) throw StorageError(StorageErrorKind::kCorrupt, "manifest has trailing bytes");
@@ -115,9 +120,11 @@ void tensor_bytes(const proto::Tensor& t, std::vector<std::uint8_t>& out) {
   }
 }
 
-void fill_tensor(TensorType type, std::uint64_t count, std::span<const std::uint8_t> bytes, proto::Tensor& t) {
+void fill_tensor(TensorType type, std::uint64_t count, std::span<const std::uint8_t> bytes,
+                 proto::Tensor& t) {
   const std::size_t width = type == TensorType::kFloat ? sizeof(float) : sizeof(std::int64_t);
-  if (count > bytes.size() / width || bytes.size() != count * width || count > static_cast<std::uint64_t>(INT32_MAX)) {
+  if (count > bytes.size() / width || bytes.size() != count * width ||
+      count > static_cast<std::uint64_t>(INT32_MAX)) {
     throw StorageError(StorageErrorKind::kCorrupt, "tensor " + t.name() + " has the wrong size");
   }
   const int n = static_cast<int>(count);

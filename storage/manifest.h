@@ -35,6 +35,7 @@ Manifest decode_manifest(std::span<const std::uint8_t> bytes);
 TensorType tensor_type(const proto::Tensor& tensor);
 std::uint64_t tensor_count(const proto::Tensor& tensor);
 void tensor_bytes(const proto::Tensor& tensor, std::vector<std::uint8_t>& out);
-void fill_tensor(TensorType type, std::uint64_t count, std::span<const std::uint8_t> bytes, proto::Tensor& tensor);
+void fill_tensor(TensorType type, std::uint64_t count, std::span<const std::uint8_t> bytes,
+                 proto::Tensor& tensor);
 
 }  // namespace flocke::storage

@@ -121,8 +121,9 @@ void migrate(Database& db) {
   const int found = user_version(db);  // again, now under the write lock
   if (found > kSchemaVersion) {
     throw StorageError(StorageErrorKind::kSchema,
-                       db.path().string() + " has schema version " + std::to_string(found) + ", this flocke reads up to " +
-                           std::to_string(kSchemaVersion) + ": upgrade flocke to open it");
+                       db.path().string() + " has schema version " + std::to_string(found) +
+                           ", this flocke reads up to " + std::to_string(kSchemaVersion) +
+                           ": upgrade flocke to open it");
   }
   for (int v = found; v < kSchemaVersion; ++v) db.exec(kMigrations[v]);
   db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));

@@ -5,7 +5,6 @@
 #include <google/protobuf/message.h>
 #include <zstd.h>
 
-
 #include "storage/brain_registry.h"
 #include "storage/chunk_store.h"
 #include "storage/database.h"
@@ -27,11 +26,15 @@ SessionStatus status_from(std::string_view name) {
   return SessionStatus::kLive;
 }
 
-StorageError invalid(const std::string& message) { return StorageError(StorageErrorKind::kInvalidArgument, message); }
+StorageError invalid(const std::string& message) {
+  return StorageError(StorageErrorKind::kInvalidArgument, message);
+}
 
 }  // namespace
 
-std::string_view session_kind_name(SessionKind kind) { return kind == SessionKind::kHardware ? "hardware" : "sim"; }
+std::string_view session_kind_name(SessionKind kind) {
+  return kind == SessionKind::kHardware ? "hardware" : "sim";
+}
 
 std::string_view session_status_name(SessionStatus status) {
   switch (status) {
@@ -65,7 +68,8 @@ std::int64_t SessionLog::start(std::string_view brain, std::string_view robot, S
   const std::int64_t brain_id = brain_id_by_name(db_, brain);
   if (!start_version.empty()) require_version_of(db_, brain_id, brain, start_version);
   auto q = db_.prepare(
-      "INSERT INTO sessions (brain_id, robot, kind, start_version, status, started_ms, summary) VALUES (?, ?, ?, ?, "
+      "INSERT INTO sessions (brain_id, robot, kind, start_version, status, started_ms, summary) "
+      "VALUES (?, ?, ?, ?, "
       "'live', ?, '{}')");
   q.bind(1, brain_id).bind(2, robot).bind(3, session_kind_name(kind));
   if (start_version.empty()) {
@@ -82,13 +86,15 @@ std::int64_t SessionLog::start(std::string_view brain, std::string_view robot, S
 bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
   const int n = batch.frames_size();
   if (n == 0 || n > kMaxFramesPerBatch) {
-    throw invalid("a frame batch holds 1 to " + std::to_string(kMaxFramesPerBatch) + " frames, not " + std::to_string(n));
+    throw invalid("a frame batch holds 1 to " + std::to_string(kMaxFramesPerBatch) +
+                  " frames, not " + std::to_string(n));
   }
   const std::uint64_t first = batch.first_sequence();
   for (int i = 0; i < n; ++i) {
     if (batch.frames(i).sequence() != first + static_cast<std::uint64_t>(i)) {
-      throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) + " has sequence " +
-                    std::to_string(batch.frames(i).sequence()) + ", not " + std::to_string(first + i));
+      throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) +
+                    " has sequence " + std::to_string(batch.frames(i).sequence()) + ", not " +
+                    std::to_string(first + i));
     }
   }
   const std::uint64_t last = first + static_cast<std::uint64_t>(n) - 1;
@@ -100,35 +106,45 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
 
   WriteTransaction tx(db_);
   if (const std::string status = status_of(session); status != "live") {
-    throw invalid("session " + std::to_string(session) + " has " + status + ": it takes no more frames");
+    throw invalid("session " + std::to_string(session) + " has " + status +
+                  ": it takes no more frames");
   }
   {
     // The stored batch that starts at or before this one, and any that starts inside it.
     auto before = db_.cached(
-        "SELECT first_sequence, last_sequence, hash FROM frame_batches WHERE session_id = ? AND first_sequence <= ? "
+        "SELECT first_sequence, last_sequence, hash FROM frame_batches WHERE session_id = ? AND "
+        "first_sequence <= ? "
         "ORDER BY first_sequence DESC LIMIT 1");
     before->bind(1, session).bind(2, static_cast<std::int64_t>(last));
     if (before->step() && static_cast<std::uint64_t>(before->column_int(1)) >= first) {
       const auto stored = before->column_blob_view(2);
-      if (static_cast<std::uint64_t>(before->column_int(0)) == first && stored.size() == hash.size() &&
-          std::equal(stored.begin(), stored.end(), hash.begin())) {
+      if (static_cast<std::uint64_t>(before->column_int(0)) == first &&
+          stored.size() == hash.size() && std::equal(stored.begin(), stored.end(), hash.begin())) {
         return false;  // a resend: already stored (the transaction rolls back, nothing changed)
       }
       throw StorageError(StorageErrorKind::kConflict,
-                         "session " + std::to_string(session) + ": frames " + std::to_string(first) + "-" +
-                             std::to_string(last) + " overlap stored frames " + std::to_string(before->column_int(0)) +
+                         "session " + std::to_string(session) + ": frames " +
+                             std::to_string(first) + "-" + std::to_string(last) +
+                             " overlap stored frames " + std::to_string(before->column_int(0)) +
                              "-" + std::to_string(before->column_int(1)) + " with other content");
     }
   }
   c.compressed.resize(ZSTD_compressBound(c.serialized.size()));
   const std::size_t size =
-      ZSTD_compressCCtx(c.cctx, c.compressed.data(), c.compressed.size(), c.serialized.data(), c.serialized.size(), kFrameZstdLevel);
-  if (ZSTD_isError(size)) throw StorageError(StorageErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(size));
+      ZSTD_compressCCtx(c.cctx, c.compressed.data(), c.compressed.size(), c.serialized.data(),
+                        c.serialized.size(), kFrameZstdLevel);
+  if (ZSTD_isError(size))
+    throw StorageError(StorageErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(size));
   auto insert = db_.cached(
-      "INSERT INTO frame_batches (session_id, first_sequence, last_sequence, frame_count, first_time_s, last_time_s, "
+      "INSERT INTO frame_batches (session_id, first_sequence, last_sequence, frame_count, "
+      "first_time_s, last_time_s, "
       "hash, payload) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
-  insert->bind(1, session).bind(2, static_cast<std::int64_t>(first)).bind(3, static_cast<std::int64_t>(last));
-  insert->bind(4, static_cast<std::int64_t>(n)).bind(5, batch.frames(0).time_s()).bind(6, batch.frames(n - 1).time_s());
+  insert->bind(1, session)
+      .bind(2, static_cast<std::int64_t>(first))
+      .bind(3, static_cast<std::int64_t>(last));
+  insert->bind(4, static_cast<std::int64_t>(n))
+      .bind(5, batch.frames(0).time_s())
+      .bind(6, batch.frames(n - 1).time_s());
   insert->bind_blob(7, hash).bind_blob(8, {c.compressed.data(), size});
   insert->run();
   tx.commit();
@@ -140,12 +156,17 @@ void SessionLog::end(std::int64_t session, SessionStatus status, std::string_vie
   if (status == SessionStatus::kLive) throw invalid("a session ends as ended or aborted");
   require_json_object("the session summary", summary_json);
   WriteTransaction tx(db_);
-  auto s = db_.prepare("SELECT s.status, s.brain_id, b.name FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE s.id = ?");
+  auto s = db_.prepare(
+      "SELECT s.status, s.brain_id, b.name FROM sessions s JOIN brains b ON b.id = s.brain_id "
+      "WHERE s.id = ?");
   s.bind(1, session);
-  if (!s.step()) throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
-  if (s.column_text(0) != "live") throw invalid("session " + std::to_string(session) + " has already " + s.column_text(0));
+  if (!s.step())
+    throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  if (s.column_text(0) != "live")
+    throw invalid("session " + std::to_string(session) + " has already " + s.column_text(0));
   if (!end_version.empty()) require_version_of(db_, s.column_int(1), s.column_text(2), end_version);
-  auto u = db_.prepare("UPDATE sessions SET status = ?, end_version = ?, ended_ms = ?, summary = ? WHERE id = ?");
+  auto u = db_.prepare(
+      "UPDATE sessions SET status = ?, end_version = ?, ended_ms = ?, summary = ? WHERE id = ?");
   u.bind(1, session_status_name(status));
   if (end_version.empty()) {
     u.bind_null(2);
@@ -159,19 +180,22 @@ void SessionLog::end(std::int64_t session, SessionStatus status, std::string_vie
 std::string SessionLog::status_of(std::int64_t session) {
   auto s = db_.cached("SELECT status FROM sessions WHERE id = ?");
   s->bind(1, session);
-  if (!s->step()) throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  if (!s->step())
+    throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
   return s->column_text(0);
 }
 
 SessionInfo SessionLog::info(std::int64_t session) {
   auto q = db_.prepare(
-      "SELECT s.id, b.name, s.robot, s.kind, s.status, coalesce(s.start_version, ''), coalesce(s.end_version, ''), "
+      "SELECT s.id, b.name, s.robot, s.kind, s.status, coalesce(s.start_version, ''), "
+      "coalesce(s.end_version, ''), "
       "s.started_ms, coalesce(s.ended_ms, 0), s.summary, "
       "(SELECT coalesce(sum(frame_count), 0) FROM frame_batches f WHERE f.session_id = s.id), "
       "(SELECT coalesce(sum(length(payload)), 0) FROM frame_batches f WHERE f.session_id = s.id) "
       "FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE s.id = ?");
   q.bind(1, session);
-  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  if (!q.step())
+    throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
   SessionInfo i;
   i.id = q.column_int(0);
   i.brain = q.column_text(1);
@@ -190,7 +214,8 @@ SessionInfo SessionLog::info(std::int64_t session) {
 
 std::vector<SessionInfo> SessionLog::of_brain(std::string_view brain) {
   auto q = db_.prepare(
-      "SELECT s.id FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE b.name = ? ORDER BY s.id DESC");
+      "SELECT s.id FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE b.name = ? ORDER BY "
+      "s.id DESC");
   q.bind(1, brain);
   std::vector<std::int64_t> ids;
   while (q.step()) ids.push_back(q.column_int(0));
@@ -203,9 +228,12 @@ std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRa
   ReadTransaction snapshot(db_);
   status_of(session);  // a clear error for an unknown session
   auto q = db_.prepare(
-      "SELECT payload, first_sequence FROM frame_batches WHERE session_id = ? AND last_sequence >= ? AND "
+      "SELECT payload, first_sequence FROM frame_batches WHERE session_id = ? AND last_sequence >= "
+      "? AND "
       "first_sequence <= ? AND last_time_s >= ? AND first_time_s <= ? ORDER BY first_sequence");
-  const auto clamp64 = [](std::uint64_t v) { return static_cast<std::int64_t>(std::min<std::uint64_t>(v, INT64_MAX)); };
+  const auto clamp64 = [](std::uint64_t v) {
+    return static_cast<std::int64_t>(std::min<std::uint64_t>(v, INT64_MAX));
+  };
   q.bind(1, session).bind(2, clamp64(range.first_sequence)).bind(3, clamp64(range.last_sequence));
   q.bind(4, range.from_s).bind(5, range.to_s);
   std::vector<proto::Frame> out;
@@ -215,14 +243,17 @@ std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRa
     const auto payload = q.column_blob_view(0);
     const unsigned long long size = ZSTD_getFrameContentSize(payload.data(), payload.size());
     if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN || size > (1ull << 30)) {
-      throw StorageError(StorageErrorKind::kCorrupt, "session " + std::to_string(session) + ": frame batch from " +
-                                                         std::to_string(q.column_int(1)) + " does not decompress");
+      throw StorageError(StorageErrorKind::kCorrupt,
+                         "session " + std::to_string(session) + ": frame batch from " +
+                             std::to_string(q.column_int(1)) + " does not decompress");
     }
     c.plain.resize(size);
-    const std::size_t n = ZSTD_decompressDCtx(c.dctx, c.plain.data(), c.plain.size(), payload.data(), payload.size());
+    const std::size_t n =
+        ZSTD_decompressDCtx(c.dctx, c.plain.data(), c.plain.size(), payload.data(), payload.size());
     if (ZSTD_isError(n) || n != size || !batch.ParseFromString(c.plain)) {
-      throw StorageError(StorageErrorKind::kCorrupt, "session " + std::to_string(session) + ": frame batch from " +
-                                                         std::to_string(q.column_int(1)) + " does not decode");
+      throw StorageError(StorageErrorKind::kCorrupt,
+                         "session " + std::to_string(session) + ": frame batch from " +
+                             std::to_string(q.column_int(1)) + " does not decode");
     }
     for (const proto::Frame& f : batch.frames()) {
       if (f.sequence() < range.first_sequence || f.sequence() > range.last_sequence) continue;

@@ -35,7 +35,7 @@ struct SessionInfo {
   std::int64_t ended_unix_ms = 0;  // 0 while live
   std::string summary_json;        // metrics written at the end, "{}" until then
   std::int64_t frame_count = 0;
-  std::int64_t stored_bytes = 0;   // compressed frame batches
+  std::int64_t stored_bytes = 0;  // compressed frame batches
 };
 
 // Which frames to read: sequence numbers [first, last], or times [from, to] in seconds.
@@ -57,14 +57,16 @@ class SessionLog {
   SessionLog& operator=(const SessionLog&) = delete;
 
   // A live session of `brain` on `robot`, starting from `start_version` (a version of it).
-  std::int64_t start(std::string_view brain, std::string_view robot, SessionKind kind, std::string_view start_version);
+  std::int64_t start(std::string_view brain, std::string_view robot, SessionKind kind,
+                     std::string_view start_version);
   // Stores a batch (frames with consecutive sequence numbers from batch.first_sequence).
   // A batch already stored is a no-op and returns false; one that overlaps stored frames
   // with other content is StorageError(kConflict); a session that is not live, kInvalidArgument.
   bool append(std::int64_t session, const proto::FrameBatch& batch);
   // Ends a live session (ended or aborted), with the version its brain was pushed as
   // (may be empty) and summary metrics as a JSON object.
-  void end(std::int64_t session, SessionStatus status, std::string_view end_version, std::string_view summary_json);
+  void end(std::int64_t session, SessionStatus status, std::string_view end_version,
+           std::string_view summary_json);
 
   SessionInfo info(std::int64_t session);
   // Sessions of a brain, newest first.

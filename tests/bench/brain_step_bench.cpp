@@ -95,13 +95,16 @@ void save_state(benchmark::State& state, std::string preset) {
 
 void register_all() {
   for (const std::string preset : {"freenove-232", "freenove-560", "go2"}) {
-    benchmark::RegisterBenchmark(("BrainStep/" + preset).c_str(), brain_step, preset, CpgKind::kSine)
+    benchmark::RegisterBenchmark(("BrainStep/" + preset).c_str(), brain_step, preset,
+                                 CpgKind::kSine)
         ->Unit(benchmark::kMicrosecond);
   }
-  benchmark::RegisterBenchmark("BrainStep/freenove-560/freenove-cpg", brain_step, std::string("freenove-560"),
-                               CpgKind::kFreenove)->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("BrainStep/freenove-560/mogli-cpg", brain_step, std::string("freenove-560"),
-                               CpgKind::kMogli)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("BrainStep/freenove-560/freenove-cpg", brain_step,
+                               std::string("freenove-560"), CpgKind::kFreenove)
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("BrainStep/freenove-560/mogli-cpg", brain_step,
+                               std::string("freenove-560"), CpgKind::kMogli)
+      ->Unit(benchmark::kMicrosecond);
   for (const std::string preset : {"freenove-232", "freenove-560", "go2"}) {
     benchmark::RegisterBenchmark(("SnnThreeSubsteps/" + preset).c_str(), snn_substeps, preset)
         ->Unit(benchmark::kMicrosecond);

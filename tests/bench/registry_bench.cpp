@@ -20,7 +20,8 @@ namespace {
 
 struct RegistryFixture {
   explicit RegistryFixture(const std::string& preset) {
-    dir = std::filesystem::temp_directory_path() / ("flocke-registry-bench-" + preset + "-" + std::to_string(getpid()));
+    dir = std::filesystem::temp_directory_path() /
+          ("flocke-registry-bench-" + preset + "-" + std::to_string(getpid()));
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     BrainConfig config;
@@ -30,7 +31,10 @@ struct RegistryFixture {
     state = save_brain_state(brain);
     registry.emplace(dir / "registry.db");
     registry->create_brain("rex", "robot", preset, state.topology_fingerprint());
-    head = registry->push("rex", state, storage::PushOptions{"", {storage::AuthorKind::kRobot, "dog"}, "", {}, {}}).version.id;
+    head = registry
+               ->push("rex", state,
+                      storage::PushOptions{"", {storage::AuthorKind::kRobot, "dog"}, "", {}, {}})
+               .version.id;
   }
   ~RegistryFixture() {
     registry.reset();
@@ -40,12 +44,17 @@ struct RegistryFixture {
     auto* weights = state.mutable_tensors();
     for (auto& t : *weights) {
       if (t.name() != "topology.weight") continue;
-      for (std::size_t i = 0; i < plastic.size() / 100 + 1; ++i) t.set_floats(static_cast<int>(plastic[rng() % plastic.size()]), 0.001f * static_cast<float>(rng() % 1000));
+      for (std::size_t i = 0; i < plastic.size() / 100 + 1; ++i)
+        t.set_floats(static_cast<int>(plastic[rng() % plastic.size()]),
+                     0.001f * static_cast<float>(rng() % 1000));
     }
     state.mutable_counters()->set_total_steps(state.counters().total_steps() + 3000);
   }
   std::string push() {
-    head = registry->push("rex", state, storage::PushOptions{head, {storage::AuthorKind::kRobot, "dog"}, "", {}, {}}).version.id;
+    head = registry
+               ->push("rex", state,
+                      storage::PushOptions{head, {storage::AuthorKind::kRobot, "dog"}, "", {}, {}})
+               .version.id;
     return head;
   }
 
@@ -83,7 +92,8 @@ void BM_Commit(benchmark::State& bench, const std::string& preset) {
   }
   set_percentiles(bench, ms);
   bench.counters["store_bytes_per_version"] =
-      static_cast<double>(f.registry->size().chunk_payload_bytes) / static_cast<double>(f.registry->size().versions);
+      static_cast<double>(f.registry->size().chunk_payload_bytes) /
+      static_cast<double>(f.registry->size().versions);
 }
 
 // Checkout of the newest of 60 versions: its chunks sit at the end of delta chains.
@@ -163,18 +173,26 @@ void BM_StoreSizePerHour(benchmark::State& bench) {
     const auto info = log.info(session);
     f.registry.reset();  // checkpoints the WAL into the file
     bench.counters["frame_MB_per_hour"] = static_cast<double>(info.stored_bytes) / 1e6;
-    bench.counters["file_MB_per_hour"] = static_cast<double>(std::filesystem::file_size(f.dir / "registry.db")) / 1e6;
-    bench.counters["bytes_per_frame"] = static_cast<double>(info.stored_bytes) / static_cast<double>(info.frame_count);
+    bench.counters["file_MB_per_hour"] =
+        static_cast<double>(std::filesystem::file_size(f.dir / "registry.db")) / 1e6;
+    bench.counters["bytes_per_frame"] =
+        static_cast<double>(info.stored_bytes) / static_cast<double>(info.frame_count);
   }
 }
 
 // Wall-clock time throughout: waiting for the file system is part of a store's cost.
 BENCHMARK(BM_FrameIngest)->Arg(50)->Arg(500)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_StoreSizePerHour)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Commit, freenove_560, std::string("freenove-560"))->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Commit, freenove_560, std::string("freenove-560"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Commit, go2, std::string("go2"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Checkout, freenove_560, std::string("freenove-560"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Checkout, go2, std::string("go2"))->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Checkout, freenove_560, std::string("freenove-560"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Checkout, go2, std::string("go2"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace flocke

@@ -4,8 +4,8 @@
 // bytes each further version adds (chunk payload), and the store file after a checkpoint.
 // --files DIR also writes every session's brain file, for the git and zstd comparisons of
 // tests/bench/dedup_anchors.sh.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <filesystem>
@@ -57,7 +57,8 @@ Figures run_sessions(const std::string& preset, std::uint64_t seed, int sessions
       brain.end_session();
       state = flocke::save_brain_state(brain);
       if (!files.empty()) {
-        std::ofstream out(files / fmt::format("{}-session-{:03}.pb", preset, session), std::ios::binary);
+        std::ofstream out(files / fmt::format("{}-session-{:03}.pb", preset, session),
+                          std::ios::binary);
         state.SerializeToOstream(&out);
       }
       push.parent = head;
@@ -84,23 +85,30 @@ int main(int argc, char** argv) {
   std::string files;
   app.add_option("--preset", presets, "topology presets")->capture_default_str();
   app.add_option("--seed", seeds, "seeds (each a separate brain and store)")->capture_default_str();
-  app.add_option("--sessions", sessions, "sessions per brain")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--steps", steps, "control steps per session")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--files", files, "also write each session's brain file into this folder (first seed only)");
+  app.add_option("--sessions", sessions, "sessions per brain")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--steps", steps, "control steps per session")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--files", files,
+                 "also write each session's brain file into this folder (first seed only)");
   CLI11_PARSE(app, argc, argv);
   if (!files.empty()) std::filesystem::create_directories(files);
 
-  fmt::print("{:<13} {:>4} {:>9} {:>14} {:>16} {:>14} {:>14}\n", "preset", "seed", "versions", "fresh bytes",
-             "bytes/session", "payload MB", "file MB");
+  fmt::print("{:<13} {:>4} {:>9} {:>14} {:>16} {:>14} {:>14}\n", "preset", "seed", "versions",
+             "fresh bytes", "bytes/session", "payload MB", "file MB");
   for (const std::string& preset : presets) {
     for (std::uint64_t seed : seeds) {
-      const auto dir = std::filesystem::temp_directory_path() / fmt::format("flocke-dedup-bench-{}", ::getpid());
+      const auto dir =
+          std::filesystem::temp_directory_path() / fmt::format("flocke-dedup-bench-{}", ::getpid());
       const bool write_files = !files.empty() && seed == seeds.front();
       const Figures f = run_sessions(preset, seed, sessions, steps, dir, write_files ? files : "");
-      const double per_session =
-          static_cast<double>(f.payload_bytes - f.first_version_bytes) / static_cast<double>(sessions);
-      fmt::print("{:<13} {:>4} {:>9} {:>14} {:>16.0f} {:>14.3f} {:>14.3f}\n", preset, seed, f.versions,
-                 f.first_version_bytes, per_session, f.payload_bytes / 1e6, f.file_bytes / 1e6);
+      const double per_session = static_cast<double>(f.payload_bytes - f.first_version_bytes) /
+                                 static_cast<double>(sessions);
+      fmt::print("{:<13} {:>4} {:>9} {:>14} {:>16.0f} {:>14.3f} {:>14.3f}\n", preset, seed,
+                 f.versions, f.first_version_bytes, per_session, f.payload_bytes / 1e6,
+                 f.file_bytes / 1e6);
     }
   }
   return 0;

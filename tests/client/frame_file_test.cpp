@@ -11,7 +11,8 @@ namespace flocke {
 namespace {
 
 std::filesystem::path temporary(const char* name) {
-  return std::filesystem::temp_directory_path() / (std::string(name) + "-" + std::to_string(::getpid()));
+  return std::filesystem::temp_directory_path() /
+         (std::string(name) + "-" + std::to_string(::getpid()));
 }
 
 TEST(FrameFile, FramesComeBackInOrderInBatches) {

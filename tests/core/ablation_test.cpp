@@ -51,8 +51,10 @@ TEST(Ablation, WithoutAvoidanceLearningALoadedBrainsLearntTurnTurnsNothing) {
 float phototaxis_steer(const PhototaxisPidConfig& config) {
   PhototaxisPid pid(config);
   float largest = 0.0f;
-  for (int i = 0; i < 200; ++i) largest = std::max(largest, std::abs(pid.update(0.0f, 0.5f, 0.8f, 0.005f)));
-  for (int i = 0; i < 200; ++i) largest = std::max(largest, std::abs(pid.steer_to_yaw(1.5f, 0.0f, 0.005f)));
+  for (int i = 0; i < 200; ++i)
+    largest = std::max(largest, std::abs(pid.update(0.0f, 0.5f, 0.8f, 0.005f)));
+  for (int i = 0; i < 200; ++i)
+    largest = std::max(largest, std::abs(pid.steer_to_yaw(1.5f, 0.0f, 0.005f)));
   return largest;
 }
 
@@ -101,7 +103,8 @@ TEST(Ablation, AnUnknownMechanismIsAnErrorListingTheKnownOnes) {
   } catch (const std::invalid_argument& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find("'cortex'"), std::string::npos) << message;
-    for (const auto& m : ablatable_mechanisms()) EXPECT_NE(message.find(m.name), std::string::npos) << message;
+    for (const auto& m : ablatable_mechanisms())
+      EXPECT_NE(message.find(m.name), std::string::npos) << message;
   }
 }
 

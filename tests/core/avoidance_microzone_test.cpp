@@ -8,9 +8,11 @@ namespace {
 
 // An approach from `from_m` to `to_m` over `steps`, with the reflex's climbing fibre
 // (1 - d / 0.3) below 0.3 m, as the innate turn reflex gives it.
-void approach(AvoidanceMicrozone& zone, float from_m, float to_m, int steps, bool with_reflex = true) {
+void approach(AvoidanceMicrozone& zone, float from_m, float to_m, int steps,
+              bool with_reflex = true) {
   for (int i = 0; i < steps; ++i) {
-    const float d = from_m + (to_m - from_m) * static_cast<float>(i) / static_cast<float>(steps - 1);
+    const float d =
+        from_m + (to_m - from_m) * static_cast<float>(i) / static_cast<float>(steps - 1);
     const float cf = with_reflex && d < 0.3f ? 1.0f - d / 0.3f : 0.0f;
     zone.update(d, cf);
   }
@@ -31,9 +33,9 @@ TEST(AvoidanceMicrozone, AfterApproachesWithTheReflexItTurnsBeforeTheReflexZone)
   const float at_20cm = probe.update(0.20f, 0.0f);
   probe = zone;
   const float at_70cm = probe.update(0.70f, 0.0f);
-  EXPECT_GT(at_32cm, 0.05f);   // the turn now starts before the reflex would
+  EXPECT_GT(at_32cm, 0.05f);    // the turn now starts before the reflex would
   EXPECT_GT(at_20cm, at_32cm);  // and is strongest where the reflex was
-  EXPECT_LT(at_70cm, 0.01f);   // far ranges never preceded a reflex turn
+  EXPECT_LT(at_70cm, 0.01f);    // far ranges never preceded a reflex turn
 }
 
 TEST(AvoidanceMicrozone, ApproachesWithoutAReflexTeachNothing) {

@@ -36,7 +36,8 @@ TEST(BrainDiff, AChangedPlasticWeightIsCountedInItsGroupAndPopulation) {
     const auto& plastic = brain.network().plastic_synapses();
     auto& w = *tensor(after, "topology.weight").mutable_floats();
     const float deltas[3] = {0.1f, -0.3f, 0.2f};
-    for (int k = 0; k < 3; ++k) w.Set(static_cast<int>(plastic[k]), w.Get(static_cast<int>(plastic[k])) + deltas[k]);
+    for (int k = 0; k < 3; ++k)
+      w.Set(static_cast<int>(plastic[k]), w.Get(static_cast<int>(plastic[k])) + deltas[k]);
     const BrainDiff d = diff_brain_states(before, after);
     std::uint64_t changed = 0;
     double max = 0;

@@ -14,7 +14,8 @@
 namespace flocke {
 namespace {
 
-BrainConfig config_with(std::uint64_t seed, CpgKind cpg = CpgKind::kSine, std::string preset = "freenove-560") {
+BrainConfig config_with(std::uint64_t seed, CpgKind cpg = CpgKind::kSine,
+                        std::string preset = "freenove-560") {
   BrainConfig config;
   config.seed = seed;
   config.cpg = cpg;
@@ -50,14 +51,16 @@ std::string first_difference(const proto::BrainState& a, const proto::BrainState
   if (header_a.SerializeAsString() != header_b.SerializeAsString()) return "header";
   if (a.tensors_size() != b.tensors_size()) return "tensor count";
   for (int i = 0; i < a.tensors_size(); ++i) {
-    if (a.tensors(i).SerializeAsString() != b.tensors(i).SerializeAsString()) return a.tensors(i).name();
+    if (a.tensors(i).SerializeAsString() != b.tensors(i).SerializeAsString())
+      return a.tensors(i).name();
   }
   return "";
 }
 
 // The same recording on the scripted stream (ball, light, obstacles, falls), with an
 // episode reset at `reset_at` steps from the start of the stream.
-Trace run_scripted(Brain& brain, testing::ScriptedSensors& sensors, int first, int steps, int reset_at) {
+Trace run_scripted(Brain& brain, testing::ScriptedSensors& sensors, int first, int steps,
+                   int reset_at) {
   Trace trace;
   MotorCommand command;
   for (int i = first; i < first + steps; ++i) {
@@ -95,7 +98,8 @@ TEST(BrainDeterminism, OtherSeedOtherSpikeRaster) {
   const Trace ta = run(a, body_a, 300), tb = run(b, body_b, 300);
   EXPECT_NE(ta.spikes, tb.spikes);
   double total = 0;
-  for (const auto& step : ta.spikes) for (float s : step) total += s;
+  for (const auto& step : ta.spikes)
+    for (float s : step) total += s;
   EXPECT_GT(total, 1000.0);  // the network is active, not trivially equal-by-silence
 }
 
@@ -131,7 +135,8 @@ TEST_P(BrainPersistence, SaveRestoreContinuesBitIdentically) {
 
 INSTANTIATE_TEST_SUITE_P(PresetsAndCpgs, BrainPersistence,
                          ::testing::Values(std::tuple{std::string("freenove-560"), CpgKind::kSine},
-                                           std::tuple{std::string("freenove-560"), CpgKind::kFreenove},
+                                           std::tuple{std::string("freenove-560"),
+                                                      CpgKind::kFreenove},
                                            std::tuple{std::string("freenove-560"), CpgKind::kMogli},
                                            std::tuple{std::string("freenove-232"), CpgKind::kSine},
                                            std::tuple{std::string("go2"), CpgKind::kSine}));
@@ -146,7 +151,8 @@ TEST(BrainPersistence, RoundTripIsBitIdentical) {
 }
 
 TEST(BrainPersistence, MismatchedTopologyIsAClearError) {
-  const proto::BrainState small = save_brain_state(Brain(config_with(1, CpgKind::kSine, "freenove-232")));
+  const proto::BrainState small =
+      save_brain_state(Brain(config_with(1, CpgKind::kSine, "freenove-232")));
   try {
     restore_brain(small, config_with(1));
     FAIL() << "restored a freenove-232 brain as freenove-560";
@@ -202,7 +208,8 @@ TEST(BrainPersistence, OutOfRangeValuesAreRefused) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::vector<proto::BrainState> hostile = {
       with("cerebellum.v_apical", [&](proto::Tensor& t) { t.set_floats(0, nan); }),
-      with("gate.competence", [&](proto::Tensor& t) { t.set_floats(0, std::numeric_limits<float>::infinity()); }),
+      with("gate.competence",
+           [&](proto::Tensor& t) { t.set_floats(0, std::numeric_limits<float>::infinity()); }),
       with("snn.v", [&](proto::Tensor& t) { t.set_floats(3, nan); }),
       with("gate.stable_streak", [](proto::Tensor& t) { t.set_ints(0, 2147483647); }),
       with("gate.stable_streak", [](proto::Tensor& t) { t.set_ints(0, 5000000000ll); }),
@@ -220,7 +227,8 @@ TEST(BrainPersistence, OutOfRangeValuesAreRefused) {
 
 TEST(BrainPersistence, UnknownConfiguredPresetIsABrainStateError) {
   const proto::BrainState state = save_brain_state(Brain(config_with(1)));
-  EXPECT_THROW(restore_brain(state, config_with(1, CpgKind::kSine, "freenove-999")), BrainStateError);
+  EXPECT_THROW(restore_brain(state, config_with(1, CpgKind::kSine, "freenove-999")),
+               BrainStateError);
 }
 
 TEST(BrainCounters, SessionsAndStepsAccumulateAcrossSaves) {

@@ -93,8 +93,9 @@ TEST(FreenoveCpg, DiagonalPairsMoveInPhase) {
 TEST(FreenoveCpg, LeftAndRightAlternate) {
   FreenoveCpg cpg;
   const auto trace = run(cpg, CpgDrive{}, 250);  // 4 cycles
-  EXPECT_LT(pearson(trace[joint_index(kFrontLeft, kPitch)], trace[joint_index(kFrontRight, kPitch)]),
-            -0.95);
+  EXPECT_LT(
+      pearson(trace[joint_index(kFrontLeft, kPitch)], trace[joint_index(kFrontRight, kPitch)]),
+      -0.95);
   EXPECT_LT(pearson(trace[joint_index(kRearLeft, kKnee)], trace[joint_index(kRearRight, kKnee)]),
             -0.5);
 }

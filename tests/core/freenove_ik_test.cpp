@@ -95,8 +95,8 @@ TEST(FreenoveIk, ServoFrameUsesTheHardwareChannelMap) {
   FreenoveServoFrame frame{};
   frame.fill(-1.0f);
   // Distinct angles per leg so a swapped channel shows.
-  const FreenoveLegAngles fl{10.0f, 20.0f, 30.0f}, fr{40.0f, 10.0f, 60.0f},
-      rl{70.0f, 30.0f, 90.0f}, rr{100.0f, 40.0f, 120.0f};
+  const FreenoveLegAngles fl{10.0f, 20.0f, 30.0f}, fr{40.0f, 10.0f, 60.0f}, rl{70.0f, 30.0f, 90.0f},
+      rr{100.0f, 40.0f, 120.0f};
   FreenoveIk::write_servo_frame(kFrontLeft, fl, frame);
   FreenoveIk::write_servo_frame(kFrontRight, fr, frame);
   FreenoveIk::write_servo_frame(kRearLeft, rl, frame);

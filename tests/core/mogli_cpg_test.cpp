@@ -13,15 +13,14 @@
 namespace flocke {
 namespace {
 
-constexpr float kDt = 0.005f;     // one control step
+constexpr float kDt = 0.005f;  // one control step
 constexpr int kTenSeconds = 2000;
 
 using testing::pearson;
 
 struct Trace {
   std::vector<std::vector<float>> joint = std::vector<std::vector<float>>(kMotorCount);
-  std::vector<std::vector<float>> rate =
-      std::vector<std::vector<float>>(kMogliNeuronCount);
+  std::vector<std::vector<float>> rate = std::vector<std::vector<float>>(kMogliNeuronCount);
   std::vector<float> phase;
 };
 
@@ -167,10 +166,10 @@ TEST(MogliCpg, GainMaturesFromThreeToEightOverTwoThousandSteps) {
   // The command is the smoothed rate difference times that gain and the joint factor.
   const float ema = cpg.state().output_ema[hip(kFrontLeft)];
   EXPECT_NEAR(out[hip(kFrontLeft)], std::clamp(ema * 8.0f, -1.0f, 1.0f), 1e-6f);
-  EXPECT_NEAR(out[joint_index(kFrontLeft, kKnee)],
-              std::clamp(cpg.state().output_ema[joint_index(kFrontLeft, kKnee)] * 8.0f * 0.8f,
-                         -1.0f, 1.0f),
-              1e-6f);
+  EXPECT_NEAR(
+      out[joint_index(kFrontLeft, kKnee)],
+      std::clamp(cpg.state().output_ema[joint_index(kFrontLeft, kKnee)] * 8.0f * 0.8f, -1.0f, 1.0f),
+      1e-6f);
   EXPECT_NEAR(out[joint_index(kFrontLeft, kYaw)],
               cpg.state().output_ema[joint_index(kFrontLeft, kYaw)] * 8.0f * 0.3f, 1e-6f);
 }
@@ -210,8 +209,8 @@ TEST(MogliCpg, SteeringLeftSlowsAndShrinksTheLeftSide) {
     EXPECT_EQ(cpg.tonic_drive(drive, true) < cpg.tonic_drive(drive, false), steer > 0.0f);
     const Trace trace = run(cpg, drive, kTenSeconds);
     expect_trot(trace, steer > 0 ? "steer left" : "steer right");
-    const double left = mean_abs(trace.joint[hip(kFrontLeft)], 1000) +
-                        mean_abs(trace.joint[hip(kRearLeft)], 1000);
+    const double left =
+        mean_abs(trace.joint[hip(kFrontLeft)], 1000) + mean_abs(trace.joint[hip(kRearLeft)], 1000);
     const double right = mean_abs(trace.joint[hip(kFrontRight)], 1000) +
                          mean_abs(trace.joint[hip(kRearRight)], 1000);
     if (steer > 0.0f) {

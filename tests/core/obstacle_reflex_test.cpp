@@ -51,9 +51,9 @@ TEST(ObstacleReflex, StopsBetweenFiveAndTenCentimetres) {
 
 TEST(ObstacleReflex, InhibitsAmplitudeBelowThirtyCentimetres) {
   const ObstacleReflex reflex;
-  EXPECT_NEAR(reflex.respond(0.20f).amplitude, 0.5f, 1e-6f);   // (0.20 - 0.10) / 0.20
+  EXPECT_NEAR(reflex.respond(0.20f).amplitude, 0.5f, 1e-6f);  // (0.20 - 0.10) / 0.20
   EXPECT_NEAR(reflex.respond(0.28f).amplitude, 0.9f, 1e-6f);
-  EXPECT_NEAR(reflex.respond(0.12f).amplitude, 0.2f, 1e-6f);   // floored at 0.2
+  EXPECT_NEAR(reflex.respond(0.12f).amplitude, 0.2f, 1e-6f);  // floored at 0.2
   float previous = 0.0f;
   for (float d = 0.10f; d < 0.30f; d += 0.01f) {
     const float a = reflex.respond(d).amplitude;

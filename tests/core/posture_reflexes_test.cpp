@@ -36,9 +36,9 @@ Sensors with_vertical(float vertical) { return tilted(std::acos(vertical), 0.0f)
 
 TEST(PostureReflexes, ReflexGainGrowsWithTiltAndScalesWithMass) {
   PostureReflexConfig c = heavy_body();
-  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 1.0f), 0.15f, 1e-6f);    // level
-  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 0.3f), 0.90f, 1e-6f);    // fall threshold
-  EXPECT_NEAR(PostureReflexes::reflex_gain(c, -1.0f), 0.90f, 1e-6f);   // saturated
+  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 1.0f), 0.15f, 1e-6f);   // level
+  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 0.3f), 0.90f, 1e-6f);   // fall threshold
+  EXPECT_NEAR(PostureReflexes::reflex_gain(c, -1.0f), 0.90f, 1e-6f);  // saturated
   EXPECT_NEAR(PostureReflexes::reflex_gain(c, 0.65f), 0.15f + 0.75f * 0.1225f / 0.49f, 1e-6f);
   c.body_mass_kg = 10.0f;
   EXPECT_NEAR(PostureReflexes::reflex_gain(c, 1.0f), 0.075f, 1e-6f);

@@ -19,7 +19,8 @@ SpikingNetwork pair_network() {
   preset.populations[static_cast<int>(Population::kMossyFibre)].size = 1;
   preset.populations[static_cast<int>(Population::kGranule)].size = 1;
   preset.projections = {
-      {Population::kMotorHidden, Population::kMotorHidden, WiringRule::kPairProbability, 1.0f, 0.5f, 0.5f},
+      {Population::kMotorHidden, Population::kMotorHidden, WiringRule::kPairProbability, 1.0f, 0.5f,
+       0.5f},
       {Population::kMossyFibre, Population::kGranule, WiringRule::kFixedFanIn, 1.0f, 1.5f, 1.5f},
   };
   Random random(1);

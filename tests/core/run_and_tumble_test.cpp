@@ -130,7 +130,8 @@ TEST(RunAndTumble, RestoredStateContinuesBitIdentically) {
   RunAndTumble restored;
   restored.mutable_state() = original.state();
   for (int i = 333; i < 3000; ++i) {
-    ASSERT_EQ(original.update(brightness(i), heading(i)), restored.update(brightness(i), heading(i)))
+    ASSERT_EQ(original.update(brightness(i), heading(i)),
+              restored.update(brightness(i), heading(i)))
         << "step " << i;
   }
   EXPECT_EQ(original.tumble_count(), restored.tumble_count());

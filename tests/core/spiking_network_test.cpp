@@ -37,7 +37,7 @@ TEST(Izhikevich, RegularSpikingFiresTonicallyWithAdaptation) {
   const auto isi = intervals(spike_times(kRegularSpiking, 1.0f, 500));
   ASSERT_GE(isi.size(), 6u);
   EXPECT_LT(isi.front(), isi.back());  // spike-frequency adaptation
-  for (int x : isi) EXPECT_GT(x, 10);   // single spikes, no bursts
+  for (int x : isi) EXPECT_GT(x, 10);  // single spikes, no bursts
   // Adapted steady state: the last intervals are equal within 2 ms.
   const auto [lo, hi] = std::minmax_element(isi.end() - 4, isi.end());
   EXPECT_LE(*hi - *lo, 2);

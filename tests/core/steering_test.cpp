@@ -23,9 +23,7 @@ struct PlanarRobot {
   float speed = 0.0f;               // m/s
 
   float distance() const { return std::hypot(target_x - x, target_y - y); }
-  float heading() const {
-    return wrap_angle(std::atan2(target_y - y, target_x - x) - yaw) / kPi;
-  }
+  float heading() const { return wrap_angle(std::atan2(target_y - y, target_x - x) - yaw) / kPi; }
   float brightness() const {
     const float d = distance();
     return std::min(1.0f, 3.0f / ((0.5f + d) * (0.5f + d)));

@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-
 namespace flocke {
 namespace {
 

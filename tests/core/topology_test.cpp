@@ -41,7 +41,8 @@ TEST(Topology, PresetSizesMatchDecisionFour) {
 }
 
 TEST(Topology, EveryGranuleCellHasAFixedMossyFanIn) {
-  for (const auto& [preset, fan_in] : {std::pair{freenove_560_preset(), 2}, std::pair{go2_preset(), 4}}) {
+  for (const auto& [preset, fan_in] :
+       {std::pair{freenove_560_preset(), 2}, std::pair{go2_preset(), 4}}) {
     Random random(9);
     const Topology t = build_topology(preset, random);
     std::vector<std::set<int>> sources(t.neuron_count);
@@ -87,8 +88,10 @@ TEST(Topology, WeightsCarryTheirSourceSign) {
       ASSERT_EQ(std::signbit(rows.weight[s]), t.sign[pre] < 0.0f);
     }
   }
-  for (int g = t.range(P::kGolgi).begin; g < t.range(P::kGolgi).end(); ++g) EXPECT_LT(t.sign[g], 0.0f);
-  for (int m = t.range(P::kMossyFibre).begin; m < t.range(P::kMossyFibre).end(); ++m) EXPECT_GT(t.sign[m], 0.0f);
+  for (int g = t.range(P::kGolgi).begin; g < t.range(P::kGolgi).end(); ++g)
+    EXPECT_LT(t.sign[g], 0.0f);
+  for (int m = t.range(P::kMossyFibre).begin; m < t.range(P::kMossyFibre).end(); ++m)
+    EXPECT_GT(t.sign[m], 0.0f);
 }
 
 TEST(Topology, MirrorOutputNeuronsStartWithEqualInputStrength) {
@@ -124,8 +127,10 @@ TEST(Topology, SameSeedSameWiringOtherSeedOther) {
 }
 
 TEST(Topology, FingerprintIdentifiesThePresetAndItsParameters) {
-  EXPECT_EQ(topology_fingerprint(freenove_560_preset()), topology_fingerprint(freenove_560_preset()));
-  EXPECT_NE(topology_fingerprint(freenove_560_preset()), topology_fingerprint(freenove_232_preset()));
+  EXPECT_EQ(topology_fingerprint(freenove_560_preset()),
+            topology_fingerprint(freenove_560_preset()));
+  EXPECT_NE(topology_fingerprint(freenove_560_preset()),
+            topology_fingerprint(freenove_232_preset()));
   EXPECT_NE(topology_fingerprint(freenove_560_preset()), topology_fingerprint(go2_preset()));
   TopologyPreset changed = freenove_560_preset();
   changed.projections[2].amount = 0.03f;

@@ -4,10 +4,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <algorithm>
 #include <sstream>
 #include <string>
 
@@ -41,7 +41,8 @@ std::string read_all(const std::filesystem::path& path) {
 class FlockeTrain : public ::testing::Test {
  protected:
   void SetUp() override {
-    folder_ = std::filesystem::temp_directory_path() / ("flocke-train-cli-test-" + std::to_string(::getpid()));
+    folder_ = std::filesystem::temp_directory_path() /
+              ("flocke-train-cli-test-" + std::to_string(::getpid()));
     std::filesystem::create_directories(folder_);
   }
   void TearDown() override { std::filesystem::remove_all(folder_); }
@@ -49,8 +50,8 @@ class FlockeTrain : public ::testing::Test {
   // Runs flocke-train with `arguments` (and an optional environment prefix).
   ProgramRun run(const std::string& arguments, const std::string& environment = "") const {
     const auto out = folder_ / "stdout", err = folder_ / "stderr";
-    const std::string command = environment + " " + quoted(FLOCKE_TRAIN_BINARY) + " " + arguments + " >" +
-                                quoted(out.string()) + " 2>" + quoted(err.string());
+    const std::string command = environment + " " + quoted(FLOCKE_TRAIN_BINARY) + " " + arguments +
+                                " >" + quoted(out.string()) + " 2>" + quoted(err.string());
     const int status = std::system(command.c_str());
     ProgramRun r;
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -74,10 +75,11 @@ TEST_F(FlockeTrain, JsonSummaryIsOneObjectWithEveryKeyTheIssueNames) {
   const ProgramRun r = run("--scene wall --steps 400 --seed 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto summary = nlohmann::json::parse(r.out);
-  for (const char* key : {"distance_m", "falls", "upright_streak", "competence", "cpg_weight", "mean_da",
-                          "peak_firing_rate", "targets_reached", "wall_hits", "tumble_events", "min_ball_distance_m",
-                          "curriculum_stage", "mean_correction", "steps", "steps_per_second",
-                          "physics_steps_per_second"}) {
+  for (const char* key :
+       {"distance_m", "falls", "upright_streak", "competence", "cpg_weight", "mean_da",
+        "peak_firing_rate", "targets_reached", "wall_hits", "tumble_events", "min_ball_distance_m",
+        "curriculum_stage", "mean_correction", "steps", "steps_per_second",
+        "physics_steps_per_second"}) {
     EXPECT_TRUE(summary.contains(key)) << key;
   }
   EXPECT_EQ(summary["steps"], 400);
@@ -88,7 +90,8 @@ TEST_F(FlockeTrain, JsonSummaryIsOneObjectWithEveryKeyTheIssueNames) {
     EXPECT_GT(summary[speed].template get<double>(), 0.0) << speed;
   }
   EXPECT_EQ(summary.at("without"), nlohmann::json::array());
-  EXPECT_LT(summary.at("max_light_heading_error_deg").template get<double>(), 0.0);  // no light in this scene
+  EXPECT_LT(summary.at("max_light_heading_error_deg").template get<double>(),
+            0.0);  // no light in this scene
 }
 
 TEST_F(FlockeTrain, GaitAnalysisAddsItsKeys) {
@@ -101,18 +104,21 @@ TEST_F(FlockeTrain, GaitAnalysisAddsItsKeys) {
 }
 
 TEST_F(FlockeTrain, SwitchedOffMechanismsAreReportedInTheSummary) {
-  for (const char* arguments : {"--without phototaxis --without run-and-tumble", "--without phototaxis run-and-tumble"}) {
+  for (const char* arguments :
+       {"--without phototaxis --without run-and-tumble", "--without phototaxis run-and-tumble"}) {
     const ProgramRun r = run(std::string("--scene light --steps 300 --json ") + arguments);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto summary = nlohmann::json::parse(r.out);
-    EXPECT_EQ(summary.at("without"), nlohmann::json::array({"phototaxis", "run-and-tumble"})) << arguments;
+    EXPECT_EQ(summary.at("without"), nlohmann::json::array({"phototaxis", "run-and-tumble"}))
+        << arguments;
   }
 }
 
 TEST_F(FlockeTrain, SavedBrainContinuesInTheNextRun) {
   const auto brain = folder_ / "brain.pb";
   ASSERT_EQ(run("--steps 300 --json --save " + quoted(brain.string())).exit_code, 0);
-  const ProgramRun again = run("--steps 300 --json --brain " + quoted(brain.string()) + " --save " + quoted(brain.string()));
+  const ProgramRun again = run("--steps 300 --json --brain " + quoted(brain.string()) + " --save " +
+                               quoted(brain.string()));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const proto::BrainState state = read_brain_file(brain);
   EXPECT_EQ(state.counters().total_steps(), 600u);
@@ -147,7 +153,8 @@ TEST_F(FlockeTrain, MissingOrMalformedDriftFileIsAOneLineErrorNamingIt) {
   expect_one_line_error(run("--steps 10 --drift " + quoted(missing.string())), missing.string());
   const auto malformed = folder_ / "drift.json";
   std::ofstream(malformed) << "{\"yaw_drift\": {\"rate_deg_per_s\": ";
-  expect_one_line_error(run("--steps 10 --drift " + quoted(malformed.string())), malformed.string());
+  expect_one_line_error(run("--steps 10 --drift " + quoted(malformed.string())),
+                        malformed.string());
 }
 
 TEST_F(FlockeTrain, BrainOfAnotherTopologyIsAOneLineErrorNamingTheFile) {
@@ -155,17 +162,20 @@ TEST_F(FlockeTrain, BrainOfAnotherTopologyIsAOneLineErrorNamingTheFile) {
   go2.preset = "go2";
   const auto path = folder_ / "go2-brain.pb";
   write_brain_file(path, save_brain_state(Brain(go2)));
-  expect_one_line_error(run("--body freenove --steps 10 --brain " + quoted(path.string())), path.string());
+  expect_one_line_error(run("--body freenove --steps 10 --brain " + quoted(path.string())),
+                        path.string());
 }
 
 TEST_F(FlockeTrain, MissingOrMalformedModelFilesAreAOneLineErrorNamingTheFile) {
   const auto models = folder_ / "models";
   std::filesystem::create_directories(models / "bodies");
   std::filesystem::create_directories(models / "scenes");
-  std::filesystem::copy_file(FLOCKE_SOURCE_MODELS "/bodies/freenove.xml", models / "bodies/freenove.xml");
+  std::filesystem::copy_file(FLOCKE_SOURCE_MODELS "/bodies/freenove.xml",
+                             models / "bodies/freenove.xml");
   const std::string env = "FLOCKE_MODELS=" + quoted(models.string());
   expect_one_line_error(run("--steps 10", env), "flat.xml");  // the scene is missing
-  std::ofstream(models / "scenes/flat.xml") << "<mujoco><worldbody><geom type=\"plane\"";  // cut off
+  std::ofstream(models / "scenes/flat.xml")
+      << "<mujoco><worldbody><geom type=\"plane\"";  // cut off
   expect_one_line_error(run("--steps 10", env), "flat.xml");
 }
 

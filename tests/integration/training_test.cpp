@@ -43,7 +43,8 @@ struct Setup {
 
 TrainingRun train(const Setup& setup) {
   const BodyDescription d = setup.go2 ? go2_description() : freenove_description();
-  MujocoBody body(World::load(models_directory() / d.file, models_directory() / scene_file(setup.scene)), d);
+  MujocoBody body(
+      World::load(models_directory() / d.file, models_directory() / scene_file(setup.scene)), d);
   BrainConfig config;
   config.preset = setup.go2 ? "go2" : "freenove-560";
   config.seed = setup.seed;
@@ -63,10 +64,14 @@ TrainingRun train(const Setup& setup) {
   TrainingRun run;
   float previous_brightness = 0.0f, previous_range = -1.0f;
   int same_range_steps = 0;
-  training.observer = [&run, &previous_brightness, &previous_range, &same_range_steps](long step, const Sensors& s, const MotorCommand&, const Brain&, const MujocoBody& b) {
+  training.observer = [&run, &previous_brightness, &previous_range, &same_range_steps](
+                          long step, const Sensors& s, const MotorCommand&, const Brain&,
+                          const MujocoBody& b) {
     run.max_abs_yaw_rad = std::max(run.max_abs_yaw_rad, std::abs(b.yaw()));
     if (step == 0) run.first_light_heading = s.light_heading;
-    if (step > 0) run.max_light_brightness_rise = std::max(run.max_light_brightness_rise, s.light_brightness - previous_brightness);
+    if (step > 0)
+      run.max_light_brightness_rise =
+          std::max(run.max_light_brightness_rise, s.light_brightness - previous_brightness);
     previous_brightness = s.light_brightness;
     // The gait sways the sonar, so equal readings in a row are the scene's hold.
     if (s.range_m < 2.0f && s.range_m == previous_range) {
@@ -105,7 +110,11 @@ TEST(Training, FreenoveWalksForwardOnFlatGroundWithoutFalling) {
 // diagonal hips in phase.
 TEST(Training, MogliOscillatorTrotsOnFlatGroundWithoutFalling) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({.scene = SceneKind::kFlat, .steps = 8000, .seed = seed, .cpg = CpgKind::kMogli, .gait = true});
+    const TrainingRun run = train({.scene = SceneKind::kFlat,
+                                   .steps = 8000,
+                                   .seed = seed,
+                                   .cpg = CpgKind::kMogli,
+                                   .gait = true});
     EXPECT_EQ(run.summary.falls, 0) << seed;
     EXPECT_GT(run.summary.distance_m, 0.0) << seed;
     ASSERT_TRUE(run.summary.gait.has_value()) << seed;
@@ -117,7 +126,7 @@ TEST(Training, MogliOscillatorTrotsOnFlatGroundWithoutFalling) {
 TEST(Training, AtTheWallTheReflexTurnsTheRobotAndTeachesTheAvoidanceMicrozone) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const TrainingRun run = train({SceneKind::kWall, 5000, seed});
-    EXPECT_GT(run.max_abs_yaw_rad, 0.5f) << seed;  // turned away from the wall (> 29 degrees)
+    EXPECT_GT(run.max_abs_yaw_rad, 0.5f) << seed;       // turned away from the wall (> 29 degrees)
     EXPECT_GT(run.learnt_turn_at_25cm, 0.05f) << seed;  // learnt where the reflex turned
     EXPECT_LT(run.learnt_turn_at_70cm, 0.01f) << seed;  // not where no reflex followed
     EXPECT_GT(run.summary.mean_correction, 0.001) << seed;  // the obstacle climbing fibres act
@@ -143,7 +152,10 @@ TEST(Training, AfterTheFirstWallTrialTheLearntTurnKeepsTheRobotFurtherAway) {
 // slides into the wall in its first trial, which the learning brain never does.
 TEST(Training, WithoutAvoidanceLearningTheFirstWallTrialEndsInAHit) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({.scene = SceneKind::kWall, .steps = 7500, .seed = seed, .without = {"avoidance-learning"}});
+    const TrainingRun run = train({.scene = SceneKind::kWall,
+                                   .steps = 7500,
+                                   .seed = seed,
+                                   .without = {"avoidance-learning"}});
     ASSERT_GE(run.summary.wall_trials.size(), 1u) << seed;
     EXPECT_EQ(run.summary.wall_trials[0].outcome, WallTrial::Outcome::kHit) << seed;
   }
@@ -164,7 +176,9 @@ TEST(Training, TheWallSonarHoldsItsLastEchoForFiftySteps) {
 TEST(Training, AfterAFallTheRobotIsResetAndWalksOnWithoutFallingAgain) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const BodyDescription d = freenove_description();
-    MujocoBody body(World::load(models_directory() / d.file, models_directory() / scene_file(SceneKind::kFlat)), d);
+    MujocoBody body(
+        World::load(models_directory() / d.file, models_directory() / scene_file(SceneKind::kFlat)),
+        d);
     BrainConfig config;
     config.seed = seed;
     config.body_mass_kg = d.mass_kg;
@@ -203,7 +217,8 @@ TEST(Training, FreenoveReachesTheFirstBallAndMovesOnInTheCurriculum) {
 
 TEST(Training, Go2ReachesTheFirstBallAndMovesOnInTheCurriculum) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({.scene = SceneKind::kBall, .steps = 8000, .seed = seed, .go2 = true});
+    const TrainingRun run =
+        train({.scene = SceneKind::kBall, .steps = 8000, .seed = seed, .go2 = true});
     EXPECT_LT(run.summary.min_ball_distance_m, 0.5) << seed;
     EXPECT_GE(run.summary.curriculum_stage, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
@@ -222,7 +237,10 @@ TEST(Training, FreenoveReachesALightWaypointWithoutFalling) {
 // towards; the robot turns round to face it.
 TEST(Training, WithTheLightBehindItTheRobotTumblesAndTurnsToTheLight) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 4000, .seed = seed, .light_first_bearing_rad = 3.14159265f});
+    const TrainingRun run = train({.scene = SceneKind::kLight,
+                                   .steps = 4000,
+                                   .seed = seed,
+                                   .light_first_bearing_rad = 3.14159265f});
     EXPECT_GT(std::abs(run.first_light_heading), 0.9f) << seed;  // it started behind
     EXPECT_GE(run.summary.tumble_events, 1) << seed;
     EXPECT_LT(std::abs(run.last_light_heading), 0.5f) << seed;
@@ -236,11 +254,14 @@ TEST(Training, WithTheLightBehindItTheRobotTumblesAndTurnsToTheLight) {
 // in front of it again.
 TEST(Training, ALampLeftBehindIsPlacedAgainAheadOfTheRobot) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 9000, .seed = seed,
-                                   .light_first_bearing_rad = 3.14159265f, .without = {"phototaxis", "run-and-tumble"}});
+    const TrainingRun run = train({.scene = SceneKind::kLight,
+                                   .steps = 9000,
+                                   .seed = seed,
+                                   .light_first_bearing_rad = 3.14159265f,
+                                   .without = {"phototaxis", "run-and-tumble"}});
     EXPECT_GT(std::abs(run.first_light_heading), 0.9f) << seed;
-    EXPECT_LT(std::abs(run.last_light_heading), 0.2f) << seed;    // ahead again
-    EXPECT_GT(run.max_light_brightness_rise, 0.05f) << seed;      // from 4.5 m to 3.5 m at once
+    EXPECT_LT(std::abs(run.last_light_heading), 0.2f) << seed;  // ahead again
+    EXPECT_GT(run.max_light_brightness_rise, 0.05f) << seed;    // from 4.5 m to 3.5 m at once
   }
 }
 
@@ -257,11 +278,15 @@ TEST(Training, SteeringKeepsTheHeadingErrorBoundedUnderTheHardwareDriftProfile) 
   drift.roll_noise_std_deg = 0.3f;
   constexpr double kBoundDeg = 40.0;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({.scene = SceneKind::kLight, .steps = 20000, .seed = seed, .drift = drift});
+    const TrainingRun run =
+        train({.scene = SceneKind::kLight, .steps = 20000, .seed = seed, .drift = drift});
     EXPECT_LT(run.summary.max_light_heading_error_deg, kBoundDeg) << seed;
     EXPECT_GE(run.summary.targets_reached, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
-    const TrainingRun blind = train({.scene = SceneKind::kLight, .steps = 20000, .seed = seed, .drift = drift,
+    const TrainingRun blind = train({.scene = SceneKind::kLight,
+                                     .steps = 20000,
+                                     .seed = seed,
+                                     .drift = drift,
                                      .without = {"phototaxis", "run-and-tumble"}});
     EXPECT_GT(blind.summary.max_light_heading_error_deg, kBoundDeg) << seed;
   }

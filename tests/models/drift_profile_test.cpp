@@ -15,7 +15,8 @@ std::filesystem::path write(const char* name, const char* text) {
 }
 
 TEST(DriftProfile, ReadsTheMeasuredUnit) {
-  const auto path = write("unit.json", R"({"yaw_drift": {"rate_deg_per_s": -1.5, "noise_std_deg_per_s": 0.5,
+  const auto path =
+      write("unit.json", R"({"yaw_drift": {"rate_deg_per_s": -1.5, "noise_std_deg_per_s": 0.5,
       "accelerates_under_load": true, "max_rate_deg_per_s": 2.0},
       "roll_bias": {"mean_deg": -1.8, "noise_std_deg": 0.3}, "servo_asymmetry": {"FL": 1.0}})");
   const DriftProfile p = load_drift_profile(path);

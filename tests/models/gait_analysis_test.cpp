@@ -20,7 +20,8 @@ std::vector<JointArray> trot(double hz, int steps) {
     for (int leg = 0; leg < kLegCount; ++leg) {
       const double offset = (leg == kFrontLeft || leg == kRearRight) ? 0.0 : 3.14159265358979;
       for (int kind = 0; kind < kJointsPerLeg; ++kind) {
-        joints[static_cast<std::size_t>(t)][joint_index(leg, kind)] = static_cast<float>(0.3 * std::sin(phase + offset));
+        joints[static_cast<std::size_t>(t)][joint_index(leg, kind)] =
+            static_cast<float>(0.3 * std::sin(phase + offset));
       }
     }
   }

@@ -97,7 +97,9 @@ TEST(FreenoveModel, CommandsFollowTheAnatomicalSigns) {
   const auto fr0 = in_base_frame(body, "FR_foot");
   const mjModel* m = body.world().model();
   mjData* d = body.world().data();
-  auto set = [&](const char* joint, double q) { d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, joint)]] = q; };
+  auto set = [&](const char* joint, double q) {
+    d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, joint)]] = q;
+  };
   set("FL_pitch", 0.3);  // swings forward
   set("FR_yaw", 0.2);    // foot outward (to the right, -y)
   set("FL_yaw", 0.2);    // foot outward (to the left, +y)
@@ -123,7 +125,8 @@ TEST(FreenoveModel, ServoTracksTheCommandedOffset) {
   }
   Sensors s;
   body.read(s);
-  EXPECT_NEAR(s.joint_angle_rad[joint_index(kFrontRight, kPitch)], 0.3f * JointUnits{}.pitch_rad, 0.08f);
+  EXPECT_NEAR(s.joint_angle_rad[joint_index(kFrontRight, kPitch)], 0.3f * JointUnits{}.pitch_rad,
+              0.08f);
 }
 
 TEST(FreenoveModel, LyingOnItsSideIsFallen) {
@@ -299,7 +302,7 @@ TEST(FreenoveModel, ResetPutsBackTheWholeRobotAndLeavesTheBallWhereItIs) {
   const int ball = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "ball")];
   data->qpos[ball] = 2.5;  // the ball rolled away
   data->qpos[ball + 1] = -1.0;
-  data->qpos[0] = 1.0;     // and the robot walked
+  data->qpos[0] = 1.0;  // and the robot walked
   const int head = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "head_pan")];
   data->qpos[head] = 0.7;  // its head knocked aside
   body.reset(0.5f, 0.2f, 0.0f);

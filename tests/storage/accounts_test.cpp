@@ -42,14 +42,19 @@ TEST_F(AccountsTest, TheStoreHoldsNoTokenOnlyItsHash) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(store_path().c_str(), &db), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT count(*) FROM principals WHERE instr(CAST(token_hash AS TEXT), ?) > 0 OR instr(name, ?) > 0", -1, &q, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT count(*) FROM principals WHERE instr(CAST(token_hash AS "
+                               "TEXT), ?) > 0 OR instr(name, ?) > 0",
+                               -1, &q, nullptr),
+            SQLITE_OK);
   sqlite3_bind_text(q, 1, token.c_str(), -1, SQLITE_TRANSIENT);
   sqlite3_bind_text(q, 2, token.c_str(), -1, SQLITE_TRANSIENT);
   ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
   EXPECT_EQ(sqlite3_column_int(q, 0), 0);
   sqlite3_finalize(q);
   sqlite3_close(db);
-  const std::string file((std::istreambuf_iterator<char>(*std::make_unique<std::ifstream>(store_path(), std::ios::binary))),
+  const std::string file((std::istreambuf_iterator<char>(
+                             *std::make_unique<std::ifstream>(store_path(), std::ios::binary))),
                          std::istreambuf_iterator<char>());
   EXPECT_EQ(file.find(token), std::string::npos);
 }

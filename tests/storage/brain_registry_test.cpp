@@ -8,9 +8,9 @@
 namespace flocke::storage {
 namespace {
 
-using testing::TempStore;
 using testing::fresh_state;
 using testing::robot;
+using testing::TempStore;
 
 class Registry : public TempStore {
  protected:
@@ -63,7 +63,11 @@ TEST_F(Registry, VersionRecordsParentsAuthorAndCounters) {
   const std::string first = push(state_, "");
   proto::BrainState next = changed(1);
   next.mutable_counters()->set_session_count(4);
-  const std::string second = reg().push("rex", next, PushOptions{first, Author{AuthorKind::kJob, "job-7"}, "trained", 12, {}}).version.id;
+  const std::string second =
+      reg()
+          .push("rex", next,
+                PushOptions{first, Author{AuthorKind::kJob, "job-7"}, "trained", 12, {}})
+          .version.id;
   const VersionInfo v = reg().version(second);
   EXPECT_EQ(v.parents, std::vector<std::string>{first});
   EXPECT_EQ(v.author.kind, AuthorKind::kJob);
@@ -91,7 +95,8 @@ TEST_F(Registry, PushOnAStaleHeadIsAConflictNamingBothVersions) {
 TEST_F(Registry, ALosingPushCanBeKeptAsABranch) {
   const std::string base = push(state_, "");
   const std::string winner = push(changed(1), base);
-  const PushResult kept = reg().push("rex", changed(2), PushOptions{base, robot(), "offline run", {}, "dog-1-offline"});
+  const PushResult kept =
+      reg().push("rex", changed(2), PushOptions{base, robot(), "offline run", {}, "dog-1-offline"});
   EXPECT_EQ(kept.ref, "dog-1-offline");
   EXPECT_EQ(reg().ref("rex", "head"), winner);
   EXPECT_EQ(reg().ref("rex", "dog-1-offline"), kept.version.id);
@@ -130,26 +135,34 @@ TEST_F(Registry, TheRefLogSaysWhoMovedWhatWhenAndWhy) {
 TEST_F(Registry, MoveRefIsACompareAndSwap) {
   const std::string v1 = push(state_, "");
   const std::string v2 = push(changed(1), v1);
-  expect_kind(StorageErrorKind::kConflict, [&] { reg().move_ref("rex", "head", v1, v1, "ana", ""); });
-  expect_kind(StorageErrorKind::kConflict, [&] { reg().move_ref("rex", "head", "", v1, "ana", ""); });
+  expect_kind(StorageErrorKind::kConflict,
+              [&] { reg().move_ref("rex", "head", v1, v1, "ana", ""); });
+  expect_kind(StorageErrorKind::kConflict,
+              [&] { reg().move_ref("rex", "head", "", v1, "ana", ""); });
   reg().move_ref("rex", "head", v2, v1, "ana", "");
   EXPECT_EQ(reg().ref("rex", "head"), v1);
 }
 
 TEST_F(Registry, BadInputGivesTypedErrors) {
   const std::string v1 = push(state_, "");
-  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().create_brain("Rex!", "freenove", "freenove-560", 1); });
-  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().create_brain(std::string(65, 'a'), "freenove", "freenove-560", 1); });
-  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().create_brain("", "freenove", "freenove-560", 1); });
-  expect_kind(StorageErrorKind::kConflict, [&] { reg().create_brain("rex", "freenove", "freenove-560", 1); });
+  expect_kind(StorageErrorKind::kInvalidArgument,
+              [&] { reg().create_brain("Rex!", "freenove", "freenove-560", 1); });
+  expect_kind(StorageErrorKind::kInvalidArgument,
+              [&] { reg().create_brain(std::string(65, 'a'), "freenove", "freenove-560", 1); });
+  expect_kind(StorageErrorKind::kInvalidArgument,
+              [&] { reg().create_brain("", "freenove", "freenove-560", 1); });
+  expect_kind(StorageErrorKind::kConflict,
+              [&] { reg().create_brain("rex", "freenove", "freenove-560", 1); });
   expect_kind(StorageErrorKind::kNotFound, [&] { reg().brain("fido"); });
   expect_kind(StorageErrorKind::kNotFound, [&] { reg().checkout(std::string(64, 'a')); });
   expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().checkout("head"); });
   expect_kind(StorageErrorKind::kNotFound, [&] { reg().resolve("rex", "nightly"); });
   expect_kind(StorageErrorKind::kNotFound, [&] { reg().resolve("rex", "head~5"); });
   expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().resolve("rex", "head~x"); });
-  expect_kind(StorageErrorKind::kNotFound, [&] { reg().move_ref("rex", "stable", "", std::string(64, 'b'), "ana", ""); });
-  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().move_ref("rex", "no spaces", "", v1, "ana", ""); });
+  expect_kind(StorageErrorKind::kNotFound,
+              [&] { reg().move_ref("rex", "stable", "", std::string(64, 'b'), "ana", ""); });
+  expect_kind(StorageErrorKind::kInvalidArgument,
+              [&] { reg().move_ref("rex", "no spaces", "", v1, "ana", ""); });
   // A state of another topology, and an empty one.
   const proto::BrainState small = fresh_state("freenove-232");
   expect_kind(StorageErrorKind::kInvalidArgument, [&] { push(small, v1); });
@@ -192,7 +205,8 @@ TEST_F(Registry, AnotherConnectionsWritesAreSeenAtOnceAndTheWalStaysSmall) {
   BrainRegistry other(store_path());
   std::string head = v1;
   for (int i = 0; i < 200; ++i) {
-    EXPECT_EQ(reg().checkout(head).counters().total_steps(), i == 0 ? 0u : 1000u * static_cast<unsigned>(i));
+    EXPECT_EQ(reg().checkout(head).counters().total_steps(),
+              i == 0 ? 0u : 1000u * static_cast<unsigned>(i));
     head = other.push("rex", changed(i), PushOptions{head, robot(), "", {}, {}}).version.id;
     ASSERT_EQ(reg().ref("rex", "head"), head) << "push " << i;
   }
@@ -206,8 +220,13 @@ TEST_F(Registry, AStoreOfTheFirstSchemaIsMigratedAndKeepsItsBrains) {
   // Make it a schema-1 store again: no sessions, principals or jobs.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(store_path().c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "DROP TABLE frame_batches; DROP TABLE sessions; DROP TABLE principals; DROP TABLE jobs; "
-                             "PRAGMA user_version = 1", nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_exec(
+          db,
+          "DROP TABLE frame_batches; DROP TABLE sessions; DROP TABLE principals; DROP TABLE jobs; "
+          "PRAGMA user_version = 1",
+          nullptr, nullptr, nullptr),
+      SQLITE_OK);
   sqlite3_close(db);
   registry_.emplace(store_path());
   EXPECT_EQ(reg().ref("rex", "head"), v1);

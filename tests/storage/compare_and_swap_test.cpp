@@ -36,11 +36,12 @@ class CompareAndSwap : public TempStore {
 
 enum Outcome { kWon = 0, kLost = 1, kFailed = 2 };
 
-Outcome push_on(const std::filesystem::path& path, const std::string& parent, const proto::BrainState& state,
-                const std::string& who, std::string* id) {
+Outcome push_on(const std::filesystem::path& path, const std::string& parent,
+                const proto::BrainState& state, const std::string& who, std::string* id) {
   try {
     BrainRegistry reg(path);
-    *id = reg.push("rex", state, PushOptions{parent, testing::robot(who), "race", {}, {}}).version.id;
+    *id =
+        reg.push("rex", state, PushOptions{parent, testing::robot(who), "race", {}, {}}).version.id;
     return kWon;
   } catch (const StorageError& e) {
     return e.kind() == StorageErrorKind::kConflict ? kLost : kFailed;

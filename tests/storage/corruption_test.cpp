@@ -18,8 +18,11 @@ void flip_a_byte(const std::filesystem::path& path, int byte_from_end) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   sqlite3_stmt* select = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT hash, payload FROM chunks WHERE base IS NULL ORDER BY length(payload) DESC LIMIT 1",
-                               -1, &select, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT hash, payload FROM chunks WHERE base IS NULL ORDER BY "
+                               "length(payload) DESC LIMIT 1",
+                               -1, &select, nullptr),
+            SQLITE_OK);
   ASSERT_EQ(sqlite3_step(select), SQLITE_ROW);
   const auto* h = static_cast<const unsigned char*>(sqlite3_column_blob(select, 0));
   std::vector<unsigned char> hash(h, h + sqlite3_column_bytes(select, 0));
@@ -29,7 +32,9 @@ void flip_a_byte(const std::filesystem::path& path, int byte_from_end) {
   ASSERT_GT(static_cast<int>(payload.size()), byte_from_end);
   payload[payload.size() - 1 - static_cast<std::size_t>(byte_from_end)] ^= 0x10;
   sqlite3_stmt* update = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "UPDATE chunks SET payload = ? WHERE hash = ?", -1, &update, nullptr), SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_prepare_v2(db, "UPDATE chunks SET payload = ? WHERE hash = ?", -1, &update, nullptr),
+      SQLITE_OK);
   sqlite3_bind_blob(update, 1, payload.data(), static_cast<int>(payload.size()), SQLITE_TRANSIENT);
   sqlite3_bind_blob(update, 2, hash.data(), static_cast<int>(hash.size()), SQLITE_TRANSIENT);
   ASSERT_EQ(sqlite3_step(update), SQLITE_DONE) << sqlite3_errmsg(db);
@@ -71,8 +76,10 @@ TEST_F(Corruption, OtherVersionsStillLoad) {
   const proto::BrainState b = testing::fresh_state("freenove-232", 2);
   reg.create_brain("rex", "freenove", "freenove-560", a.topology_fingerprint());
   reg.create_brain("tiny", "freenove", "freenove-232", b.topology_fingerprint());
-  const std::string big = reg.push("rex", a, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
-  const std::string small = reg.push("tiny", b, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
+  const std::string big =
+      reg.push("rex", a, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
+  const std::string small =
+      reg.push("tiny", b, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
   flip_a_byte(store_path(), 50);  // the largest whole chunk is the 560's
   EXPECT_THROW(reg.checkout(big), StorageError);
   EXPECT_EQ(reg.checkout(small).SerializeAsString(), b.SerializeAsString());

@@ -19,22 +19,27 @@ TEST_F(Dedup, HundredVersionsOfOnePercentChangesCostAtMostThreeFullVersions) {
     BrainRegistry reg(path);
     proto::BrainState state = testing::fresh_state("freenove-560", seed);
     reg.create_brain("rex", "freenove", "freenove-560", state.topology_fingerprint());
-    std::string head = reg.push("rex", state, PushOptions{"", testing::robot(), "fresh", {}, {}}).version.id;
+    std::string head =
+        reg.push("rex", state, PushOptions{"", testing::robot(), "fresh", {}, {}}).version.id;
     const std::int64_t one_version = reg.size().chunk_payload_bytes;
     std::mt19937 rng(seed);
     std::vector<std::string> ids{head};
     for (int i = 0; i < 100; ++i) {
       testing::perturb_plastic_weights(state, plastic, 0.01, rng);
-      head = reg.push("rex", state, PushOptions{head, testing::robot(), "session", {}, {}}).version.id;
+      head =
+          reg.push("rex", state, PushOptions{head, testing::robot(), "session", {}, {}}).version.id;
       ids.push_back(head);
     }
     const StoreSize size = reg.size();
     EXPECT_EQ(size.versions, 101);
     EXPECT_LE(size.chunk_payload_bytes, 3 * one_version)
-        << "seed " << seed << ": one version " << one_version << " bytes, 101 versions " << size.chunk_payload_bytes;
-    std::printf("seed %u (%zu plastic weights): one version %lld bytes, 101 versions %lld bytes (%.2fx)\n", seed, plastic.size(),
-                static_cast<long long>(one_version), static_cast<long long>(size.chunk_payload_bytes),
-                static_cast<double>(size.chunk_payload_bytes) / static_cast<double>(one_version));
+        << "seed " << seed << ": one version " << one_version << " bytes, 101 versions "
+        << size.chunk_payload_bytes;
+    std::printf(
+        "seed %u (%zu plastic weights): one version %lld bytes, 101 versions %lld bytes (%.2fx)\n",
+        seed, plastic.size(), static_cast<long long>(one_version),
+        static_cast<long long>(size.chunk_payload_bytes),
+        static_cast<double>(size.chunk_payload_bytes) / static_cast<double>(one_version));
     // Every version still reads back exactly: the last, and one deep in the delta chains.
     EXPECT_EQ(reg.checkout(ids.back()).SerializeAsString(), state.SerializeAsString());
     EXPECT_EQ(reg.checkout(ids[50]).tensors_size(), state.tensors_size());

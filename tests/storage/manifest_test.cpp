@@ -14,8 +14,10 @@ Manifest sample() {
   Manifest m;
   m.header = "header bytes";
   for (int t = 0; t < 5; ++t) {
-    TensorEntry e{"tensor." + std::to_string(t), t % 2 ? TensorType::kInt64 : TensorType::kFloat,
-                  static_cast<std::uint64_t>(100 * t), {}};
+    TensorEntry e{"tensor." + std::to_string(t),
+                  t % 2 ? TensorType::kInt64 : TensorType::kFloat,
+                  static_cast<std::uint64_t>(100 * t),
+                  {}};
     for (int c = 0; c <= t; ++c) {
       ChunkHash h{};
       h.fill(static_cast<std::uint8_t>(16 * t + c));
@@ -50,7 +52,8 @@ TEST(Manifest, DamagedBytesAreRefusedAsCorrupt) {
       switch (trial % 3) {
         case 0: bad.resize(rng() % good.size()); break;
         case 1:
-          for (int k = 0; k < 1 + static_cast<int>(rng() % 4); ++k) bad[rng() % bad.size()] ^= static_cast<std::uint8_t>(1 + rng() % 255);
+          for (int k = 0; k < 1 + static_cast<int>(rng() % 4); ++k)
+            bad[rng() % bad.size()] ^= static_cast<std::uint8_t>(1 + rng() % 255);
           break;
         case 2:
           for (auto& b : bad) b = static_cast<std::uint8_t>(rng());

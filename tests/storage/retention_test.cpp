@@ -66,20 +66,24 @@ TEST_F(Retention, AnAbandonedBranchIsRemovedAndEverythingElseStillVerifies) {
   EXPECT_GT(report.bytes_freed, 0);
   EXPECT_LT(reg_->size().chunk_payload_bytes, before.chunk_payload_bytes);
   for (const auto& id : branch) EXPECT_THROW(reg_->checkout(id), StorageError);
-  for (const auto& id : main_line) EXPECT_EQ(reg_->checkout(id).tensors_size(), state_.tensors_size());
+  for (const auto& id : main_line)
+    EXPECT_EQ(reg_->checkout(id).tensors_size(), state_.tensors_size());
   EXPECT_TRUE(reg_->verify().ok());
 }
 
 TEST_F(Retention, SessionsLiveOrEndedAndJobsKeepTheirVersions) {
   const auto main_line = chain(3, "");
-  const std::string session_version = reg_->commit("rex", state_, {main_line[0]}, testing::robot(), "on the robot").id;
+  const std::string session_version =
+      reg_->commit("rex", state_, {main_line[0]}, testing::robot(), "on the robot").id;
   testing::perturb_plastic_weights(state_, plastic_, 0.05, rng_);
-  const std::string job_version = reg_->commit("rex", state_, {main_line[0]}, Author{AuthorKind::kJob, "job-1"}, "").id;
+  const std::string job_version =
+      reg_->commit("rex", state_, {main_line[0]}, Author{AuthorKind::kJob, "job-1"}, "").id;
   testing::perturb_plastic_weights(state_, plastic_, 0.05, rng_);
   const std::string orphan = reg_->commit("rex", state_, {main_line[0]}, testing::robot(), "").id;
   reg_->sessions().start("rex", "dog-1", SessionKind::kHardware, session_version);
   testing::perturb_plastic_weights(state_, plastic_, 0.05, rng_);
-  const std::string ended_version = reg_->commit("rex", state_, {main_line[0]}, testing::robot(), "").id;
+  const std::string ended_version =
+      reg_->commit("rex", state_, {main_line[0]}, testing::robot(), "").id;
   const auto ended = reg_->sessions().start("rex", "dog-2", SessionKind::kSim, main_line[0]);
   reg_->sessions().end(ended, SessionStatus::kEnded, ended_version, "{}");
   reg_->jobs().submit("rex", "{}", job_version);
@@ -96,7 +100,8 @@ TEST_F(Retention, DiffCountsChangedValuesPerTensor) {
   auto* w = testing::tensor(next, "topology.weight")->mutable_floats();
   w->Set(static_cast<int>(plastic_[0]), w->Get(static_cast<int>(plastic_[0])) + 0.25f);
   w->Set(static_cast<int>(plastic_[1]), w->Get(static_cast<int>(plastic_[1])) - 0.5f);
-  const std::string to = reg_->push("rex", next, PushOptions{ids[0], testing::robot(), "", {}, {}}).version.id;
+  const std::string to =
+      reg_->push("rex", next, PushOptions{ids[0], testing::robot(), "", {}, {}}).version.id;
   for (const TensorDiff& d : reg_->diff(ids[0], to)) {
     if (d.name == "topology.weight") {
       EXPECT_EQ(d.changed, 2u);

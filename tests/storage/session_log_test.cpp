@@ -44,7 +44,9 @@ TEST_F(Sessions, FramesReadBackExactlyInOrder) {
   const auto frames = log().frames(id);
   ASSERT_EQ(frames.size(), 500u);
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    ASSERT_EQ(frames[i].SerializeAsString(), batches_[i / 50].frames(static_cast<int>(i % 50)).SerializeAsString()) << i;
+    ASSERT_EQ(frames[i].SerializeAsString(),
+              batches_[i / 50].frames(static_cast<int>(i % 50)).SerializeAsString())
+        << i;
   }
   EXPECT_EQ(log().info(id).frame_count, 500);
 }

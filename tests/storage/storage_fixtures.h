@@ -20,7 +20,8 @@ class TempStore : public ::testing::Test {
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     dir_ = std::filesystem::temp_directory_path() /
-           ("flocke-storage-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" + std::to_string(::getpid()));
+           ("flocke-storage-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" +
+            std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
@@ -30,7 +31,8 @@ class TempStore : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-inline proto::BrainState fresh_state(const std::string& preset = "freenove-560", std::uint64_t seed = 1) {
+inline proto::BrainState fresh_state(const std::string& preset = "freenove-560",
+                                     std::uint64_t seed = 1) {
   BrainConfig config;
   config.preset = preset;
   config.seed = seed;
@@ -38,7 +40,9 @@ inline proto::BrainState fresh_state(const std::string& preset = "freenove-560",
   return save_brain_state(brain);
 }
 
-inline std::uint64_t fingerprint_of(const proto::BrainState& state) { return state.topology_fingerprint(); }
+inline std::uint64_t fingerprint_of(const proto::BrainState& state) {
+  return state.topology_fingerprint();
+}
 
 inline proto::Tensor* tensor(proto::BrainState& state, const std::string& name) {
   for (auto& t : *state.mutable_tensors()) {
@@ -58,7 +62,8 @@ inline std::vector<std::uint32_t> plastic_synapses(const std::string& preset, st
 }
 
 // Changes `fraction` of the plastic weights by a small step, as a learning session does.
-inline void perturb_plastic_weights(proto::BrainState& state, const std::vector<std::uint32_t>& plastic, double fraction,
+inline void perturb_plastic_weights(proto::BrainState& state,
+                                    const std::vector<std::uint32_t>& plastic, double fraction,
                                     std::mt19937& rng) {
   auto* weights = tensor(state, "topology.weight")->mutable_floats();
   std::uniform_int_distribution<std::size_t> pick(0, plastic.size() - 1);
@@ -101,7 +106,8 @@ namespace flocke::storage::testing {
 
 // Telemetry as a robot streams it: a brain on the synthetic body, one frame per 20 ms
 // control step, cut into batches of `batch_frames`.
-inline std::vector<proto::FrameBatch> telemetry(std::size_t frames, std::size_t batch_frames, std::uint64_t seed = 1) {
+inline std::vector<proto::FrameBatch> telemetry(std::size_t frames, std::size_t batch_frames,
+                                                std::uint64_t seed = 1) {
   BrainConfig config;
   config.seed = seed;
   Brain brain(config);
@@ -116,7 +122,8 @@ inline std::vector<proto::FrameBatch> telemetry(std::size_t frames, std::size_t 
     const Sensors sensors = body.sensors();
     brain.step(sensors, command);
     body.apply(command);
-    fill_frame(i, 0.02 * static_cast<double>(i), sensors, command, brain.report(), *batches.back().add_frames());
+    fill_frame(i, 0.02 * static_cast<double>(i), sensors, command, brain.report(),
+               *batches.back().add_frames());
   }
   return batches;
 }
