@@ -1,12 +1,19 @@
-# Robot-side code: brain files, and for now flocke-demo (a brain on a synthetic body).
-add_library(flocke_client STATIC brain_file.cpp frame_file.cpp)
+# Robot-side code. lib/ is libflocke-client (brain files, telemetry files; later connect,
+# auth, brain sync, the telemetry spool); each program has its own folder. Programs land
+# in build/bin/.
+add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp)
 target_include_directories(flocke_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core)
 
-add_executable(flocke-demo flocke_demo.cpp)
+# flocke-demo: a brain on the synthetic body (no simulator).
+add_executable(flocke-demo flocke-demo/flocke_demo.cpp)
 target_link_libraries(flocke-demo PRIVATE flocke_client flocke_core CLI11::CLI11 fmt::fmt)
 
 find_package(nlohmann_json REQUIRED)
 # flocke-train: simulation training (needs MuJoCo, so never part of the Pi build).
-add_executable(flocke-train flocke_train.cpp)
-target_link_libraries(flocke-train PRIVATE flocke_client flocke_models CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+add_executable(flocke-train flocke-train/flocke_train.cpp)
+target_link_libraries(flocke-train PRIVATE flocke_client flocke_models CLI11::CLI11 fmt::fmt
+                                           nlohmann_json::nlohmann_json)
+
+set_target_properties(flocke-demo flocke-train PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

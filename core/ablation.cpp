@@ -3,8 +3,9 @@
 
 #include <array>
 #include <limits>
-#include <stdexcept>
 #include <string>
+
+#include "proto/error.h"
 
 namespace flocke {
 namespace {
@@ -43,8 +44,8 @@ void disable_mechanism(BrainConfig& config, std::string_view name) {
   } else {
     std::string known;
     for (const auto& m : kMechanisms) known += (known.empty() ? "" : ", ") + std::string(m.name);
-    throw std::invalid_argument("unknown mechanism '" + std::string(name) +
-                                "' to switch off (known: " + known + ")");
+    throw Error(ErrorKind::kInvalidArgument, "unknown mechanism '" + std::string(name) +
+                                                 "' to switch off (known: " + known + ")");
   }
 }
 

@@ -19,7 +19,7 @@ struct AblatableMechanism {
 };
 std::span<const AblatableMechanism> ablatable_mechanisms();
 
-// Switches `name` off in `config`. Throws std::invalid_argument naming the known mechanisms.
+// Switches `name` off in `config`. Throws Error(kInvalidArgument) naming the known mechanisms.
 void disable_mechanism(BrainConfig& config, std::string_view name);
 
 }  // namespace flocke

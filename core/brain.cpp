@@ -4,7 +4,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <stdexcept>
+
+#include "proto/error.h"
 
 namespace flocke {
 namespace {
@@ -30,8 +31,8 @@ CpgKind cpg_kind_from_name(std::string_view name) {
   if (name == "sine") return CpgKind::kSine;
   if (name == "freenove") return CpgKind::kFreenove;
   if (name == "mogli") return CpgKind::kMogli;
-  throw std::invalid_argument("unknown CPG '" + std::string(name) +
-                              "' (known: sine, freenove, mogli)");
+  throw Error(ErrorKind::kInvalidArgument,
+              "unknown CPG '" + std::string(name) + "' (known: sine, freenove, mogli)");
 }
 
 BrainConfig Brain::resolved(BrainConfig config, const Topology& topology) {
@@ -68,10 +69,12 @@ Brain::Brain(const BrainConfig& config, Topology topology, Random random)
       light_memory_(config_.light_memory),
       run_and_tumble_(config_.run_and_tumble) {
   if (network_.topology().range(Population::kOutput).size != kMotorCount) {
-    throw std::invalid_argument("topology '" + config_.preset + "' must have 12 output neurons");
+    throw Error(ErrorKind::kInvalidArgument,
+                "topology '" + config_.preset + "' must have 12 output neurons");
   }
   if (network_.topology().range(Population::kMossyFibre).size != kInputChannelCount) {
-    throw std::invalid_argument("topology '" + config_.preset + "' must have 48 mossy fibres");
+    throw Error(ErrorKind::kInvalidArgument,
+                "topology '" + config_.preset + "' must have 48 mossy fibres");
   }
 }
 

@@ -35,7 +35,7 @@ namespace flocke {
 
 enum class CpgKind : int { kSine = 0, kFreenove = 1, kMogli = 2 };
 std::string_view cpg_kind_name(CpgKind kind);
-// Throws std::invalid_argument naming the known kinds.
+// Throws Error(kInvalidArgument) naming the known kinds.
 CpgKind cpg_kind_from_name(std::string_view name);
 
 struct BrainConfig {

@@ -4,7 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <stdexcept>
+
+#include "proto/error.h"
 
 namespace flocke {
 namespace {
@@ -13,7 +14,7 @@ const proto::Tensor& tensor(const proto::BrainState& s, const std::string& name)
   for (const proto::Tensor& t : s.tensors()) {
     if (t.name() == name) return t;
   }
-  throw std::invalid_argument("the brain state has no tensor '" + name + "'");
+  throw Error(ErrorKind::kInvalidArgument, "the brain state has no tensor '" + name + "'");
 }
 
 void account(WeightChange& c, float a, float b) {
@@ -34,8 +35,9 @@ void finish(WeightChange& c) {
 BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainState& to) {
   if (from.topology_fingerprint() != to.topology_fingerprint() ||
       from.topology_preset() != to.topology_preset()) {
-    throw std::invalid_argument("states of different topologies (" + from.topology_preset() + ", " +
-                                to.topology_preset() + ") have no weight-by-weight diff");
+    throw Error(ErrorKind::kInvalidArgument,
+                "states of different topologies (" + from.topology_preset() + ", " +
+                    to.topology_preset() + ") have no weight-by-weight diff");
   }
   const Topology layout = layout_topology(preset_by_name(from.topology_preset()));
   const proto::Tensor& rows = tensor(to, "topology.row_begin");
@@ -48,11 +50,13 @@ BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainSta
   };
   if (!same_ints(rows, tensor(from, "topology.row_begin")) ||
       !same_ints(post, tensor(from, "topology.post"))) {
-    throw std::invalid_argument("the two states are wired differently (another seed?)");
+    throw Error(ErrorKind::kInvalidArgument,
+                "the two states are wired differently (another seed?)");
   }
   if (w_from.floats_size() != w_to.floats_size() || w_to.floats_size() != post.ints_size() ||
       rows.ints_size() != layout.neuron_count + 1) {
-    throw std::invalid_argument("the topology tensors do not match the preset's layout");
+    throw Error(ErrorKind::kInvalidArgument,
+                "the topology tensors do not match the preset's layout");
   }
 
   std::map<std::pair<int, int>, WeightChange> groups;
@@ -63,7 +67,7 @@ BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainSta
       const int i = static_cast<int>(k);
       const auto target_neuron = post.ints(i);
       if (target_neuron < 0 || target_neuron >= layout.neuron_count)
-        throw std::invalid_argument("a synapse targets no neuron");
+        throw Error(ErrorKind::kInvalidArgument, "a synapse targets no neuron");
       const int target = static_cast<int>(layout.population_of(static_cast<int>(target_neuron)));
       account(groups[{source, target}], w_from.floats(i), w_to.floats(i));
       account(incoming[target], w_from.floats(i), w_to.floats(i));

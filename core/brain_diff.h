@@ -39,7 +39,7 @@ struct BrainDiff {
   ScalarChange competence, cpg_weight;
 };
 
-// Throws std::invalid_argument when the states are of different topologies or lack the
+// Throws Error(kInvalidArgument) when the states are of different topologies or lack the
 // topology tensors.
 BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainState& to);
 

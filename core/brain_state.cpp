@@ -344,24 +344,33 @@ void visit_brain(V& v, B& brain) {
 void check_topology(const Topology& t) {
   const auto n = static_cast<std::size_t>(t.neuron_count);
   const auto& rows = t.synapses;
-  if (t.sign.size() != n)
-    throw BrainStateError("brain state has " + std::to_string(t.sign.size()) +
-                          " neuron signs for " + std::to_string(n) + " neurons");
+  if (t.sign.size() != n) {
+    throw BrainStateError("brain state tensor 'topology.sign' has " +
+                          std::to_string(t.sign.size()) + " values for " + std::to_string(n) +
+                          " neurons");
+  }
   if (rows.row_begin.size() != n + 1 || rows.row_begin.front() != 0 ||
-      rows.row_begin.back() != rows.post.size() || rows.weight.size() != rows.post.size()) {
-    throw BrainStateError("brain state synapse rows are inconsistent");
+      rows.row_begin.back() != rows.post.size()) {
+    throw BrainStateError("brain state tensor 'topology.row_begin' does not fit 'topology.post'");
+  }
+  if (rows.weight.size() != rows.post.size()) {
+    throw BrainStateError("brain state tensor 'topology.weight' has " +
+                          std::to_string(rows.weight.size()) + " values for " +
+                          std::to_string(rows.post.size()) + " synapses");
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (rows.row_begin[i + 1] < rows.row_begin[i])
-      throw BrainStateError("brain state synapse rows are not ordered");
-    if (t.sign[i] != 1.0f && t.sign[i] != -1.0f)
-      throw BrainStateError("brain state neuron sign is not +-1");
+    if (rows.row_begin[i + 1] < rows.row_begin[i]) {
+      throw BrainStateError("brain state tensor 'topology.row_begin' is not ordered");
+    }
+    if (t.sign[i] != 1.0f && t.sign[i] != -1.0f) {
+      throw BrainStateError("brain state tensor 'topology.sign' holds a value other than +-1");
+    }
   }
   for (std::size_t s = 0; s < rows.post.size(); ++s) {
-    if (rows.post[s] >= n)
-      throw BrainStateError("brain state synapse targets a neuron outside the network");
-    if (!std::isfinite(rows.weight[s]))
-      throw BrainStateError("brain state synapse weight is not finite");
+    if (rows.post[s] >= n) {
+      throw BrainStateError(
+          "brain state tensor 'topology.post' names a neuron outside the network");
+    }
   }
 }
 
@@ -462,19 +471,20 @@ proto::BrainState save_brain_state(const Brain& const_brain) {
 Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   if (state.format_version() != kBrainStateFormatVersion) {
     throw BrainStateError("brain state format " + std::to_string(state.format_version()) +
-                          " is not supported (this build reads format " +
-                          std::to_string(kBrainStateFormatVersion) + ")");
+                              " is not supported (this build reads format " +
+                              std::to_string(kBrainStateFormatVersion) + ")",
+                          ErrorKind::kSchema);
   }
   TopologyPreset preset;
   try {
     preset = preset_by_name(state.topology_preset());
-  } catch (const std::invalid_argument& e) {
+  } catch (const Error& e) {
     throw BrainStateError(std::string("brain state: ") + e.what());
   }
   std::uint64_t wanted_fingerprint = 0;
   try {
     wanted_fingerprint = topology_fingerprint(preset_by_name(config.preset));
-  } catch (const std::invalid_argument& e) {
+  } catch (const Error& e) {
     throw BrainStateError(std::string("brain configuration: ") + e.what());
   }
   if (config.preset != state.topology_preset() ||
@@ -486,7 +496,7 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   }
   try {
     config.cpg = cpg_kind_from_name(state.cpg());
-  } catch (const std::invalid_argument& e) {
+  } catch (const Error& e) {
     throw BrainStateError(std::string("brain state: ") + e.what());
   }
   config.seed = state.seed();
@@ -503,8 +513,10 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
 
   Brain brain(config, std::move(topology), Random(config.seed));
   visit_brain(reader, brain);
-  if (!brain.cerebellum().state_fits(brain.cerebellum().state())) {
-    throw BrainStateError("brain state cerebellum does not fit the '" + preset.name + "' topology");
+  if (const auto misfit = brain.cerebellum().state_misfit(brain.cerebellum().state());
+      !misfit.empty()) {
+    throw BrainStateError("brain state " + std::string(misfit) + " (the '" + preset.name +
+                          "' topology)");
   }
   check_ranges(brain);
   brain.network().state_restored();
@@ -513,6 +525,12 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   counters.total_steps = state.counters().total_steps();
   counters.session_steps = state.counters().session_steps();
   return brain;
+}
+
+void check_brain_state(const proto::BrainState& state) {
+  BrainConfig config;
+  config.preset = state.topology_preset();
+  restore_brain(state, config);
 }
 
 std::size_t brain_state_bytes(const Brain& brain) { return save_brain_state(brain).ByteSizeLong(); }

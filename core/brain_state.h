@@ -2,19 +2,21 @@
 // its learnt and running state, so a restored brain continues bit-identically.
 #pragma once
 
-#include <stdexcept>
 #include <string>
 
 #include "core/brain.h"
 #include "proto/brain_state.pb.h"
+#include "proto/error.h"
 
 namespace flocke {
 
 // A BrainState that cannot become a brain: another topology, missing or malformed
-// tensors. The message names what is wrong.
-class BrainStateError : public std::runtime_error {
+// tensors (kInvalidArgument), or a format this build cannot read (kSchema). The message
+// names what is wrong.
+class BrainStateError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit BrainStateError(const std::string& message, ErrorKind kind = ErrorKind::kInvalidArgument)
+      : Error(kind, message) {}
 };
 
 inline constexpr std::uint32_t kBrainStateFormatVersion = 1;
@@ -25,6 +27,11 @@ proto::BrainState save_brain_state(const Brain& brain);
 // preset must be the state's (else BrainStateError); its cpg kind is taken from the
 // state. Throws BrainStateError on any mismatch.
 Brain restore_brain(const proto::BrainState& state, BrainConfig config);
+
+// Throws the BrainStateError that restore_brain would throw for `state` on its own preset
+// with the default configuration (a non-finite value, a wrong shape, a missing tensor,
+// another format), naming the tensor. Writers call it so nothing unloadable is stored.
+void check_brain_state(const proto::BrainState& state);
 
 // Serialised size of a brain's state in bytes.
 std::size_t brain_state_bytes(const Brain& brain);

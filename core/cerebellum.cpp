@@ -245,32 +245,42 @@ void Cerebellum::reset_episode() {
   s.mean_abs_correction = 0.0f;
 }
 
-bool Cerebellum::state_fits(const State& state) const {
+// The parts are named as BrainState names them (brain_state.cpp), so a refused brain file
+// says which tensor is wrong.
+std::string_view Cerebellum::state_misfit(const State& state) const {
   const std::size_t n = static_cast<std::size_t>(config_.granule_count);
-  if (state.granule_rate.size() != n) return false;
+  if (state.granule_rate.size() != n) return "cerebellum.granule_rate has the wrong size";
   if (state.synapse_begin.size() != kPurkinjeCount + 1 || state.synapse_begin[0] != 0) {
-    return false;
+    return "cerebellum.synapse_begin is misshapen";
   }
   const std::size_t synapses = state.synapse_granule.size();
-  if (state.weight.size() != synapses || state.eligibility.size() != synapses ||
-      state.synapse_begin[kPurkinjeCount] != synapses) {
-    return false;
+  if (state.weight.size() != synapses) {
+    return "cerebellum.pf_weight does not match cerebellum.synapse_granule";
+  }
+  if (state.eligibility.size() != synapses) {
+    return "cerebellum.pf_eligibility does not match cerebellum.synapse_granule";
+  }
+  if (state.synapse_begin[kPurkinjeCount] != synapses) {
+    return "cerebellum.synapse_begin does not end at the synapse count";
   }
   for (int k = 0; k < kPurkinjeCount; ++k) {
     const std::uint32_t b = state.synapse_begin[k], e = state.synapse_begin[k + 1];
-    if (e < b) return false;
+    if (e < b) return "cerebellum.synapse_begin is not ordered";
     for (std::uint32_t j = b; j < e; ++j) {
-      if (state.synapse_granule[j] >= n) return false;
-      if (j > b && state.synapse_granule[j] <= state.synapse_granule[j - 1]) return false;
+      if (state.synapse_granule[j] >= n) return "cerebellum.synapse_granule names no granule cell";
+      if (j > b && state.synapse_granule[j] <= state.synapse_granule[j - 1]) {
+        return "cerebellum.synapse_granule is not ordered";
+      }
     }
   }
   for (float x : state.weight) {
-    if (!(x >= 0.0f && x <= config_.weight_max)) return false;
+    if (!(x >= 0.0f && x <= config_.weight_max)) return "cerebellum.pf_weight is out of range";
   }
   for (std::int32_t r : state.refractory) {
-    if (r < 0 || r > config_.refractory_steps) return false;
+    if (r < 0 || r > config_.refractory_steps) return "cerebellum.refractory is out of range";
   }
-  return state.step >= 0;
+  if (state.step < 0) return "cerebellum.step is negative";
+  return {};
 }
 
 }  // namespace flocke

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "core/body_conventions.h"
@@ -150,9 +151,10 @@ class Cerebellum {
   const State& state() const { return state_; }
   State& mutable_state() { return state_; }
 
-  // True when `state` fits this cerebellum (sizes, sparse structure, ranges), so a
-  // restore can refuse a corrupt or mismatched one.
-  bool state_fits(const State& state) const;
+  // What does not fit this cerebellum in `state` (sizes, sparse structure, ranges), or
+  // empty when it fits, so a restore can refuse a corrupt or mismatched one by name.
+  std::string_view state_misfit(const State& state) const;
+  bool state_fits(const State& state) const { return state_misfit(state).empty(); }
 
  private:
   CerebellumConfig config_;

@@ -3,8 +3,9 @@
 
 #include <algorithm>
 #include <cstring>
-#include <stdexcept>
 #include <tuple>
+
+#include "proto/error.h"
 
 namespace flocke {
 namespace {
@@ -158,8 +159,8 @@ TopologyPreset preset_by_name(std::string_view name) {
   if (name == "freenove-232") return freenove_232_preset();
   if (name == "freenove-560") return freenove_560_preset();
   if (name == "go2") return go2_preset();
-  throw std::invalid_argument("unknown topology preset '" + std::string(name) +
-                              "' (known: freenove-232, freenove-560, go2)");
+  throw Error(ErrorKind::kInvalidArgument, "unknown topology preset '" + std::string(name) +
+                                               "' (known: freenove-232, freenove-560, go2)");
 }
 
 std::uint64_t topology_fingerprint(const TopologyPreset& preset) {
@@ -207,7 +208,8 @@ Population Topology::population_of(int neuron) const {
 
 Topology layout_topology(const TopologyPreset& preset) {
   if (preset.populations.size() != kPopulationCount) {
-    throw std::invalid_argument("preset '" + preset.name + "' must list all 7 populations");
+    throw Error(ErrorKind::kInvalidArgument,
+                "preset '" + preset.name + "' must list all 7 populations");
   }
   Topology topology;
   topology.preset = preset;
@@ -216,7 +218,8 @@ Topology layout_topology(const TopologyPreset& preset) {
   for (int p = 0; p < kPopulationCount; ++p) {
     const auto& spec = preset.populations[p];
     if (static_cast<int>(spec.population) != p || spec.size < 0) {
-      throw std::invalid_argument("preset '" + preset.name + "' has its populations out of order");
+      throw Error(ErrorKind::kInvalidArgument,
+                  "preset '" + preset.name + "' has its populations out of order");
     }
     topology.ranges[p] = {begin, spec.size};
     begin += spec.size;

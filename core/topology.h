@@ -63,7 +63,7 @@ TopologyPreset freenove_560_preset();
 TopologyPreset go2_preset();
 // The preset names that preset_by_name accepts.
 std::vector<std::string> preset_names();
-// Throws std::invalid_argument naming the known presets when `name` is none of them.
+// Throws Error(kInvalidArgument) naming the known presets when `name` is none of them.
 TopologyPreset preset_by_name(std::string_view name);
 
 // A hash of everything in the preset that shapes a brain (sizes, cell parameters,

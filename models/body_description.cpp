@@ -1,7 +1,7 @@
 // The shipped bodies.
 #include "models/body_description.h"
 
-#include <stdexcept>
+#include "proto/error.h"
 
 namespace flocke {
 
@@ -39,6 +39,7 @@ BodyDescription freenove_description() {
 BodyDescription go2_description() {
   BodyDescription d;
   d.name = "go2";
+  d.brain_preset = "go2";
   d.file = "bodies/go2.xml";
   static constexpr const char* kLegs[] = {"FL", "FR", "RL", "RR"};
   static constexpr const char* kKinds[] = {"hip", "thigh", "calf"};
@@ -66,7 +67,8 @@ BodyDescription go2_description() {
 BodyDescription body_description_by_name(std::string_view name) {
   if (name == "freenove") return freenove_description();
   if (name == "go2") return go2_description();
-  throw std::invalid_argument("unknown body '" + std::string(name) + "' (known: freenove, go2)");
+  throw Error(ErrorKind::kInvalidArgument,
+              "unknown body '" + std::string(name) + "' (known: freenove, go2)");
 }
 
 }  // namespace flocke

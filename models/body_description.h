@@ -44,11 +44,13 @@ struct BodyDescription {
   float stand_height_m = 0.0f;  // base height standing, for resets and the olive
   float fall_height_m = 0.0f;   // fallen below this ...
   float fall_vertical = 0.3f;   // ... or when the body's z axis has R_zz below this
+
+  std::string brain_preset = "freenove-560";  // the topology a fresh brain gets (brain_defaults.h)
 };
 
 BodyDescription freenove_description();
 BodyDescription go2_description();
-// Throws std::invalid_argument naming the known bodies.
+// Throws Error(kInvalidArgument) naming the known bodies.
 BodyDescription body_description_by_name(std::string_view name);
 
 }  // namespace flocke

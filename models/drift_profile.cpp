@@ -22,7 +22,8 @@ float number(const nlohmann::json& object, const char* key, const std::filesyste
 
 DriftProfile load_drift_profile(const std::filesystem::path& path) {
   std::ifstream in(path);
-  if (!in) throw DriftProfileError(path.string() + ": cannot open drift profile");
+  if (!in)
+    throw DriftProfileError(path.string() + ": cannot open drift profile", ErrorKind::kNotFound);
   nlohmann::json json;
   try {
     in >> json;

@@ -3,13 +3,18 @@
 #pragma once
 
 #include <filesystem>
-#include <stdexcept>
+#include <string>
+
+#include "proto/error.h"
 
 namespace flocke {
 
-class DriftProfileError : public std::runtime_error {
+// A drift profile that cannot be read (kNotFound) or is malformed (kInvalidArgument).
+class DriftProfileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit DriftProfileError(const std::string& message,
+                             ErrorKind kind = ErrorKind::kInvalidArgument)
+      : Error(kind, message) {}
 };
 
 struct DriftProfile {

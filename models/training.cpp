@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <stdexcept>
 
 #include "core/steering.h"
+#include "proto/error.h"
 
 namespace flocke {
 namespace {
@@ -209,8 +209,8 @@ SceneKind scene_from_name(std::string_view name) {
   if (name == "wall") return SceneKind::kWall;
   if (name == "light") return SceneKind::kLight;
   if (name == "ball") return SceneKind::kBall;
-  throw std::invalid_argument("unknown scene '" + std::string(name) +
-                              "' (known: flat, wall, light, ball)");
+  throw Error(ErrorKind::kInvalidArgument,
+              "unknown scene '" + std::string(name) + "' (known: flat, wall, light, ball)");
 }
 
 std::string scene_file(SceneKind scene) {

@@ -19,7 +19,7 @@ namespace flocke {
 
 enum class SceneKind { kFlat, kWall, kLight, kBall };
 std::string_view scene_name(SceneKind scene);
-// Throws std::invalid_argument naming the known scenes.
+// Throws Error(kInvalidArgument) naming the known scenes.
 SceneKind scene_from_name(std::string_view name);
 // The scene's MJCF file, relative to models_directory().
 std::string scene_file(SceneKind scene);

@@ -11,7 +11,7 @@ namespace {
 
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(path.string() + ": cannot open model file");
+  if (!in) throw ModelError(path.string() + ": cannot open model file", ErrorKind::kNotFound);
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();

@@ -6,16 +6,18 @@
 
 #include <filesystem>
 #include <memory>
-#include <stdexcept>
 #include <string>
+
+#include "proto/error.h"
 
 namespace flocke {
 
 // A model that cannot be loaded or lacks something the binding needs. The message names
-// the file and the problem in one line.
-class ModelError : public std::runtime_error {
+// the file and the problem in one line; kNotFound for a missing file.
+class ModelError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit ModelError(const std::string& message, ErrorKind kind = ErrorKind::kInvalidArgument)
+      : Error(kind, message) {}
 };
 
 class World {

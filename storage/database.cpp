@@ -5,22 +5,17 @@
 
 namespace flocke::storage {
 
-std::string_view error_kind_name(StorageErrorKind kind) {
-  switch (kind) {
-    case StorageErrorKind::kInvalidArgument: return "invalid argument";
-    case StorageErrorKind::kNotFound: return "not found";
-    case StorageErrorKind::kConflict: return "conflict";
-    case StorageErrorKind::kCorrupt: return "corrupt";
-    case StorageErrorKind::kTooLarge: return "too large";
-    case StorageErrorKind::kSchema: return "schema";
-    case StorageErrorKind::kIo: return "io";
-  }
-  return "?";
-}
-
 void throw_sqlite(sqlite3* db, std::string_view what) {
-  throw StorageError(StorageErrorKind::kIo,
-                     std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "no database"));
+  const std::string message = std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "no database");
+  switch (db ? sqlite3_errcode(db) & 0xff : SQLITE_ERROR) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      throw StorageError(StorageErrorKind::kUnavailable,
+                         message + " (the store is busy: try again)");
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB: throw StorageError(StorageErrorKind::kCorrupt, message);
+    default: throw StorageError(StorageErrorKind::kIo, message);
+  }
 }
 
 Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
@@ -132,10 +127,8 @@ Database::CachedStatement Database::cached(std::string_view sql) {
 void Database::exec(std::string_view sql) {
   char* error = nullptr;
   if (sqlite3_exec(db_, std::string(sql).c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string message = error ? error : sqlite3_errmsg(db_);
-    sqlite3_free(error);
-    throw StorageError(StorageErrorKind::kIo,
-                       path_.string() + ": '" + std::string(sql.substr(0, 60)) + "': " + message);
+    sqlite3_free(error);  // sqlite3_errmsg says the same
+    throw_sqlite(db_, path_.string() + ": '" + std::string(sql.substr(0, 60)) + "'");
   }
 }
 

@@ -1,33 +1,19 @@
-// Typed errors of the brain registry: every failure a caller can act on has a kind, and
-// the message names the brain, version, ref or file concerned.
+// Errors of the brain registry: a flocke::Error (proto/error.h) whose message names the
+// brain, version, ref, session or file concerned. StorageErrorKind is the shared
+// ErrorKind, so the server maps registry failures like any other.
 #pragma once
 
-#include <stdexcept>
 #include <string>
-#include <string_view>
+
+#include "proto/error.h"
 
 namespace flocke::storage {
 
-enum class StorageErrorKind {
-  kInvalidArgument,  // a bad name, an empty state, an unknown author kind
-  kNotFound,         // no such brain, version or ref
-  kConflict,         // a compare-and-swap lost: the ref is not where the writer expected
-  kCorrupt,          // a chunk or manifest that does not verify against its hash
-  kTooLarge,         // content over the registry's size limits
-  kSchema,           // a store written by a newer flocke, or an unreadable schema
-  kIo,               // SQLite could not open, read or write the file
-};
+using StorageErrorKind = ErrorKind;
 
-std::string_view error_kind_name(StorageErrorKind kind);
-
-class StorageError : public std::runtime_error {
+class StorageError : public Error {
  public:
-  StorageError(StorageErrorKind kind, const std::string& message)
-      : std::runtime_error(message), kind_(kind) {}
-  StorageErrorKind kind() const { return kind_; }
-
- private:
-  StorageErrorKind kind_;
+  StorageError(StorageErrorKind kind, const std::string& message) : Error(kind, message) {}
 };
 
 }  // namespace flocke::storage

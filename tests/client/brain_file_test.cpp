@@ -1,11 +1,15 @@
 // Brain files: round trip, replacement without leftovers, and errors that name the file.
-#include "client/brain_file.h"
+#include "client/lib/brain_file.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <thread>
+#include <vector>
 
 #include "core/brain.h"
 #include "core/brain_state.h"
@@ -75,6 +79,83 @@ TEST_F(BrainFile, UnwritableFolderIsAnErrorAndTouchesNothing) {
   const auto path = folder_ / "no-such-folder" / "brain.pb";
   EXPECT_THROW(write_brain_file(path, save_brain_state(Brain(BrainConfig{}))), BrainFileError);
   EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+proto::Tensor& tensor_named(proto::BrainState& state, const std::string& name) {
+  for (auto& t : *state.mutable_tensors()) {
+    if (t.name() == name) return t;
+  }
+  throw std::logic_error("no tensor " + name);
+}
+
+// A state that restore would refuse (a non-finite value, a wrong shape) is never written:
+// the error names the tensor, and the brain file that was there stays as it was.
+TEST_F(BrainFile, AStateRestoreWouldRefuseIsNotWrittenAndTheOldFileStays) {
+  const auto path = folder_ / "brain.pb";
+  const proto::BrainState good = save_brain_state(Brain(BrainConfig{}));
+  write_brain_file(path, good);
+  proto::BrainState nan = good;
+  tensor_named(nan, "snn.v").set_floats(3, std::numeric_limits<float>::quiet_NaN());
+  proto::BrainState short_weights = good;
+  tensor_named(short_weights, "cerebellum.pf_weight").mutable_floats()->RemoveLast();
+  proto::BrainState infinite = good;
+  tensor_named(infinite, "gate.competence").set_floats(0, std::numeric_limits<float>::infinity());
+  for (const auto& [bad, tensor] :
+       {std::pair{&nan, "snn.v"}, std::pair{&short_weights, "cerebellum.pf_weight"},
+        std::pair{&infinite, "gate.competence"}}) {
+    try {
+      write_brain_file(path, *bad);
+      FAIL() << "wrote a brain with a bad " << tensor;
+    } catch (const BrainFileError& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
+      EXPECT_NE(std::string(e.what()).find(tensor), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("brain.pb"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(read_brain_file(path).SerializeAsString(), good.SerializeAsString());
+  }
+}
+
+// Two threads (two sessions of one process) saving to the same path at once: every write
+// succeeds, and the file is always one of the two brains whole.
+TEST_F(BrainFile, TwoWritersOfOnePathNeverCollide) {
+  const auto path = folder_ / "shared.pb";
+  BrainConfig other;
+  other.seed = 2;
+  const std::array<proto::BrainState, 2> states{save_brain_state(Brain(BrainConfig{})),
+                                                save_brain_state(Brain(other))};
+  std::array<int, 2> failures{};
+  std::vector<std::thread> writers;
+  for (int w = 0; w < 2; ++w) {
+    writers.emplace_back([&, w] {
+      for (int i = 0; i < 50; ++i) {
+        try {
+          write_brain_file(path, states[w]);
+        } catch (const BrainFileError&) {
+          ++failures[w];
+        }
+      }
+    });
+  }
+  for (auto& t : writers) t.join();
+  EXPECT_EQ(failures[0] + failures[1], 0);
+  const std::string final_bytes = read_brain_file(path).SerializeAsString();
+  EXPECT_TRUE(final_bytes == states[0].SerializeAsString() ||
+              final_bytes == states[1].SerializeAsString());
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(folder_)) ++files;
+  EXPECT_EQ(files, 1) << "temporary files were left behind";
+}
+
+// The folder's fsync makes the rename durable; a folder that cannot be opened for it is an
+// error, not a silent success.
+TEST_F(BrainFile, AFolderThatCannotBeSyncedIsAnError) {
+  try {
+    sync_folder(folder_ / "gone");
+    FAIL() << "synced a folder that does not exist";
+  } catch (const BrainFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("gone"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(sync_folder(folder_));
 }
 
 }  // namespace

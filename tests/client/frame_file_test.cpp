@@ -1,5 +1,5 @@
 // Telemetry files: frames come back in order, in batches, and a truncated file is an error.
-#include "client/frame_file.h"
+#include "client/lib/frame_file.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -13,6 +13,14 @@ namespace {
 std::filesystem::path temporary(const char* name) {
   return std::filesystem::temp_directory_path() /
          (std::string(name) + "-" + std::to_string(::getpid()));
+}
+
+// One batch of ten empty frames.
+void write_one_batch(const std::filesystem::path& path) {
+  FrameFileWriter writer(path, 10);
+  proto::Frame frame;
+  for (int i = 0; i < 10; ++i) writer.add(frame);
+  writer.close();
 }
 
 TEST(FrameFile, FramesComeBackInOrderInBatches) {
@@ -40,12 +48,7 @@ TEST(FrameFile, FramesComeBackInOrderInBatches) {
 
 TEST(FrameFile, TruncatedFileIsAnErrorNamingIt) {
   const auto path = temporary("truncated.bin");
-  {
-    FrameFileWriter writer(path, 10);
-    proto::Frame frame;
-    for (int i = 0; i < 10; ++i) writer.add(frame);
-    writer.close();
-  }
+  write_one_batch(path);
   std::filesystem::resize_file(path, std::filesystem::file_size(path) - 3);
   try {
     read_frame_file(path);
@@ -54,6 +57,33 @@ TEST(FrameFile, TruncatedFileIsAnErrorNamingIt) {
     EXPECT_NE(std::string(e.what()).find("truncated.bin"), std::string::npos);
   }
   std::filesystem::remove(path);
+}
+
+// A record header cut off after 1-3 of its 4 bytes (a writer killed mid-write) is an error,
+// not a silent end of the file that drops the frames after it.
+TEST(FrameFile, ACutOffRecordHeaderIsAnErrorNotAnEnd) {
+  const auto path = temporary("cut-header.bin");
+  write_one_batch(path);
+  for (int extra = 1; extra <= 3; ++extra) {
+    std::filesystem::resize_file(path, std::filesystem::file_size(path) + 1);
+    try {
+      read_frame_file(path);
+      FAIL() << extra << " bytes of a header were read as the end of the file";
+    } catch (const FrameFileError& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kCorrupt);
+      EXPECT_NE(std::string(e.what()).find("cut-header.bin"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(FrameFile, AMissingFileIsNotFound) {
+  try {
+    read_frame_file(temporary("no-such-telemetry.bin"));
+    FAIL() << "read a missing file";
+  } catch (const FrameFileError& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kNotFound);
+  }
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Ablations: each switches its mechanism off, and only through the configuration; an
 // unknown name is an error that lists the known ones.
 #include "core/ablation.h"
+#include "proto/error.h"
 
 #include <gtest/gtest.h>
 
@@ -100,7 +101,8 @@ TEST(Ablation, AnUnknownMechanismIsAnErrorListingTheKnownOnes) {
   try {
     disable_mechanism(config, "cortex");
     FAIL() << "no error";
-  } catch (const std::invalid_argument& e) {
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
     const std::string message = e.what();
     EXPECT_NE(message.find("'cortex'"), std::string::npos) << message;
     for (const auto& m : ablatable_mechanisms())

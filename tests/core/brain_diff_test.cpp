@@ -1,6 +1,7 @@
 // diff_brain_states: changed weights land in the right synapse group and population, and
 // counters, gate and cerebellum deltas are reported.
 #include "core/brain_diff.h"
+#include "proto/error.h"
 
 #include <gtest/gtest.h>
 
@@ -83,8 +84,8 @@ TEST(BrainDiff, StatesOfDifferentTopologiesAreRefused) {
   BrainConfig other_seed;
   other_seed.seed = 9;
   const proto::BrainState a = save_brain_state(Brain(BrainConfig{}));
-  EXPECT_THROW(diff_brain_states(a, save_brain_state(Brain(small))), std::invalid_argument);
-  EXPECT_THROW(diff_brain_states(a, save_brain_state(Brain(other_seed))), std::invalid_argument);
+  EXPECT_THROW(diff_brain_states(a, save_brain_state(Brain(small))), Error);
+  EXPECT_THROW(diff_brain_states(a, save_brain_state(Brain(other_seed))), Error);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Topology presets: sizes, connectivity rules, protection, signs, bilateral init and the
 // fingerprint.
 #include "core/topology.h"
+#include "proto/error.h"
 
 #include <gtest/gtest.h>
 
@@ -143,7 +144,8 @@ TEST(Topology, UnknownPresetNameIsAClearError) {
   try {
     preset_by_name("freenove-999");
     FAIL() << "no exception";
-  } catch (const std::invalid_argument& e) {
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
     EXPECT_NE(std::string(e.what()).find("freenove-999"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("freenove-560"), std::string::npos);
   }

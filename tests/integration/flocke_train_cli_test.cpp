@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "client/brain_file.h"
+#include "client/lib/brain_file.h"
 #include "core/brain.h"
 #include "core/brain_state.h"
 

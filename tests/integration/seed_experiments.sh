@@ -4,7 +4,7 @@
 # mechanism an experiment is about. Usage: tests/integration/seed_experiments.sh [build-dir]
 set -euo pipefail
 build=${1:-build}
-train="$build/client/flocke-train"
+train="$build/bin/flocke-train"
 drift=$(mktemp --suffix=.json)
 trap 'rm -f "$drift"' EXIT
 cat > "$drift" <<'JSON'

@@ -3,6 +3,7 @@
 #include "models/training.h"
 
 #include "core/ablation.h"
+#include "models/brain_defaults.h"
 
 #include <gtest/gtest.h>
 
@@ -45,12 +46,7 @@ TrainingRun train(const Setup& setup) {
   const BodyDescription d = setup.go2 ? go2_description() : freenove_description();
   MujocoBody body(
       World::load(models_directory() / d.file, models_directory() / scene_file(setup.scene)), d);
-  BrainConfig config;
-  config.preset = setup.go2 ? "go2" : "freenove-560";
-  config.seed = setup.seed;
-  config.cpg = setup.cpg;
-  config.body_mass_kg = d.mass_kg;
-  config.standing_height_m = d.stand_height_m;
+  BrainConfig config = default_brain_config(d, {.preset = "", .seed = setup.seed, .cpg = setup.cpg});
   for (std::string_view mechanism : setup.without) disable_mechanism(config, mechanism);
   Brain brain(config);
   TrainingConfig training;
@@ -179,10 +175,7 @@ TEST(Training, AfterAFallTheRobotIsResetAndWalksOnWithoutFallingAgain) {
     MujocoBody body(
         World::load(models_directory() / d.file, models_directory() / scene_file(SceneKind::kFlat)),
         d);
-    BrainConfig config;
-    config.seed = seed;
-    config.body_mass_kg = d.mass_kg;
-    config.standing_height_m = d.stand_height_m;
+    const BrainConfig config = default_brain_config(d, {.preset = "", .seed = seed, .cpg = CpgKind::kSine});
     Brain brain(config);
     TrainingConfig training;
     training.steps = 6000;  // the gait has matured and the gate handed over

@@ -1,19 +1,24 @@
-// Telemetry files: FrameBatch records, each framed as [u32 big-endian length][FrameBatch],
-// the same framing as the wire. Written in batches of up to 100 frames.
+// Telemetry files: FrameBatch records, each framed as [u32 big-endian length][FrameBatch]
+// by proto/framing.h, the wire's framing. Written in batches of up to 100 frames; a record
+// cut off anywhere, in its header or its message, is an error when read.
 #pragma once
 
 #include <cstdio>
 #include <filesystem>
-#include <stdexcept>
+#include <string>
 #include <vector>
 
+#include "proto/error.h"
 #include "proto/frame.pb.h"
 
 namespace flocke {
 
-class FrameFileError : public std::runtime_error {
+// A telemetry file that cannot be written or read (kIo, kNotFound), or whose records are
+// cut off or do not parse (kCorrupt).
+class FrameFileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit FrameFileError(const std::string& message, ErrorKind kind = ErrorKind::kIo)
+      : Error(kind, message) {}
 };
 
 class FrameFileWriter {

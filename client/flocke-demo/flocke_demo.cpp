@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "client/brain_file.h"
+#include "client/lib/brain_file.h"
 #include "core/brain.h"
 #include "core/brain_state.h"
 #include "core/synthetic_body.h"
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   try {
     config.cpg = flocke::cpg_kind_from_name(cpg);
     flocke::preset_by_name(preset);
-  } catch (const std::invalid_argument& e) {
+  } catch (const flocke::Error& e) {
     fmt::print(stderr, "flocke-demo: {}\n", e.what());
     return 2;
   }

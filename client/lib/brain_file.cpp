@@ -1,15 +1,16 @@
 // Brain file reading and atomic, durable writing.
-#include "client/brain_file.h"
+#include "client/lib/brain_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <sstream>
-
 #include <string>
+
 #include "core/brain_state.h"
 
 namespace flocke {
@@ -29,43 +30,60 @@ void write_all(int fd, const std::string& bytes, const std::filesystem::path& pa
   }
 }
 
-// fsync of the folder makes the rename itself survive a power cut.
-void sync_directory(const std::filesystem::path& directory) {
-  const int fd = ::open(directory.empty() ? "." : directory.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return;  // not fatal: the file itself is synced
-  ::fsync(fd);
-  ::close(fd);
-}
-
 }  // namespace
 
 proto::BrainState read_brain_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw BrainFileError(path.string() + ": cannot open brain file");
+  if (!in) {
+    const bool missing = !std::filesystem::exists(path);
+    throw BrainFileError(
+        path.string() + (missing ? ": no such brain file" : ": cannot open brain file"),
+        missing ? ErrorKind::kNotFound : ErrorKind::kIo);
+  }
   std::ostringstream bytes;
   bytes << in.rdbuf();
   proto::BrainState state;
   if (!state.ParseFromString(bytes.str()) || state.format_version() == 0) {
-    throw BrainFileError(path.string() + ": not a brain file (no valid BrainState)");
+    throw BrainFileError(path.string() + ": not a brain file (no valid BrainState)",
+                         ErrorKind::kCorrupt);
   }
   return state;
 }
 
-// Temporary file in the same folder (named by pid, so two writers do not share it),
-// written and fsynced, then renamed over the target: a reader or a crash sees the old
-// brain or the new one, never half of one.
+void sync_folder(const std::filesystem::path& folder) {
+  const std::filesystem::path name = folder.empty() ? "." : folder;
+  const int fd = ::open(name.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0)
+    throw BrainFileError(name.string() +
+                         ": cannot open the folder to sync it: " + system_error_text());
+  const bool failed = ::fsync(fd) != 0;
+  const std::string reason = failed ? system_error_text() : "";
+  ::close(fd);
+  if (failed) throw BrainFileError(name.string() + ": cannot sync the folder: " + reason);
+}
+
+// A temporary file of its own in the same folder (mkstemp: two writers, threads or
+// processes, never share one), written and fsynced, then renamed over the target and the
+// folder fsynced: a reader or a crash sees the old brain or the new one, never half.
 void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state) {
+  try {
+    check_brain_state(state);
+  } catch (const BrainStateError& e) {
+    throw BrainFileError(path.string() + ": not written: " + e.what(), ErrorKind::kInvalidArgument);
+  }
   std::string bytes;
   if (!state.SerializeToString(&bytes))
     throw BrainFileError(path.string() + ": cannot serialise brain state");
-  const std::filesystem::path temporary = path.string() + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  std::string temporary = path.string() + ".tmp.XXXXXX";
+  const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
   if (fd < 0)
-    throw BrainFileError(temporary.string() + ": cannot create brain file: " + system_error_text());
+    throw BrainFileError(temporary + ": cannot create brain file: " + system_error_text());
   try {
+    if (::fchmod(fd, 0644) != 0)
+      throw BrainFileError(temporary + ": cannot set permissions: " + system_error_text());
     write_all(fd, bytes, temporary);
     if (::fsync(fd) != 0)
-      throw BrainFileError(temporary.string() + ": cannot sync brain file: " + system_error_text());
+      throw BrainFileError(temporary + ": cannot sync brain file: " + system_error_text());
   } catch (...) {
     ::close(fd);
     ::unlink(temporary.c_str());
@@ -77,7 +95,7 @@ void write_brain_file(const std::filesystem::path& path, const proto::BrainState
     ::unlink(temporary.c_str());
     throw BrainFileError(path.string() + ": cannot replace brain file: " + reason);
   }
-  sync_directory(path.parent_path());
+  sync_folder(path.parent_path());
 }
 
 Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& config) {
@@ -85,7 +103,7 @@ Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& conf
   try {
     return restore_brain(state, config);
   } catch (const BrainStateError& e) {
-    throw BrainFileError(path.string() + ": " + e.what());
+    throw BrainFileError(path.string() + ": " + e.what(), e.kind());
   }
 }
 

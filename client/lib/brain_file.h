@@ -4,23 +4,32 @@
 #pragma once
 
 #include <filesystem>
-#include <stdexcept>
+#include <string>
 
 #include "core/brain.h"
 #include "proto/brain_state.pb.h"
+#include "proto/error.h"
 
 namespace flocke {
 
 // A brain file that cannot be read or written; the message names the file and the problem.
-class BrainFileError : public std::runtime_error {
+// Kinds: kNotFound (no such file), kCorrupt (not a brain), kInvalidArgument (a brain this
+// configuration or build refuses), kIo (the file system failed).
+class BrainFileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit BrainFileError(const std::string& message, ErrorKind kind = ErrorKind::kIo)
+      : Error(kind, message) {}
 };
 
 proto::BrainState read_brain_file(const std::filesystem::path& path);
+// Refuses (kInvalidArgument, naming the tensor) a state that restore would refuse, and
+// leaves the file that was there; two writers of one path never collide.
 void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state);
 // Reads a brain file and restores it into `config`; a file of another topology, or with
 // state a brain refuses, is a BrainFileError naming the file.
 Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& config);
+// fsync of a folder, so a rename in it survives a power cut; BrainFileError(kIo) if the
+// folder cannot be opened or synced.
+void sync_folder(const std::filesystem::path& folder);
 
 }  // namespace flocke

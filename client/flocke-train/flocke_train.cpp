@@ -14,12 +14,13 @@
 #include <optional>
 #include <vector>
 
-#include "client/brain_file.h"
-#include "client/frame_file.h"
+#include "client/lib/brain_file.h"
+#include "client/lib/frame_file.h"
 #include "core/ablation.h"
 #include "core/brain.h"
 #include "core/brain_state.h"
 #include "core/telemetry_frame.h"
+#include "models/brain_defaults.h"
 #include "models/mujoco_body.h"
 #include "models/training.h"
 
@@ -201,14 +202,8 @@ int main(int argc, char** argv) {
     flocke::MujocoBody body(
         flocke::World::load(models / description.file, models / flocke::scene_file(scene_kind)),
         description);
-    flocke::BrainConfig brain_config;
-    if (preset.empty()) preset = body_name == "go2" ? "go2" : "freenove-560";
-    flocke::preset_by_name(preset);  // a clear error for an unknown name
-    brain_config.preset = preset;
-    brain_config.seed = seed;
-    brain_config.cpg = flocke::cpg_kind_from_name(cpg);
-    brain_config.body_mass_kg = description.mass_kg;
-    brain_config.standing_height_m = description.stand_height_m;
+    flocke::BrainConfig brain_config = flocke::default_brain_config(
+        description, {.preset = preset, .seed = seed, .cpg = flocke::cpg_kind_from_name(cpg)});
     for (const auto& mechanism : without) flocke::disable_mechanism(brain_config, mechanism);
     std::optional<flocke::Brain> loaded;
     if (!brain_path.empty()) {

@@ -1,0 +1,20 @@
+// Names of the error kinds, as people and logs read them.
+#include "proto/error.h"
+
+namespace flocke {
+
+std::string_view error_kind_name(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::kInvalidArgument: return "invalid argument";
+    case ErrorKind::kNotFound: return "not found";
+    case ErrorKind::kConflict: return "conflict";
+    case ErrorKind::kCorrupt: return "corrupt";
+    case ErrorKind::kTooLarge: return "too large";
+    case ErrorKind::kSchema: return "schema";
+    case ErrorKind::kIo: return "io";
+    case ErrorKind::kUnavailable: return "unavailable";
+  }
+  return "?";
+}
+
+}  // namespace flocke

@@ -1,0 +1,36 @@
+// The project's one error vocabulary: every error of ours (a bad brain state, file, model,
+// drift profile, store operation, or name) is a flocke::Error carrying one ErrorKind and a
+// message a person can act on, so the server maps any failure to a wire code with one
+// switch (DESIGN.md "Conventions"). It lives in proto/ because every layer links proto.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace flocke {
+
+enum class ErrorKind {
+  kInvalidArgument,  // bad input: a name, a value out of range, a state that cannot be a brain
+  kNotFound,         // no such brain, version, ref, session, job, file or tensor
+  kConflict,         // a compare-and-swap lost, or content that clashes with what is stored
+  kCorrupt,          // stored or received bytes that do not verify or do not parse
+  kTooLarge,         // over a size limit (a state, a frame, a name)
+  kSchema,           // written by a newer flocke (store schema, brain format)
+  kIo,               // the file system or SQLite could not read or write
+  kUnavailable,      // busy for now (a locked store): the same call may succeed later
+};
+
+// "invalid argument", "not found", ...
+std::string_view error_kind_name(ErrorKind kind);
+
+class Error : public std::runtime_error {
+ public:
+  Error(ErrorKind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+  ErrorKind kind() const { return kind_; }
+
+ private:
+  ErrorKind kind_;
+};
+
+}  // namespace flocke
