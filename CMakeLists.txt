@@ -26,6 +26,24 @@ find_package(fmt REQUIRED)
 
 enable_testing()
 
+# Each library exports its public headers only, as LevelDB exports include/ and nothing
+# else: code includes "core/brain.h" or "storage/brain_registry.h" through build/include,
+# a folder of links made here. core/, models/ and client/ are linked whole; proto/ and
+# storage/ header by header, so storage/internal/ stays private to storage/ (its own
+# sources and the tests of internals add the source root themselves).
+set(FLOCKE_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${FLOCKE_INCLUDE_DIR})
+function(flocke_link_folder folder)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${FLOCKE_INCLUDE_DIR}/${folder} SYMBOLIC)
+endfunction()
+function(flocke_link_headers folder)
+  file(MAKE_DIRECTORY ${FLOCKE_INCLUDE_DIR}/${folder})
+  foreach(header IN LISTS ARGN)
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder}/${header}
+         ${FLOCKE_INCLUDE_DIR}/${folder}/${header} SYMBOLIC)
+  endforeach()
+endfunction()
+
 add_subdirectory(proto)
 add_subdirectory(core)
 add_subdirectory(storage)

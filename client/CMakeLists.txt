@@ -2,7 +2,8 @@
 # auth, brain sync, the telemetry spool); each program has its own folder. Programs land
 # in build/bin/.
 add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp)
-target_include_directories(flocke_client PUBLIC ${PROJECT_SOURCE_DIR})
+flocke_link_folder(client)
+target_include_directories(flocke_client PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core)
 
 # flocke-demo: a brain on the synthetic body (no simulator).

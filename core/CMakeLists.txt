@@ -6,7 +6,8 @@ add_library(flocke_core STATIC
   posture_reflexes.cpp random.cpp reward.cpp reward_modulated_stdp.cpp run_and_tumble.cpp
   sensor_encoder.cpp spiking_network.cpp spinal_cpg.cpp steering.cpp synthetic_body.cpp
   task_error.cpp telemetry_frame.cpp topology.cpp)
-target_include_directories(flocke_core PUBLIC ${PROJECT_SOURCE_DIR})
+flocke_link_folder(core)
+target_include_directories(flocke_core PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_link_libraries(flocke_core PUBLIC Eigen3::Eigen flocke_proto)
 target_compile_definitions(flocke_core PUBLIC EIGEN_NO_DEBUG)
 # -fno-trapping-math lets GCC if-convert float comparisons in the neuron and synapse

@@ -6,9 +6,9 @@
 #include <array>
 
 #include "storage/brain_registry.h"
-#include "storage/chunk_store.h"
-#include "storage/database.h"
-#include "storage/lookups.h"
+#include "storage/internal/chunk_store.h"
+#include "storage/internal/database.h"
+#include "storage/internal/lookups.h"
 
 namespace flocke::storage {
 namespace {
@@ -45,6 +45,7 @@ Role role_from_name(std::string_view name) {
 }
 
 std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) {
+  const auto use = db_.use();
   require_name("robot or user", name);
   WriteTransaction tx(db_);
   auto exists = db_.prepare("SELECT 1 FROM principals WHERE name = ?");
@@ -57,12 +58,13 @@ std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) 
   q.bind(1, name)
       .bind(2, kind == PrincipalKind::kRobot ? "robot" : "user")
       .bind(3, role_name(role));
-  q.bind_blob(4, token_hash(token)).bind(5, now_unix_ms()).run();
+  q.bind_blob(4, token_hash(token)).bind(5, now_()).run();
   tx.commit();
   return token;
 }
 
 std::string Accounts::rotate_token(std::string_view name) {
+  const auto use = db_.use();
   require_name("robot or user", name);
   WriteTransaction tx(db_);
   const std::string token = new_token();
@@ -76,6 +78,7 @@ std::string Accounts::rotate_token(std::string_view name) {
 }
 
 void Accounts::remove(std::string_view name) {
+  const auto use = db_.use();
   require_name("robot or user", name);
   WriteTransaction tx(db_);
   auto q = db_.prepare("DELETE FROM principals WHERE name = ?");
@@ -87,6 +90,7 @@ void Accounts::remove(std::string_view name) {
 }
 
 std::optional<Principal> Accounts::authenticate(std::string_view token) {
+  const auto use = db_.use();
   if (token.empty()) return std::nullopt;
   auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals WHERE token_hash = ?");
   q.bind_blob(1, token_hash(token));
@@ -97,6 +101,7 @@ std::optional<Principal> Accounts::authenticate(std::string_view token) {
 }
 
 std::vector<Principal> Accounts::list() {
+  const auto use = db_.use();
   auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals ORDER BY name");
   std::vector<Principal> out;
   while (q.step()) {

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "storage/registry_options.h"
 #include "storage/storage_error.h"
 
 namespace flocke::storage {
@@ -28,7 +29,8 @@ struct Principal {
 
 class Accounts {
  public:
-  explicit Accounts(Database& db) : db_(db) {}
+  // Made by BrainRegistry, on its connection and clock (accounts()).
+  Accounts(Database& db, Clock clock) : db_(db), now_(std::move(clock)) {}
 
   // Adds a robot or user and returns its token (64 hex digits, from OpenSSL's RAND_bytes).
   std::string add(std::string_view name, PrincipalKind kind, Role role);
@@ -41,6 +43,7 @@ class Accounts {
 
  private:
   Database& db_;
+  Clock now_;
 };
 
 }  // namespace flocke::storage

@@ -1,21 +1,20 @@
-// The brain registry over SQLite: brains, versions, refs, the ref log.
+// The brain registry over SQLite: brains, versions, refs and the ref log.
 #include "storage/brain_registry.h"
 
-#include <bit>
+#include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <unordered_map>
+#include <unordered_set>
 
-#include "storage/chunk_store.h"
-#include "storage/database.h"
-#include "storage/lookups.h"
-#include "storage/manifest.h"
-#include "storage/schema.h"
+#include "storage/internal/lookups.h"
+#include "storage/internal/manifest.h"
+#include "storage/internal/registry_impl.h"
+#include "storage/internal/schema.h"
+#include "storage/internal/version_id.h"
 
 namespace flocke::storage {
 namespace {
-
-std::string in_quotes(std::string_view s) { return "'" + std::string(s) + "'"; }
 
 bool is_hex(std::string_view s) {
   for (char c : s) {
@@ -38,27 +37,10 @@ AuthorKind author_kind_from(std::string_view name) {
   throw StorageError(StorageErrorKind::kCorrupt, "unknown author kind " + in_quotes(name));
 }
 
-// Cuts bytes into kChunkBytes pieces and stores each, delta'd against the same piece of
-// the base list where there is one.
-// An empty tensor is one empty piece.
-std::vector<ChunkHash> put_chunked(ChunkStore& chunks, std::span<const std::uint8_t> bytes,
-                                   const std::vector<ChunkHash>* base) {
-  const std::size_t pieces =
-      std::max<std::size_t>(1, (bytes.size() + kChunkBytes - 1) / kChunkBytes);
-  std::vector<ChunkHash> hashes;
-  hashes.reserve(pieces);
-  for (std::size_t i = 0; i < pieces; ++i) {
-    const std::size_t at = i * kChunkBytes;
-    const auto piece = bytes.subspan(at, std::min(kChunkBytes, bytes.size() - at));
-    const ChunkHash* b = base && i < base->size() ? &(*base)[i] : nullptr;
-    hashes.push_back(chunks.put(piece, b));
-  }
-  return hashes;
-}
-
 std::vector<ChunkHash> hashes_from_blob(std::span<const std::uint8_t> blob) {
-  if (blob.size() % sizeof(ChunkHash) != 0)
+  if (blob.size() % sizeof(ChunkHash) != 0) {
     throw StorageError(StorageErrorKind::kCorrupt, "manifest hash list is misshapen");
+  }
   std::vector<ChunkHash> hashes(blob.size() / sizeof(ChunkHash));
   for (std::size_t i = 0; i < hashes.size(); ++i) {
     std::copy_n(blob.begin() + static_cast<std::ptrdiff_t>(i * sizeof(ChunkHash)),
@@ -67,7 +49,38 @@ std::vector<ChunkHash> hashes_from_blob(std::span<const std::uint8_t> blob) {
   return hashes;
 }
 
+std::vector<std::uint8_t> blob_from_hashes(const std::vector<ChunkHash>& hashes) {
+  std::vector<std::uint8_t> blob;
+  blob.reserve(hashes.size() * sizeof(ChunkHash));
+  for (const ChunkHash& h : hashes) blob.insert(blob.end(), h.begin(), h.end());
+  return blob;
+}
+
+StorageError invalid(const std::string& message) {
+  return StorageError(StorageErrorKind::kInvalidArgument, message);
+}
+
+// A tensor name appears in messages and logs: printable ASCII without spaces.
+bool is_printable_name(std::string_view name) {
+  for (char c : name) {
+    if (c <= ' ' || c > '~') return false;
+  }
+  return true;
+}
+
+void require_version_id(std::string_view id) {
+  if (id.size() != kVersionIdLength || !is_hex(id)) {
+    throw invalid(in_quotes(id.substr(0, 80)) + " is not a version id (64 hex digits)");
+  }
+}
+
 }  // namespace
+
+std::int64_t system_clock_unix_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
 
 std::string_view author_kind_name(AuthorKind kind) {
   switch (kind) {
@@ -89,235 +102,273 @@ bool is_valid_name(std::string_view name) {
   return true;
 }
 
-struct BrainRegistry::Impl {
-  Impl(const std::filesystem::path& path, RegistryLimits limits)
-      : db(path, true), chunks(db), limits(limits), sessions(db), jobs(db), accounts(db) {
-    migrate(db);
-  }
+namespace {
+RegistryOptions with_clock(RegistryOptions options) {
+  if (!options.clock) options.clock = system_clock_unix_ms;
+  return options;
+}
+}  // namespace
 
-  Database db;
-  ChunkStore chunks;
-  RegistryLimits limits;
-  SessionLog sessions;
-  JobQueue jobs;
-  Accounts accounts;
+BrainRegistry::Impl::Impl(const std::filesystem::path& path, RegistryOptions opts)
+    : options(with_clock(std::move(opts))),
+      db(path, true, options.sqlite_vfs),
+      chunks(db),
+      sessions(db, options.clock, options.limits),
+      jobs(db, options.clock, options.limits),
+      accounts(db, options.clock) {
+  const auto use = db.use();
+  migrate(db);
+}
 
-  std::int64_t brain_id(std::string_view name) {
-    require_name("brain", name);
-    return brain_id_by_name(db, name);
-  }
+std::int64_t BrainRegistry::Impl::brain_id(std::string_view name) {
+  require_name("brain", name);
+  return brain_id_by_name(db, name);
+}
 
-  BrainInfo brain_info(Statement& q) {
-    return BrainInfo{q.column_text(0), q.column_text(1), q.column_text(2), q.column_text(3),
-                     q.column_int(4)};
-  }
+std::optional<std::string> BrainRegistry::Impl::ref_target(std::int64_t brain,
+                                                           std::string_view ref) {
+  auto q = db.cached("SELECT version_id FROM refs WHERE brain_id = ? AND name = ?");
+  q->bind(1, brain).bind(2, ref);
+  if (!q->step()) return std::nullopt;
+  return q->column_text(0);
+}
 
-  // The manifest of a version (verified against the id), and its chunk list.
-  struct StoredManifest {
-    Manifest manifest;
-    std::vector<ChunkHash> chunk_list;
-  };
-  StoredManifest load_manifest(std::string_view id) {
-    auto q = db.cached(
-        "SELECT v.manifest, b.name FROM versions v JOIN brains b ON b.id = v.brain_id WHERE v.id = "
-        "?");
+std::string BrainRegistry::Impl::first_parent(std::string_view id) {
+  auto q = db.cached("SELECT parent_id FROM version_parents WHERE version_id = ? AND position = 0");
+  q->bind(1, id);
+  return q->step() ? q->column_text(0) : std::string();
+}
+
+VersionInfo BrainRegistry::Impl::version_info(std::string_view id) {
+  auto q = db.prepare(
+      "SELECT v.id, b.name, v.author_kind, v.author_name, v.session_id, v.message, v.total_steps, "
+      "v.session_count, v.created_ms, coalesce(v.content_hash, '') FROM versions v JOIN brains b "
+      "ON b.id = v.brain_id WHERE v.id = ?");
+  q.bind(1, id);
+  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
+  VersionInfo v;
+  v.id = q.column_text(0);
+  v.brain = q.column_text(1);
+  v.author = Author{author_kind_from(q.column_text(2)), q.column_text(3)};
+  if (!q.column_is_null(4)) v.session = q.column_int(4);
+  v.message = q.column_text(5);
+  v.total_steps = static_cast<std::uint64_t>(q.column_int(6));
+  v.session_count = static_cast<std::uint64_t>(q.column_int(7));
+  v.created_unix_ms = q.column_int(8);
+  v.content_hash = q.column_text(9);
+  auto p =
+      db.prepare("SELECT parent_id FROM version_parents WHERE version_id = ? ORDER BY position");
+  p.bind(1, id);
+  while (p.step()) v.parents.push_back(p.column_text(0));
+  return v;
+}
+
+VersionContent BrainRegistry::Impl::load_content(std::string_view id) {
+  std::vector<ChunkHash> pieces;
+  IdScheme scheme;
+  {
+    auto q = db.cached("SELECT manifest, id_scheme FROM versions WHERE id = ?");
     q->bind(1, id);
     if (!q->step())
       throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
-    StoredManifest stored;
-    const std::string brain = q->column_text(1);
-    std::vector<std::uint8_t> bytes;
-    try {
-      stored.chunk_list = hashes_from_blob(q->column_blob_view(0));
-      for (const ChunkHash& h : stored.chunk_list) chunks.get(h, bytes);
-      if (version_id(brain, bytes) != id)
-        throw StorageError(StorageErrorKind::kCorrupt, "manifest does not match the id");
-      stored.manifest = decode_manifest(bytes);
-    } catch (const StorageError& e) {
-      if (e.kind() != StorageErrorKind::kCorrupt && e.kind() != StorageErrorKind::kNotFound) throw;
-      throw StorageError(StorageErrorKind::kCorrupt, "version " + std::string(id) + " of brain " +
-                                                         in_quotes(brain) + ": " + e.what());
+    pieces = hashes_from_blob(q->column_blob_view(0));
+    scheme = static_cast<IdScheme>(q->column_int(1));
+  }
+  const VersionInfo info = version_info(id);
+  try {
+    VersionContent content = load_manifest_pieces(chunks, std::move(pieces));
+    const std::string expected =
+        scheme == IdScheme::kBrainAndManifest
+            ? brain_and_manifest_version_id(info.brain, content.manifest_bytes)
+            : commit_version_id({info.brain, content.content_hash, info.parents, info.author,
+                                 info.session, info.message});
+    if (expected != id ||
+        (scheme == IdScheme::kCommitObject && info.content_hash != content.content_hash)) {
+      throw StorageError(StorageErrorKind::kCorrupt,
+                         "its content or history does not match its id");
     }
-    return stored;
+    return content;
+  } catch (const StorageError& e) {
+    if (e.kind() != StorageErrorKind::kCorrupt && e.kind() != StorageErrorKind::kNotFound) throw;
+    throw StorageError(StorageErrorKind::kCorrupt, "version " + std::string(id) + " of brain " +
+                                                       in_quotes(info.brain) + ": " + e.what());
   }
+}
 
-  static std::string version_id(std::string_view brain, std::span<const std::uint8_t> manifest) {
-    std::vector<std::uint8_t> content(brain.begin(), brain.end());
-    content.push_back('\n');
-    content.insert(content.end(), manifest.begin(), manifest.end());
-    return to_hex(sha256(content));
+void BrainRegistry::Impl::move_ref_locked(std::int64_t brain, std::string_view brain_name,
+                                          std::string_view ref, std::string_view expected,
+                                          std::string_view target, std::string_view who,
+                                          std::string_view why) {
+  require_name("ref", ref);
+  require_version_of(db, brain, brain_name, target);
+  if (who.size() > options.limits.max_message_bytes ||
+      why.size() > options.limits.max_message_bytes) {
+    throw StorageError(StorageErrorKind::kTooLarge,
+                       "a ref move's who or why is over " +
+                           std::to_string(options.limits.max_message_bytes) + " bytes");
   }
-
-  std::optional<std::string> ref_target(std::int64_t brain, std::string_view ref) {
-    auto q = db.prepare("SELECT version_id FROM refs WHERE brain_id = ? AND name = ?");
-    q.bind(1, brain).bind(2, ref);
-    if (!q.step()) return std::nullopt;
-    return q.column_text(0);
+  const auto current = ref_target(brain, ref);
+  if (current.value_or("") != expected) {
+    throw StorageError(StorageErrorKind::kConflict,
+                       "ref " + in_quotes(ref) + " of brain " + in_quotes(brain_name) + " is at " +
+                           (current ? *current : std::string("nothing")) + ", not at " +
+                           (expected.empty() ? std::string("nothing") : std::string(expected)) +
+                           " as the writer expected");
   }
-
-  std::string first_parent(std::string_view id) {
-    auto q =
-        db.prepare("SELECT parent_id FROM version_parents WHERE version_id = ? AND position = 0");
-    q.bind(1, id);
-    return q.step() ? q.column_text(0) : std::string();
+  if (current) {
+    auto u = db.cached("UPDATE refs SET version_id = ? WHERE brain_id = ? AND name = ?");
+    u->bind(1, target).bind(2, brain).bind(3, ref).run();
+  } else {
+    auto i = db.cached("INSERT INTO refs (brain_id, name, version_id) VALUES (?, ?, ?)");
+    i->bind(1, brain).bind(2, ref).bind(3, target).run();
   }
+  auto log = db.cached(
+      "INSERT INTO ref_log (brain_id, ref, old_version, new_version, who, why, at_ms) VALUES (?, "
+      "?, "
+      "?, ?, ?, ?, ?)");
+  log->bind(1, brain).bind(2, ref);
+  if (current) {
+    log->bind(3, *current);
+  } else {
+    log->bind_null(3);
+  }
+  log->bind(4, target).bind(5, who).bind(6, why).bind(7, now()).run();
+}
 
-  // Inside a write transaction.
-  void move_ref_locked(std::int64_t brain, std::string_view brain_name, std::string_view ref,
-                       std::string_view expected, std::string_view target, std::string_view who,
-                       std::string_view why) {
-    require_name("ref", ref);
-    require_version_of(db, brain, brain_name, target);
-    const auto current = ref_target(brain, ref);
-    if (current.value_or("") != expected) {
-      throw StorageError(StorageErrorKind::kConflict,
-                         "ref " + in_quotes(ref) + " of brain " + in_quotes(brain_name) +
-                             " is at " + (current ? *current : std::string("nothing")) +
-                             ", not at " +
-                             (expected.empty() ? std::string("nothing") : std::string(expected)) +
-                             " as the writer expected");
+void BrainRegistry::Impl::check_state(const proto::BrainState& state) {
+  if (state.ByteSizeLong() > options.limits.max_state_bytes) {
+    throw StorageError(StorageErrorKind::kTooLarge,
+                       "state of " + std::to_string(state.ByteSizeLong()) +
+                           " bytes is over the registry's limit of " +
+                           std::to_string(options.limits.max_state_bytes));
+  }
+  if (state.tensors_size() == 0) throw invalid("state has no tensors");
+  std::unordered_set<std::string_view> names;
+  for (int i = 0; i < state.tensors_size(); ++i) {
+    const proto::Tensor& t = state.tensors(i);
+    const std::string_view name = t.name();
+    if (name.empty()) throw invalid("tensor " + std::to_string(i) + " has no name");
+    if (name.size() > options.limits.max_tensor_name_bytes) {
+      throw StorageError(StorageErrorKind::kTooLarge,
+                         "tensor " + std::to_string(i) + " has a name of " +
+                             std::to_string(name.size()) + " bytes ('" +
+                             std::string(name.substr(0, 40)) + "...'), over the limit of " +
+                             std::to_string(options.limits.max_tensor_name_bytes));
     }
-    if (current) {
-      auto u = db.prepare("UPDATE refs SET version_id = ? WHERE brain_id = ? AND name = ?");
-      u.bind(1, target).bind(2, brain).bind(3, ref).run();
-    } else {
-      auto i = db.prepare("INSERT INTO refs (brain_id, name, version_id) VALUES (?, ?, ?)");
-      i.bind(1, brain).bind(2, ref).bind(3, target).run();
+    if (!is_printable_name(name)) {
+      throw invalid("tensor " + std::to_string(i) +
+                    " has a name with spaces or control characters");
     }
-    auto log = db.prepare(
-        "INSERT INTO ref_log (brain_id, ref, old_version, new_version, who, why, at_ms) VALUES (?, "
-        "?, ?, ?, ?, ?, ?)");
-    log.bind(1, brain).bind(2, ref);
-    if (current) {
-      log.bind(3, *current);
-    } else {
-      log.bind_null(3);
-    }
-    log.bind(4, target).bind(5, who).bind(6, why).bind(7, now_unix_ms()).run();
-  }
-
-  // Inside a write transaction. Returns the id and whether the content was new.
-  std::pair<VersionInfo, bool> commit_locked(std::string_view brain_name,
-                                             const proto::BrainState& state,
-                                             const std::vector<std::string>& parents,
-                                             const Author& author, std::string_view message,
-                                             std::optional<std::int64_t> session) {
-    const std::int64_t brain = brain_id(brain_name);
-    {
-      auto q = db.prepare("SELECT topology_fingerprint FROM brains WHERE id = ?");
-      q.bind(1, brain);
-      q.step();
-      const std::string expected = q.column_text(0);
-      if (fingerprint_text(state.topology_fingerprint()) != expected) {
-        throw StorageError(StorageErrorKind::kInvalidArgument,
-                           "brain " + in_quotes(brain_name) + " has topology " + expected +
-                               ", the state has " + fingerprint_text(state.topology_fingerprint()));
+    if (!names.insert(name).second) throw invalid("tensor " + in_quotes(name) + " appears twice");
+    tensor_type(t);  // one value type
+    for (int k = 0; k < t.floats_size(); ++k) {
+      if (!std::isfinite(t.floats(k))) {
+        throw invalid("tensor " + in_quotes(name) + " holds a non-finite value at index " +
+                      std::to_string(k) + " (a brain's values are finite)");
       }
     }
-    if (state.ByteSizeLong() > limits.max_state_bytes) {
-      throw StorageError(StorageErrorKind::kTooLarge,
-                         "state of " + std::to_string(state.ByteSizeLong()) +
-                             " bytes is over the registry's limit of " +
-                             std::to_string(limits.max_state_bytes));
-    }
-    if (state.tensors_size() == 0)
-      throw StorageError(StorageErrorKind::kInvalidArgument, "state has no tensors");
-    for (const std::string& p : parents) require_version_of(db, brain, brain_name, p);
+  }
+  if (!options.check_state) return;
+  try {
+    options.check_state(state);
+  } catch (const StorageError&) {
+    throw;
+  } catch (const Error& e) {
+    throw StorageError(e.kind(), std::string("state refused: ") + e.what());
+  } catch (const std::exception& e) {
+    throw invalid(std::string("state refused: ") + e.what());
+  }
+}
 
-    // The first parent's pieces are the delta bases.
-    std::unordered_map<std::string, const TensorEntry*> base_tensors;
-    StoredManifest parent;
-    if (!parents.empty()) {
-      parent = load_manifest(parents.front());
-      for (const TensorEntry& t : parent.manifest.tensors) base_tensors[t.name] = &t;
+std::pair<VersionInfo, bool> BrainRegistry::Impl::commit_locked(
+    std::string_view brain_name, const proto::BrainState& state,
+    const std::vector<std::string>& parents, const Author& author, std::string_view message,
+    std::optional<std::int64_t> session) {
+  const std::int64_t brain = brain_id(brain_name);
+  {
+    auto q = db.cached("SELECT topology_fingerprint FROM brains WHERE id = ?");
+    q->bind(1, brain);
+    q->step();
+    if (q->column_text(0) != fingerprint_text(state.topology_fingerprint())) {
+      throw invalid("state of topology " + state.topology_preset() + " (fingerprint " +
+                    fingerprint_text(state.topology_fingerprint()) + ") does not fit brain " +
+                    in_quotes(brain_name) + " (fingerprint " + q->column_text(0) + ")");
     }
-
-    Manifest manifest;
-    proto::BrainState header = state;
-    header.clear_tensors();
-    if (!header.SerializeToString(&manifest.header))
-      throw StorageError(StorageErrorKind::kInvalidArgument, "state does not serialise");
-    std::vector<std::uint8_t> bytes;
-    for (const proto::Tensor& t : state.tensors()) {
-      TensorEntry entry{t.name(), tensor_type(t), tensor_count(t), {}};
-      tensor_bytes(t, bytes);
-      const auto base = base_tensors.find(t.name());
-      const std::vector<ChunkHash>* base_chunks =
-          base != base_tensors.end() && base->second->type == entry.type ? &base->second->chunks
-                                                                         : nullptr;
-      entry.chunks = put_chunked(chunks, bytes, base_chunks);
-      manifest.tensors.push_back(std::move(entry));
+  }
+  require_name("author", author.name);
+  if (message.size() > options.limits.max_message_bytes) {
+    throw StorageError(StorageErrorKind::kTooLarge,
+                       "a version message of " + std::to_string(message.size()) +
+                           " bytes is over the limit of " +
+                           std::to_string(options.limits.max_message_bytes));
+  }
+  if (session) {
+    auto q = db.cached("SELECT 1 FROM sessions WHERE id = ? AND brain_id = ?");
+    q->bind(1, *session).bind(2, brain);
+    if (!q->step()) {
+      throw StorageError(
+          StorageErrorKind::kNotFound,
+          "brain " + in_quotes(brain_name) + " has no session " + std::to_string(*session));
     }
-    const auto manifest_bytes = encode_manifest(manifest);
-    const std::string id = version_id(brain_name, manifest_bytes);
-
-    VersionInfo info{id,
-                     std::string(brain_name),
-                     parents,
-                     author,
-                     session,
-                     std::string(message),
-                     state.counters().total_steps(),
-                     state.counters().session_count(),
-                     now_unix_ms()};
-    {
-      auto q = db.prepare("SELECT 1 FROM versions WHERE id = ?");
-      q.bind(1, id);
-      if (q.step()) return {version_info(id), false};
-    }
-    const auto manifest_chunks =
-        put_chunked(chunks, manifest_bytes, parents.empty() ? nullptr : &parent.chunk_list);
-    std::vector<std::uint8_t> list;
-    for (const ChunkHash& h : manifest_chunks) list.insert(list.end(), h.begin(), h.end());
-    auto insert = db.prepare(
-        "INSERT INTO versions (id, brain_id, manifest, manifest_size, author_kind, author_name, "
-        "session_id, message, "
-        "total_steps, session_count, created_ms) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    insert.bind(1, id).bind(2, brain).bind_blob(3, list).bind(
-        4, static_cast<std::int64_t>(manifest_bytes.size()));
-    insert.bind(5, author_kind_name(author.kind)).bind(6, author.name);
-    if (session) {
-      insert.bind(7, *session);
-    } else {
-      insert.bind_null(7);
-    }
-    insert.bind(8, message).bind(9, static_cast<std::int64_t>(info.total_steps));
-    insert.bind(10, static_cast<std::int64_t>(info.session_count)).bind(11, info.created_unix_ms);
-    insert.run();
-    for (std::size_t i = 0; i < parents.size(); ++i) {
-      auto p = db.prepare(
-          "INSERT INTO version_parents (version_id, position, parent_id) VALUES (?, ?, ?)");
-      p.bind(1, id).bind(2, static_cast<std::int64_t>(i)).bind(3, parents[i]).run();
-    }
-    return {info, true};
+  }
+  check_state(state);
+  for (const std::string& p : parents) {
+    require_version_id(p);
+    require_version_of(db, brain, brain_name, p);
   }
 
-  VersionInfo version_info(std::string_view id) {
-    auto q = db.prepare(
-        "SELECT v.id, b.name, v.author_kind, v.author_name, v.session_id, v.message, "
-        "v.total_steps, v.session_count, "
-        "v.created_ms FROM versions v JOIN brains b ON b.id = v.brain_id WHERE v.id = ?");
-    q.bind(1, id);
-    if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
-    VersionInfo v;
-    v.id = q.column_text(0);
-    v.brain = q.column_text(1);
-    v.author = Author{author_kind_from(q.column_text(2)), q.column_text(3)};
-    if (!q.column_is_null(4)) v.session = q.column_int(4);
-    v.message = q.column_text(5);
-    v.total_steps = static_cast<std::uint64_t>(q.column_int(6));
-    v.session_count = static_cast<std::uint64_t>(q.column_int(7));
-    v.created_unix_ms = q.column_int(8);
+  // The first parent's pieces are the delta bases.
+  std::optional<VersionContent> parent;
+  if (!parents.empty()) parent = load_content(parents.front());
+  const VersionContent content =
+      store_content(chunks, state, parent ? &*parent : nullptr, stream_buffer);
+  if (parent && parent->content_hash == content.content_hash) {
+    return {version_info(parents.front()), false};
+  }
+  const std::string id =
+      commit_version_id({brain_name, content.content_hash, parents, author, session, message});
+  {
+    auto q = db.cached("SELECT 1 FROM versions WHERE id = ?");
+    q->bind(1, id);
+    if (q->step()) return {version_info(id), false};  // a retry
+  }
+  VersionInfo info{id,
+                   content.content_hash,
+                   std::string(brain_name),
+                   parents,
+                   author,
+                   session,
+                   std::string(message),
+                   state.counters().total_steps(),
+                   state.counters().session_count(),
+                   now()};
+  auto insert = db.cached(
+      "INSERT INTO versions (id, brain_id, manifest, manifest_size, author_kind, author_name, "
+      "session_id, message, total_steps, session_count, created_ms, content_hash, id_scheme) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  insert->bind(1, id).bind(2, brain).bind_blob(3, blob_from_hashes(content.manifest_chunks));
+  insert->bind(4, static_cast<std::int64_t>(content.manifest_bytes.size()));
+  insert->bind(5, author_kind_name(author.kind)).bind(6, author.name);
+  if (session) {
+    insert->bind(7, *session);
+  } else {
+    insert->bind_null(7);
+  }
+  insert->bind(8, message).bind(9, static_cast<std::int64_t>(info.total_steps));
+  insert->bind(10, static_cast<std::int64_t>(info.session_count)).bind(11, info.created_unix_ms);
+  insert->bind(12, content.content_hash)
+      .bind(13, static_cast<std::int64_t>(IdScheme::kCommitObject));
+  insert->run();
+  for (std::size_t i = 0; i < parents.size(); ++i) {
     auto p =
-        db.prepare("SELECT parent_id FROM version_parents WHERE version_id = ? ORDER BY position");
-    p.bind(1, id);
-    while (p.step()) v.parents.push_back(p.column_text(0));
-    return v;
+        db.cached("INSERT INTO version_parents (version_id, position, parent_id) VALUES (?, ?, ?)");
+    p->bind(1, id).bind(2, static_cast<std::int64_t>(i)).bind(3, parents[i]).run();
   }
-};
+  return {info, true};
+}
 
-BrainRegistry::BrainRegistry(const std::filesystem::path& path, RegistryLimits limits)
-    : impl_(std::make_unique<Impl>(path, limits)) {}
+BrainRegistry::BrainRegistry(const std::filesystem::path& path, RegistryOptions options)
+    : impl_(std::make_unique<Impl>(path, std::move(options))) {}
 BrainRegistry::~BrainRegistry() = default;
 BrainRegistry::BrainRegistry(BrainRegistry&&) noexcept = default;
 BrainRegistry& BrainRegistry::operator=(BrainRegistry&&) noexcept = default;
@@ -327,20 +378,23 @@ int BrainRegistry::schema_version() { return kSchemaVersion; }
 BrainInfo BrainRegistry::create_brain(std::string_view name, std::string_view body,
                                       std::string_view topology_preset,
                                       std::uint64_t topology_fingerprint) {
+  const auto use = impl_->db.use();
   require_name("brain", name);
   require_name("body", body);
   require_name("topology preset", topology_preset);
   WriteTransaction tx(impl_->db);
   auto exists = impl_->db.prepare("SELECT 1 FROM brains WHERE name = ?");
   exists.bind(1, name);
-  if (exists.step())
+  if (exists.step()) {
     throw StorageError(StorageErrorKind::kConflict,
                        "a brain named " + in_quotes(name) + " already exists");
+  }
   BrainInfo info{std::string(name), std::string(body), std::string(topology_preset),
-                 fingerprint_text(topology_fingerprint), now_unix_ms()};
+                 fingerprint_text(topology_fingerprint), impl_->now()};
   auto q = impl_->db.prepare(
       "INSERT INTO brains (name, body, topology_preset, topology_fingerprint, created_ms) VALUES "
-      "(?, ?, ?, ?, ?)");
+      "(?, "
+      "?, ?, ?, ?)");
   q.bind(1, info.name)
       .bind(2, info.body)
       .bind(3, info.topology_preset)
@@ -350,29 +404,37 @@ BrainInfo BrainRegistry::create_brain(std::string_view name, std::string_view bo
   return info;
 }
 
+namespace {
+constexpr const char* kBrainColumns =
+    "SELECT name, body, topology_preset, topology_fingerprint, created_ms FROM brains ";
+BrainInfo read_brain(Statement& q) {
+  return BrainInfo{q.column_text(0), q.column_text(1), q.column_text(2), q.column_text(3),
+                   q.column_int(4)};
+}
+}  // namespace
+
 BrainInfo BrainRegistry::brain(std::string_view name) {
+  const auto use = impl_->db.use();
   require_name("brain", name);
-  auto q = impl_->db.prepare(
-      "SELECT name, body, topology_preset, topology_fingerprint, created_ms FROM brains WHERE name "
-      "= ?");
+  auto q = impl_->db.prepare(std::string(kBrainColumns) + "WHERE name = ?");
   q.bind(1, name);
   if (!q.step())
     throw StorageError(StorageErrorKind::kNotFound, "no brain named " + in_quotes(name));
-  return impl_->brain_info(q);
+  return read_brain(q);
 }
 
 std::vector<BrainInfo> BrainRegistry::brains() {
-  auto q = impl_->db.prepare(
-      "SELECT name, body, topology_preset, topology_fingerprint, created_ms FROM brains ORDER BY "
-      "name");
+  const auto use = impl_->db.use();
+  auto q = impl_->db.prepare(std::string(kBrainColumns) + "ORDER BY name");
   std::vector<BrainInfo> out;
-  while (q.step()) out.push_back(impl_->brain_info(q));
+  while (q.step()) out.push_back(read_brain(q));
   return out;
 }
 
 VersionInfo BrainRegistry::commit(std::string_view brain, const proto::BrainState& state,
                                   const std::vector<std::string>& parents, const Author& author,
                                   std::string_view message, std::optional<std::int64_t> session) {
+  const auto use = impl_->db.use();
   WriteTransaction tx(impl_->db);
   auto [info, created] = impl_->commit_locked(brain, state, parents, author, message, session);
   tx.commit();
@@ -381,6 +443,7 @@ VersionInfo BrainRegistry::commit(std::string_view brain, const proto::BrainStat
 
 PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& state,
                                const PushOptions& options) {
+  const auto use = impl_->db.use();
   if (!options.branch_on_conflict.empty()) require_name("branch", options.branch_on_conflict);
   WriteTransaction tx(impl_->db);
   std::vector<std::string> parents;
@@ -388,14 +451,29 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
   auto [info, created] =
       impl_->commit_locked(brain, state, parents, options.author, options.message, options.session);
   const std::int64_t id = impl_->brain_id(brain);
+  PushResult result{info, "head", created};
+  if (!created && info.id == options.parent) {
+    result.ref.clear();  // the parent's content again: nothing to store, nothing to move
+    tx.commit();
+    return result;
+  }
+  if (!created) {
+    // A retry of a push that landed: the ref it moved then already names it.
+    auto q = impl_->db.prepare(
+        "SELECT ref FROM ref_log WHERE brain_id = ? AND new_version = ? AND ref IN ('head', ?) "
+        "ORDER BY id DESC LIMIT 1");
+    q.bind(1, id).bind(2, info.id).bind(3, options.branch_on_conflict);
+    if (q.step()) {
+      result.ref = q.column_text(0);
+      tx.commit();
+      return result;
+    }
+  }
   const auto head = impl_->ref_target(id, "head");
   const std::string why =
       options.message.empty() ? std::string("push") : "push: " + options.message;
-  PushResult result{info, "head", created};
   if (head.value_or("") == options.parent) {
     impl_->move_ref_locked(id, brain, "head", options.parent, info.id, options.author.name, why);
-  } else if (head && *head == info.id) {
-    // The same content is already the head: an idempotent resend.
   } else if (!options.branch_on_conflict.empty()) {
     const auto branch = impl_->ref_target(id, options.branch_on_conflict);
     impl_->move_ref_locked(id, brain, options.branch_on_conflict, branch.value_or(""), info.id,
@@ -413,39 +491,27 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
 }
 
 proto::BrainState BrainRegistry::checkout(std::string_view version_id) {
-  if (version_id.size() != 64 || !is_hex(version_id)) {
-    throw StorageError(StorageErrorKind::kInvalidArgument,
-                       in_quotes(version_id) + " is not a version id (64 hex digits)");
-  }
+  const auto use = impl_->db.use();
+  require_version_id(version_id);
   ReadTransaction snapshot(impl_->db);
-  const auto stored = impl_->load_manifest(version_id);
-  proto::BrainState state;
-  if (!state.ParseFromString(stored.manifest.header)) {
+  const VersionContent content = impl_->load_content(version_id);
+  try {
+    return load_state(impl_->chunks, content.manifest);
+  } catch (const StorageError& e) {
+    if (e.kind() != StorageErrorKind::kCorrupt) throw;
     throw StorageError(StorageErrorKind::kCorrupt,
-                       "version " + std::string(version_id) + ": header does not parse");
+                       "version " + std::string(version_id) + ": " + e.what());
   }
-  std::vector<std::uint8_t> bytes;
-  for (const TensorEntry& t : stored.manifest.tensors) {
-    bytes.clear();
-    proto::Tensor* tensor = state.add_tensors();
-    tensor->set_name(t.name);
-    try {
-      for (const ChunkHash& h : t.chunks) impl_->chunks.get(h, bytes);
-      fill_tensor(t.type, t.count, bytes, *tensor);
-    } catch (const StorageError& e) {
-      if (e.kind() != StorageErrorKind::kCorrupt && e.kind() != StorageErrorKind::kNotFound) throw;
-      throw StorageError(StorageErrorKind::kCorrupt, "version " + std::string(version_id) +
-                                                         ": tensor " + t.name + ": " + e.what());
-    }
-  }
-  return state;
 }
 
 VersionInfo BrainRegistry::version(std::string_view version_id) {
+  const auto use = impl_->db.use();
+  require_version_id(version_id);
   return impl_->version_info(version_id);
 }
 
 std::vector<VersionInfo> BrainRegistry::versions(std::string_view brain) {
+  const auto use = impl_->db.use();
   const std::int64_t id = impl_->brain_id(brain);
   auto q = impl_->db.prepare(
       "SELECT id FROM versions WHERE brain_id = ? ORDER BY created_ms DESC, rowid DESC");
@@ -458,38 +524,37 @@ std::vector<VersionInfo> BrainRegistry::versions(std::string_view brain) {
 }
 
 std::string BrainRegistry::resolve(std::string_view brain, std::string_view spec) {
+  const auto use = impl_->db.use();
   const std::int64_t id = impl_->brain_id(brain);
   std::string_view base = spec;
-  long back = 0;
+  std::uint64_t back = 0;
   if (const auto tilde = spec.find('~'); tilde != std::string_view::npos) {
     base = spec.substr(0, tilde);
-    const std::string n(spec.substr(tilde + 1));
-    char* end = nullptr;
-    back = std::strtol(n.c_str(), &end, 10);
-    if (n.empty() || *end != '\0' || back < 0) {
-      throw StorageError(StorageErrorKind::kInvalidArgument,
-                         in_quotes(spec) + ": after '~' comes a number of versions back");
+    const std::string_view n = spec.substr(tilde + 1);
+    const auto [end, error] = std::from_chars(n.data(), n.data() + n.size(), back);
+    if (n.empty() || error != std::errc() || end != n.data() + n.size()) {
+      throw invalid(in_quotes(spec.substr(0, 80)) + ": after '~' comes a number of versions back");
     }
   }
   std::string version;
   if (const auto r = is_valid_name(base) ? impl_->ref_target(id, base) : std::nullopt) {
     version = *r;
-  } else if (base.size() >= 8 && base.size() <= 64 && is_hex(base)) {
+  } else if (base.size() >= 8 && base.size() <= kVersionIdLength && is_hex(base)) {
     auto q = impl_->db.prepare(
         "SELECT id FROM versions WHERE brain_id = ? AND substr(id, 1, ?) = ? LIMIT 2");
     q.bind(1, id).bind(2, static_cast<std::int64_t>(base.size())).bind(3, base);
-    if (!q.step())
+    if (!q.step()) {
       throw StorageError(StorageErrorKind::kNotFound,
                          "brain " + in_quotes(brain) + " has no version " + std::string(base));
+    }
     version = q.column_text(0);
-    if (q.step())
-      throw StorageError(StorageErrorKind::kInvalidArgument,
-                         in_quotes(base) + " names more than one version: give more digits");
+    if (q.step()) throw invalid(in_quotes(base) + " names more than one version: give more digits");
   } else {
-    throw StorageError(StorageErrorKind::kNotFound,
-                       "brain " + in_quotes(brain) + " has no ref or version " + in_quotes(base));
+    throw StorageError(
+        StorageErrorKind::kNotFound,
+        "brain " + in_quotes(brain) + " has no ref or version " + in_quotes(base.substr(0, 80)));
   }
-  for (long i = 0; i < back; ++i) {
+  for (std::uint64_t i = 0; i < back; ++i) {
     const std::string parent = impl_->first_parent(version);
     if (parent.empty()) {
       throw StorageError(StorageErrorKind::kNotFound, in_quotes(spec) + ": the history of brain " +
@@ -504,17 +569,20 @@ std::string BrainRegistry::resolve(std::string_view brain, std::string_view spec
 void BrainRegistry::move_ref(std::string_view brain, std::string_view ref,
                              std::string_view expected, std::string_view new_version,
                              std::string_view who, std::string_view why) {
+  const auto use = impl_->db.use();
   WriteTransaction tx(impl_->db);
   impl_->move_ref_locked(impl_->brain_id(brain), brain, ref, expected, new_version, who, why);
   tx.commit();
 }
 
 std::optional<std::string> BrainRegistry::ref(std::string_view brain, std::string_view ref) {
+  const auto use = impl_->db.use();
   require_name("ref", ref);
   return impl_->ref_target(impl_->brain_id(brain), ref);
 }
 
 std::vector<std::pair<std::string, std::string>> BrainRegistry::refs(std::string_view brain) {
+  const auto use = impl_->db.use();
   auto q = impl_->db.prepare("SELECT name, version_id FROM refs WHERE brain_id = ? ORDER BY name");
   q.bind(1, impl_->brain_id(brain));
   std::vector<std::pair<std::string, std::string>> out;
@@ -525,13 +593,15 @@ std::vector<std::pair<std::string, std::string>> BrainRegistry::refs(std::string
 std::string BrainRegistry::rollback(std::string_view brain, std::string_view ref,
                                     std::string_view target, std::string_view who,
                                     std::string_view why) {
+  const auto use = impl_->db.use();
   WriteTransaction tx(impl_->db);
   const std::int64_t id = impl_->brain_id(brain);
   require_name("ref", ref);
   const auto current = impl_->ref_target(id, ref);
-  if (!current)
+  if (!current) {
     throw StorageError(StorageErrorKind::kNotFound,
                        "brain " + in_quotes(brain) + " has no ref " + in_quotes(ref));
+  }
   const std::string to = resolve(brain, target);
   impl_->move_ref_locked(
       id, brain, ref, *current, to, who,
@@ -542,23 +612,32 @@ std::string BrainRegistry::rollback(std::string_view brain, std::string_view ref
 
 std::string BrainRegistry::undo(std::string_view brain, std::string_view ref,
                                 std::string_view who) {
+  const auto use = impl_->db.use();
   WriteTransaction tx(impl_->db);
   const std::int64_t id = impl_->brain_id(brain);
   require_name("ref", ref);
   auto q = impl_->db.prepare(
       "SELECT old_version, new_version FROM ref_log WHERE brain_id = ? AND ref = ? ORDER BY id "
-      "DESC LIMIT 1");
+      "DESC "
+      "LIMIT 1");
   q.bind(1, id).bind(2, ref);
-  if (!q.step())
+  if (!q.step()) {
     throw StorageError(StorageErrorKind::kNotFound, "ref " + in_quotes(ref) + " of brain " +
                                                         in_quotes(brain) + " has never moved");
+  }
   if (q.column_is_null(0)) {
-    throw StorageError(
-        StorageErrorKind::kInvalidArgument,
-        "the last move of ref " + in_quotes(ref) + " created it: nothing to go back to");
+    throw invalid("the last move of ref " + in_quotes(ref) + " created it: nothing to go back to");
   }
   const std::string old_version = q.column_text(0);
   const std::string new_version = q.column_text(1);
+  auto exists = impl_->db.prepare("SELECT 1 FROM versions WHERE id = ?");
+  exists.bind(1, old_version);
+  if (!exists.step()) {
+    throw StorageError(StorageErrorKind::kNotFound,
+                       "cannot undo the last move of ref " + in_quotes(ref) + " of brain " +
+                           in_quotes(brain) + ": version " + old_version +
+                           ", where it was before, has been removed by retention");
+  }
   impl_->move_ref_locked(id, brain, ref, new_version, old_version, who,
                          "undo: back to " + old_version);
   tx.commit();
@@ -566,195 +645,22 @@ std::string BrainRegistry::undo(std::string_view brain, std::string_view ref,
 }
 
 std::vector<RefMove> BrainRegistry::ref_log(std::string_view brain, std::string_view ref) {
+  const auto use = impl_->db.use();
   require_name("ref", ref);
   auto q = impl_->db.prepare(
-      "SELECT ref, old_version, new_version, who, why, at_ms FROM ref_log WHERE brain_id = ? AND "
-      "ref = ? ORDER BY id DESC");
+      "SELECT ref, coalesce(old_version, ''), new_version, who, why, at_ms FROM ref_log WHERE "
+      "brain_id = ? AND ref = ? ORDER BY id DESC");
   q.bind(1, impl_->brain_id(brain)).bind(2, ref);
   std::vector<RefMove> out;
-  while (q.step())
+  while (q.step()) {
     out.push_back(RefMove{q.column_text(0), q.column_text(1), q.column_text(2), q.column_text(3),
                           q.column_text(4), q.column_int(5)});
+  }
   return out;
-}
-
-VerifyReport BrainRegistry::verify_chunks() {
-  VerifyReport report;
-  {
-    auto q = impl_->db.prepare("PRAGMA quick_check");
-    while (q.step()) {
-      if (q.column_text(0) != "ok") report.problems.push_back("SQLite: " + q.column_text(0));
-    }
-  }
-  std::vector<ChunkHash> all;
-  {
-    auto q = impl_->db.prepare("SELECT hash FROM chunks");
-    while (q.step()) {
-      const auto blob = q.column_blob_view(0);
-      ChunkHash h{};
-      if (blob.size() == h.size()) std::copy(blob.begin(), blob.end(), h.begin());
-      all.push_back(h);
-    }
-  }
-  for (const ChunkHash& h : all) {
-    ++report.chunks_checked;
-    if (!impl_->chunks.verify(h))
-      report.problems.push_back("chunk " + to_hex(h) + " does not verify");
-  }
-  return report;
-}
-
-VerifyReport BrainRegistry::verify() {
-  VerifyReport report = verify_chunks();
-  std::vector<std::string> ids;
-  {
-    auto q = impl_->db.prepare("SELECT id FROM versions ORDER BY rowid");
-    while (q.step()) ids.push_back(q.column_text(0));
-  }
-  for (const std::string& id : ids) {
-    ++report.versions_checked;
-    try {
-      checkout(id);
-    } catch (const StorageError& e) {
-      if (e.kind() != StorageErrorKind::kCorrupt) throw;
-      report.problems.push_back(e.what());
-    }
-  }
-  return report;
 }
 
 SessionLog& BrainRegistry::sessions() { return impl_->sessions; }
 JobQueue& BrainRegistry::jobs() { return impl_->jobs; }
 Accounts& BrainRegistry::accounts() { return impl_->accounts; }
-
-std::vector<TensorDiff> BrainRegistry::diff(std::string_view from_version,
-                                            std::string_view to_version) {
-  const proto::BrainState a = checkout(from_version);
-  const proto::BrainState b = checkout(to_version);
-  std::unordered_map<std::string, const proto::Tensor*> before;
-  for (const proto::Tensor& t : a.tensors()) before[t.name()] = &t;
-  std::vector<TensorDiff> out;
-  for (const proto::Tensor& t : b.tensors()) {
-    TensorDiff d{t.name(), tensor_count(t), 0, 0.0, 0.0};
-    const auto it = before.find(t.name());
-    const proto::Tensor* old = it == before.end() ? nullptr : it->second;
-    if (!old || tensor_type(*old) != tensor_type(t) || tensor_count(*old) != d.count) {
-      d.changed = d.count;
-      out.push_back(d);
-      continue;
-    }
-    double sum = 0.0;
-    const auto account = [&](double delta) {
-      if (delta == 0.0) return;
-      ++d.changed;
-      sum += std::fabs(delta);
-      d.max_abs_delta = std::max(d.max_abs_delta, std::fabs(delta));
-    };
-    for (int i = 0; i < t.floats_size(); ++i) {
-      // NaN-safe: a changed bit pattern counts as a change.
-      if (std::bit_cast<std::uint32_t>(t.floats(i)) !=
-          std::bit_cast<std::uint32_t>(old->floats(i))) {
-        const double delta = static_cast<double>(t.floats(i)) - old->floats(i);
-        account(delta == 0.0 || !std::isfinite(delta) ? 1.0 : delta);
-      }
-    }
-    for (int i = 0; i < t.ints_size(); ++i) account(static_cast<double>(t.ints(i) - old->ints(i)));
-    for (int i = 0; i < t.words_size(); ++i) account(t.words(i) == old->words(i) ? 0.0 : 1.0);
-    d.mean_abs_delta = d.changed ? sum / static_cast<double>(d.changed) : 0.0;
-    out.push_back(d);
-  }
-  return out;
-}
-
-RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
-  Database& db = impl_->db;
-  RetentionReport report;
-  const StoreSize before = size();
-  WriteTransaction tx(db);
-  db.exec("CREATE TEMP TABLE IF NOT EXISTS keep_versions (id TEXT PRIMARY KEY)");
-  db.exec("CREATE TEMP TABLE IF NOT EXISTS keep_chunks (hash BLOB PRIMARY KEY)");
-  db.exec("DELETE FROM keep_versions");
-  db.exec("DELETE FROM keep_chunks");
-  // The roots: refs, sessions of any status (DESIGN.md: nothing a session reaches), jobs,
-  // and anything young; then all their ancestors.
-  db.exec("INSERT OR IGNORE INTO keep_versions SELECT version_id FROM refs");
-  db.exec(
-      "INSERT OR IGNORE INTO keep_versions SELECT start_version FROM sessions WHERE start_version "
-      "IS NOT NULL");
-  db.exec(
-      "INSERT OR IGNORE INTO keep_versions SELECT end_version FROM sessions WHERE end_version IS "
-      "NOT NULL");
-  db.exec(
-      "INSERT OR IGNORE INTO keep_versions SELECT base_version FROM jobs WHERE base_version IS NOT "
-      "NULL");
-  db.exec(
-      "INSERT OR IGNORE INTO keep_versions SELECT result_version FROM jobs WHERE result_version IS "
-      "NOT NULL");
-  {
-    auto young = db.prepare(
-        "INSERT OR IGNORE INTO keep_versions SELECT id FROM versions WHERE created_ms >= ?");
-    young.bind(1, now_unix_ms() - policy.min_age.count()).run();
-  }
-  db.exec(
-      "INSERT OR IGNORE INTO keep_versions WITH RECURSIVE up(id) AS (SELECT id FROM keep_versions "
-      "UNION "
-      "SELECT p.parent_id FROM version_parents p JOIN up ON p.version_id = up.id) SELECT id FROM "
-      "up");
-  {
-    auto n =
-        db.prepare("SELECT count(*) FROM versions WHERE id NOT IN (SELECT id FROM keep_versions)");
-    n.step();
-    report.versions_removed = n.column_int(0);
-  }
-  db.exec("DELETE FROM version_parents WHERE version_id NOT IN (SELECT id FROM keep_versions)");
-  db.exec("DELETE FROM versions WHERE id NOT IN (SELECT id FROM keep_versions)");
-
-  // Every chunk a remaining version reads: its manifest's and its tensors', with their
-  // delta bases.
-  std::vector<std::string> kept;
-  {
-    auto q = db.prepare("SELECT id FROM versions");
-    while (q.step()) kept.push_back(q.column_text(0));
-  }
-  {
-    auto add = db.prepare("INSERT OR IGNORE INTO keep_chunks (hash) VALUES (?)");
-    for (const std::string& id : kept) {
-      const auto stored = impl_->load_manifest(id);
-      for (const ChunkHash& h : stored.chunk_list) {
-        add.reset();
-        add.bind_blob(1, h).run();
-      }
-      for (const TensorEntry& t : stored.manifest.tensors) {
-        for (const ChunkHash& h : t.chunks) {
-          add.reset();
-          add.bind_blob(1, h).run();
-        }
-      }
-    }
-  }
-  db.exec(
-      "INSERT OR IGNORE INTO keep_chunks WITH RECURSIVE down(hash) AS (SELECT hash FROM "
-      "keep_chunks UNION "
-      "SELECT c.base FROM chunks c JOIN down ON c.hash = down.hash WHERE c.base IS NOT NULL) "
-      "SELECT hash FROM down");
-  db.exec("DELETE FROM chunks WHERE hash NOT IN (SELECT hash FROM keep_chunks)");
-  tx.commit();
-  const StoreSize after = size();
-  report.chunks_removed = before.chunks - after.chunks;
-  report.bytes_freed = before.chunk_payload_bytes - after.chunk_payload_bytes;
-  return report;
-}
-
-StoreSize BrainRegistry::size() {
-  StoreSize s;
-  auto q = impl_->db.prepare("SELECT count(*), coalesce(sum(length(payload)), 0) FROM chunks");
-  q.step();
-  s.chunks = q.column_int(0);
-  s.chunk_payload_bytes = q.column_int(1);
-  auto v = impl_->db.prepare("SELECT count(*) FROM versions");
-  v.step();
-  s.versions = v.column_int(0);
-  return s;
-}
 
 }  // namespace flocke::storage

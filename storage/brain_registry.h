@@ -1,8 +1,14 @@
-// The brain registry: brains, their immutable content-addressed versions, and refs moved
-// only by compare-and-swap with a ref log, rollback and undo (DESIGN.md "Versions, refs
-// and sessions"); sessions(), jobs() and accounts() reach the session log, the job queue
-// and the robots and users kept in the same file. One SQLite file in WAL mode; safe for
-// several threads (one registry each) and processes at once.
+// The brain registry: brains, their immutable versions (like git commits over a tree of
+// content-addressed chunks), and refs moved only by compare-and-swap with a ref log,
+// rollback and undo (DESIGN.md "Versions, refs and sessions"); sessions(), jobs() and
+// accounts() reach the session log, the job queue and the robots and users kept in the
+// same file. One SQLite file in WAL mode with synchronous=FULL: whatever a call has
+// acknowledged survives a power cut.
+//
+// Threads: a BrainRegistry, with its sessions(), jobs() and accounts(), is used by one
+// thread at a time; a second thread calling in while the first is inside is refused with
+// StorageError(kInvalidArgument). Open one registry per thread, or share a RegistryPool
+// (registry_pool.h). Several registries and processes may use one file at once.
 #pragma once
 
 #include <chrono>
@@ -17,6 +23,7 @@
 #include "proto/brain_state.pb.h"
 #include "storage/accounts.h"
 #include "storage/job_queue.h"
+#include "storage/registry_options.h"
 #include "storage/session_log.h"
 #include "storage/storage_error.h"
 
@@ -39,7 +46,10 @@ struct BrainInfo {
 };
 
 struct VersionInfo {
-  std::string id;  // 64 hex digits: SHA-256 of the brain's name and the version's manifest
+  // 64 hex digits: SHA-256 of the version's commit object (brain, content hash, parents,
+  // author, session, message; never a clock).
+  std::string id;
+  std::string content_hash;  // SHA-256 of the manifest; empty for versions of schema-2 stores
   std::string brain;
   std::vector<std::string> parents;
   Author author;
@@ -63,7 +73,7 @@ struct PushOptions {
   // The version the pushed state grew from; it must be the current head. Empty: the
   // brain has no head yet (the first push).
   std::string parent;
-  Author author;
+  Author author;  // its name is checked as robot names are (is_valid_name)
   std::string message;
   std::optional<std::int64_t> session;
   // If set, a push that loses the race for head is kept under this ref instead of refused.
@@ -72,8 +82,10 @@ struct PushOptions {
 
 struct PushResult {
   VersionInfo version;
-  std::string ref;          // "head", or the branch it was kept under
-  bool new_content = true;  // false when identical content was already stored
+  // "head", or the branch it was kept under; empty when nothing moved because the content
+  // is the parent's own (then `version` is the parent).
+  std::string ref;
+  bool new_version = true;  // false for a retried push (or the parent's content again)
 };
 
 struct VerifyReport {
@@ -90,6 +102,7 @@ struct StoreSize {
 };
 
 inline constexpr std::size_t kMaxNameLength = 64;
+inline constexpr std::size_t kVersionIdLength = 64;
 
 struct TensorDiff {
   std::string name;
@@ -102,17 +115,15 @@ struct TensorDiff {
 struct RetentionPolicy {
   // Unreachable versions younger than this are kept (a push may still be on its way).
   std::chrono::milliseconds min_age{std::chrono::hours(24 * 30)};
+  // Versions the ref log names (before or after a move) stay, so undo keeps working: all
+  // of them by default, or those of moves within this window.
+  std::optional<std::chrono::milliseconds> ref_log_window;
 };
 
 struct RetentionReport {
   std::int64_t versions_removed = 0;
   std::int64_t chunks_removed = 0;
   std::int64_t bytes_freed = 0;  // compressed chunk bytes
-};
-
-// Limits that keep one bad push from filling the disk.
-struct RegistryLimits {
-  std::uint64_t max_state_bytes = 512ull << 20;  // a go2 brain is about 0.3 MB
 };
 
 // Names of brains, refs and robots: 1-64 of [a-z0-9._-], starting with a letter or digit.
@@ -122,7 +133,7 @@ class BrainRegistry {
  public:
   // Opens the store at `path`, creating it (and migrating an older schema) as needed.
   // A store written by a newer flocke is refused with StorageError(kSchema).
-  explicit BrainRegistry(const std::filesystem::path& path, RegistryLimits limits = {});
+  explicit BrainRegistry(const std::filesystem::path& path, RegistryOptions options = {});
   ~BrainRegistry();
   BrainRegistry(BrainRegistry&&) noexcept;
   BrainRegistry& operator=(BrainRegistry&&) noexcept;
@@ -134,12 +145,16 @@ class BrainRegistry {
   BrainInfo brain(std::string_view name);
   std::vector<BrainInfo> brains();
 
-  // Stores the state as a version of the brain (no ref moves). Identical content is one
-  // version: committing it again returns the existing one.
+  // Stores the state as a version of the brain (no ref moves). The same content, parents,
+  // author, session and message are the same version (a retry stores nothing new); the
+  // same content on other parents is a new one. Content equal to the first parent's
+  // returns the parent. A state with unnamed, duplicate, mixed-type or non-finite tensors,
+  // or one RegistryOptions::check_state refuses, is kInvalidArgument naming the tensor.
   VersionInfo commit(std::string_view brain, const proto::BrainState& state,
                      const std::vector<std::string>& parents, const Author& author,
                      std::string_view message, std::optional<std::int64_t> session = {});
-  // commit() and a compare-and-swap of head from options.parent to the new version.
+  // commit() and a compare-and-swap of head from options.parent to the new version, in
+  // one transaction.
   PushResult push(std::string_view brain, const proto::BrainState& state,
                   const PushOptions& options);
 
@@ -160,7 +175,8 @@ class BrainRegistry {
   // Moves a ref back to `target` (resolved as above); returns the version it now points to.
   std::string rollback(std::string_view brain, std::string_view ref, std::string_view target,
                        std::string_view who, std::string_view why);
-  // Undoes the ref's last move (a rollback included): it goes back where it was before.
+  // Undoes the ref's last move (a rollback included): it goes back where it was before;
+  // kNotFound naming the version if retention has removed it.
   std::string undo(std::string_view brain, std::string_view ref, std::string_view who);
   // The ref's moves, newest first.
   std::vector<RefMove> ref_log(std::string_view brain, std::string_view ref);
@@ -168,8 +184,9 @@ class BrainRegistry {
   // Per tensor: how many values differ between two versions, and by how much.
   std::vector<TensorDiff> diff(std::string_view from_version, std::string_view to_version);
 
-  // Removes versions that no ref, session (live or not) or job can reach and that are
-  // older than the policy's age, then every chunk no remaining version needs.
+  // Removes versions that no ref, ref-log entry (see the policy), session (live or not)
+  // or job can reach and that are older than the policy's age, then every chunk no
+  // remaining version needs.
   RetentionReport apply_retention(const RetentionPolicy& policy);
 
   // SQLite's quick_check, then every chunk and every version's manifest and tensors

@@ -1,9 +1,11 @@
 // The job queue with leases.
 #include "storage/job_queue.h"
 
+#include <cmath>
+
 #include "storage/brain_registry.h"
-#include "storage/database.h"
-#include "storage/lookups.h"
+#include "storage/internal/database.h"
+#include "storage/internal/lookups.h"
 
 namespace flocke::storage {
 namespace {
@@ -39,6 +41,12 @@ JobInfo read_job(Statement& q) {
   return j;
 }
 
+void require_lease(std::chrono::milliseconds lease) {
+  if (lease.count() <= 0) {
+    throw StorageError(StorageErrorKind::kInvalidArgument, "a job lease is a positive duration");
+  }
+}
+
 }  // namespace
 
 std::string_view job_status_name(JobStatus status) {
@@ -52,11 +60,13 @@ std::string_view job_status_name(JobStatus status) {
   return "?";
 }
 
-JobQueue::JobQueue(Database& db, Clock now_ms) : db_(db), now_(now_ms ? now_ms : now_unix_ms) {}
+JobQueue::JobQueue(Database& db, Clock clock, const RegistryLimits& limits)
+    : db_(db), now_(std::move(clock)), limits_(limits) {}
 
 std::int64_t JobQueue::submit(std::string_view brain, std::string_view spec_json,
                               std::string_view base_version) {
-  require_json_object("a job spec", spec_json);
+  const auto use = db_.use();
+  require_json_object("a job spec", spec_json, limits_.max_json_bytes);
   WriteTransaction tx(db_);
   const std::int64_t brain_id = brain_id_by_name(db_, brain);
   if (!base_version.empty()) require_version_of(db_, brain_id, brain, base_version);
@@ -77,6 +87,8 @@ std::int64_t JobQueue::submit(std::string_view brain, std::string_view spec_json
 }
 
 std::optional<JobInfo> JobQueue::claim(std::string_view worker, std::chrono::milliseconds lease) {
+  const auto use = db_.use();
+  require_lease(lease);
   require_name("worker", worker);
   WriteTransaction tx(db_);
   const std::int64_t now = now_();
@@ -115,6 +127,12 @@ void JobQueue::require_holder(std::int64_t job, std::string_view worker) {
 
 void JobQueue::heartbeat(std::int64_t job, std::string_view worker, double progress,
                          std::chrono::milliseconds lease) {
+  const auto use = db_.use();
+  if (!std::isfinite(progress)) {
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       "job " + std::to_string(job) + ": progress is a number in [0, 1]");
+  }
+  require_lease(lease);
   WriteTransaction tx(db_);
   require_holder(job, worker);
   auto q = db_.prepare(
@@ -129,6 +147,7 @@ void JobQueue::heartbeat(std::int64_t job, std::string_view worker, double progr
 }
 
 void JobQueue::succeed(std::int64_t job, std::string_view worker, std::string_view result_version) {
+  const auto use = db_.use();
   WriteTransaction tx(db_);
   require_holder(job, worker);
   auto v = db_.prepare(
@@ -147,14 +166,20 @@ void JobQueue::succeed(std::int64_t job, std::string_view worker, std::string_vi
 }
 
 void JobQueue::fail(std::int64_t job, std::string_view worker, std::string_view error) {
+  const auto use = db_.use();
   WriteTransaction tx(db_);
   require_holder(job, worker);
   auto q = db_.prepare("UPDATE jobs SET status = 'failed', error = ?, updated_ms = ? WHERE id = ?");
-  q.bind(1, error).bind(2, now_()).bind(3, job).run();
+  // A long error is cut rather than refused: the failure itself must be recorded.
+  const std::string kept = error.size() <= limits_.max_message_bytes
+                               ? std::string(error)
+                               : std::string(error.substr(0, limits_.max_message_bytes)) + "...";
+  q.bind(1, kept).bind(2, now_()).bind(3, job).run();
   tx.commit();
 }
 
 void JobQueue::cancel(std::int64_t job) {
+  const auto use = db_.use();
   WriteTransaction tx(db_);
   auto q = db_.prepare(
       "UPDATE jobs SET status = 'cancelled', updated_ms = ? WHERE id = ? AND status IN ('queued', "
@@ -170,6 +195,7 @@ void JobQueue::cancel(std::int64_t job) {
 }
 
 JobInfo JobQueue::info(std::int64_t job) {
+  const auto use = db_.use();
   auto q = db_.prepare(std::string(kJobColumns) + "WHERE j.id = ?");
   q.bind(1, job);
   if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no job " + std::to_string(job));
@@ -177,6 +203,7 @@ JobInfo JobQueue::info(std::int64_t job) {
 }
 
 std::vector<JobInfo> JobQueue::list() {
+  const auto use = db_.use();
   auto q = db_.prepare(std::string(kJobColumns) + "ORDER BY j.id DESC");
   std::vector<JobInfo> out;
   while (q.step()) out.push_back(read_job(q));

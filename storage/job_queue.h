@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "storage/registry_options.h"
 #include "storage/storage_error.h"
 
 namespace flocke::storage {
@@ -36,9 +37,8 @@ struct JobInfo {
 
 class JobQueue {
  public:
-  // `now_ms` is the clock (milliseconds since the epoch): tests pass their own.
-  using Clock = std::int64_t (*)();
-  explicit JobQueue(Database& db, Clock now_ms = nullptr);
+  // Made by BrainRegistry, on its connection, clock and limits (jobs()).
+  JobQueue(Database& db, Clock clock, const RegistryLimits& limits);
 
   std::int64_t submit(std::string_view brain, std::string_view spec_json,
                       std::string_view base_version);
@@ -59,6 +59,7 @@ class JobQueue {
   void require_holder(std::int64_t job, std::string_view worker);
   Database& db_;
   Clock now_;
+  RegistryLimits limits_;
 };
 
 }  // namespace flocke::storage

@@ -1,14 +1,16 @@
 // Sessions and frame batches on SQLite.
 #include "storage/session_log.h"
 
+#include <cmath>
+
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 #include <zstd.h>
 
 #include "storage/brain_registry.h"
-#include "storage/chunk_store.h"
-#include "storage/database.h"
-#include "storage/lookups.h"
+#include "storage/internal/chunk_store.h"
+#include "storage/internal/database.h"
+#include "storage/internal/lookups.h"
 
 namespace flocke::storage {
 namespace {
@@ -58,11 +60,13 @@ struct SessionLog::Codec {
   std::string plain;
 };
 
-SessionLog::SessionLog(Database& db) : db_(db), codec_(std::make_unique<Codec>()) {}
+SessionLog::SessionLog(Database& db, Clock clock, const RegistryLimits& limits)
+    : db_(db), now_(std::move(clock)), limits_(limits), codec_(std::make_unique<Codec>()) {}
 SessionLog::~SessionLog() = default;
 
 std::int64_t SessionLog::start(std::string_view brain, std::string_view robot, SessionKind kind,
                                std::string_view start_version) {
+  const auto use = db_.use();
   require_name("robot", robot);
   WriteTransaction tx(db_);
   const std::int64_t brain_id = brain_id_by_name(db_, brain);
@@ -77,20 +81,31 @@ std::int64_t SessionLog::start(std::string_view brain, std::string_view robot, S
   } else {
     q.bind(4, start_version);
   }
-  q.bind(5, now_unix_ms()).run();
+  q.bind(5, now_()).run();
   const std::int64_t id = db_.last_insert_id();
   tx.commit();
   return id;
 }
 
 bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
+  const auto use = db_.use();
   const int n = batch.frames_size();
   if (n == 0 || n > kMaxFramesPerBatch) {
     throw invalid("a frame batch holds 1 to " + std::to_string(kMaxFramesPerBatch) +
                   " frames, not " + std::to_string(n));
   }
   const std::uint64_t first = batch.first_sequence();
+  // Checked before any sum, so first + i cannot wrap.
+  if (first > kMaxFrameSequence || static_cast<std::uint64_t>(n - 1) > kMaxFrameSequence - first) {
+    throw invalid("a frame batch from sequence " + std::to_string(first) + " with " +
+                  std::to_string(n) + " frames runs past the last sequence number " +
+                  std::to_string(kMaxFrameSequence));
+  }
   for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(batch.frames(i).time_s())) {
+      throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) +
+                    " has a time that is not a finite number");
+    }
     if (batch.frames(i).sequence() != first + static_cast<std::uint64_t>(i)) {
       throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) +
                     " has sequence " + std::to_string(batch.frames(i).sequence()) + ", not " +
@@ -153,8 +168,9 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
 
 void SessionLog::end(std::int64_t session, SessionStatus status, std::string_view end_version,
                      std::string_view summary_json) {
+  const auto use = db_.use();
   if (status == SessionStatus::kLive) throw invalid("a session ends as ended or aborted");
-  require_json_object("the session summary", summary_json);
+  require_json_object("the session summary", summary_json, limits_.max_json_bytes);
   WriteTransaction tx(db_);
   auto s = db_.prepare(
       "SELECT s.status, s.brain_id, b.name FROM sessions s JOIN brains b ON b.id = s.brain_id "
@@ -173,7 +189,7 @@ void SessionLog::end(std::int64_t session, SessionStatus status, std::string_vie
   } else {
     u.bind(2, end_version);
   }
-  u.bind(3, now_unix_ms()).bind(4, summary_json).bind(5, session).run();
+  u.bind(3, now_()).bind(4, summary_json).bind(5, session).run();
   tx.commit();
 }
 
@@ -186,6 +202,7 @@ std::string SessionLog::status_of(std::int64_t session) {
 }
 
 SessionInfo SessionLog::info(std::int64_t session) {
+  const auto use = db_.use();
   auto q = db_.prepare(
       "SELECT s.id, b.name, s.robot, s.kind, s.status, coalesce(s.start_version, ''), "
       "coalesce(s.end_version, ''), "
@@ -213,6 +230,7 @@ SessionInfo SessionLog::info(std::int64_t session) {
 }
 
 std::vector<SessionInfo> SessionLog::of_brain(std::string_view brain) {
+  const auto use = db_.use();
   auto q = db_.prepare(
       "SELECT s.id FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE b.name = ? ORDER BY "
       "s.id DESC");
@@ -225,6 +243,7 @@ std::vector<SessionInfo> SessionLog::of_brain(std::string_view brain) {
 }
 
 std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRange& range) {
+  const auto use = db_.use();
   ReadTransaction snapshot(db_);
   status_of(session);  // a clear error for an unknown session
   auto q = db_.prepare(
@@ -265,6 +284,7 @@ std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRa
 }
 
 void SessionLog::export_csv(std::int64_t session, std::ostream& out, const FrameRange& range) {
+  const auto use = db_.use();
   using google::protobuf::FieldDescriptor;
   const auto* descriptor = proto::Frame::descriptor();
   const auto* reflection = proto::Frame::GetReflection();

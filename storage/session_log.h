@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "proto/frame.pb.h"
+#include "storage/registry_options.h"
 #include "storage/storage_error.h"
 
 namespace flocke::storage {
@@ -48,10 +49,13 @@ struct FrameRange {
 
 // Frames a single batch may hold, so one bad client cannot make a huge row.
 inline constexpr int kMaxFramesPerBatch = 10000;
+// Sequence numbers run from 0 to this (stored as SQLite's signed 64-bit integers).
+inline constexpr std::uint64_t kMaxFrameSequence = (1ull << 62);
 
 class SessionLog {
  public:
-  explicit SessionLog(Database& db);
+  // Made by BrainRegistry, on its connection, clock and limits (sessions()).
+  SessionLog(Database& db, Clock clock, const RegistryLimits& limits);
   ~SessionLog();
   SessionLog(const SessionLog&) = delete;
   SessionLog& operator=(const SessionLog&) = delete;
@@ -59,9 +63,10 @@ class SessionLog {
   // A live session of `brain` on `robot`, starting from `start_version` (a version of it).
   std::int64_t start(std::string_view brain, std::string_view robot, SessionKind kind,
                      std::string_view start_version);
-  // Stores a batch (frames with consecutive sequence numbers from batch.first_sequence).
-  // A batch already stored is a no-op and returns false; one that overlaps stored frames
-  // with other content is StorageError(kConflict); a session that is not live, kInvalidArgument.
+  // Stores a batch (frames with consecutive sequence numbers from batch.first_sequence,
+  // each at most kMaxFrameSequence, each with a finite time). A batch already stored is a
+  // no-op and returns false; one that overlaps stored frames with other content is
+  // StorageError(kConflict); a session that is not live, kInvalidArgument.
   bool append(std::int64_t session, const proto::FrameBatch& batch);
   // Ends a live session (ended or aborted), with the version its brain was pushed as
   // (may be empty) and summary metrics as a JSON object.
@@ -81,6 +86,8 @@ class SessionLog {
 
   struct Codec;
   Database& db_;
+  Clock now_;
+  RegistryLimits limits_;
   std::unique_ptr<Codec> codec_;
 };
 

@@ -1,7 +1,8 @@
 // Content-addressed chunks: byte strings named by their SHA-256, stored zstd-compressed,
-// either whole or as the XOR delta against a base chunk (the same piece of the parent
-// version), so a version that changes 1 % of a tensor stores about 1 % new bytes. Every
-// read is verified against the hash.
+// either whole or as the XOR delta against a base chunk (the same piece of an earlier
+// version of its lineage, chosen as skip-deltas so a read follows few deltas), so a
+// version that changes values in place stores little more than what changed. Every read
+// is verified against the hash.
 #pragma once
 
 #include <zstd.h>
@@ -10,12 +11,13 @@
 #include <cstdint>
 #include <cstring>
 #include <deque>
+#include <optional>
 #include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
-#include "storage/database.h"
+#include "storage/internal/database.h"
 
 namespace flocke::storage {
 
@@ -24,9 +26,12 @@ using ChunkHash = std::array<std::uint8_t, 32>;
 ChunkHash sha256(std::span<const std::uint8_t> bytes);
 std::string to_hex(std::span<const std::uint8_t> bytes);
 
-// Plain chunk size: a tensor is cut into pieces of this many bytes (the last is shorter).
-inline constexpr std::size_t kChunkBytes = 16 * 1024;
-// A delta chain is at most this long, so a read decompresses at most this many pieces.
+// Piece size: a version's tensor stream is cut into pieces of this many bytes (the last is
+// shorter). 64 KiB: a freenove-560 brain is three pieces, a go2 brain nine; smaller pieces
+// cost a row and a hash each and zstd less context (16 KiB stored 2-4 % more).
+inline constexpr std::uint32_t kChunkBytes = 64 * 1024;
+// A delta chain is at most this long, so a read decompresses at most this many pieces
+// (skip-deltas keep chains near log2 of a lineage's length, far below it).
 inline constexpr int kMaxDeltaDepth = 24;
 
 class ChunkStore {
@@ -36,11 +41,16 @@ class ChunkStore {
   ChunkStore(const ChunkStore&) = delete;
   ChunkStore& operator=(const ChunkStore&) = delete;
 
-  // Stores `plain` unless a chunk of that hash exists. With a base (same size, chain not
-  // too deep), keeps the XOR delta when it is less than half the whole compressed chunk.
-  // Call inside a write transaction. A piece equal to a base this store wrote lately is
+  // Stores `plain` unless a chunk of that hash exists. With `previous` (the same piece of
+  // the parent version, of the same size), keeps the XOR delta against a skip-delta base
+  // of its lineage when that is smaller than the whole compressed piece. Call inside a
+  // write transaction. A piece equal to a `previous` this store wrote lately is
   // recognised without hashing.
-  ChunkHash put(std::span<const std::uint8_t> plain, const ChunkHash* base);
+  ChunkHash put(std::span<const std::uint8_t> plain, const ChunkHash* previous);
+  // Cuts `bytes` into kChunkBytes pieces and puts each, with the same piece of `previous`
+  // where there is one; empty bytes are no pieces.
+  std::vector<ChunkHash> put_pieces(std::span<const std::uint8_t> bytes,
+                                    const std::vector<ChunkHash>* previous);
 
   // Appends the chunk's plain bytes to `out`; throws StorageError(kCorrupt) when the
   // bytes do not hash to `hash` or cannot be decompressed, kNotFound when it is missing.
@@ -55,8 +65,17 @@ class ChunkStore {
     bool found = false;
     int depth = 0;  // delta steps down to a whole chunk
     std::int64_t plain_size = 0;
+    std::int64_t generation = 0;  // pieces before it in its lineage (0: stored whole)
+    bool has_previous = false;
+    ChunkHash previous{};  // the lineage's piece before it
   };
   Record record(const ChunkHash& hash);
+  struct Base {
+    ChunkHash hash;
+    int depth;                // of the base
+    std::int64_t generation;  // of the piece to be stored on it
+  };
+  std::optional<Base> skip_base(const ChunkHash& previous, std::size_t plain_size);
 
   struct HashOfHash {
     std::size_t operator()(const ChunkHash& h) const {
@@ -80,7 +99,8 @@ class ChunkStore {
   Database& db_;
   ZSTD_CCtx* cctx_;
   ZSTD_DCtx* dctx_;
-  std::vector<std::uint8_t> scratch_, delta_, base_plain_;
+  // Buffers kept between calls, so a push or a read allocates little.
+  std::vector<std::uint8_t> scratch_, delta_, base_plain_, xor_buffer_, read_plain_;
 };
 
 }  // namespace flocke::storage

@@ -1,5 +1,5 @@
 // SQLite connection, statements and transactions.
-#include "storage/database.h"
+#include "storage/internal/database.h"
 
 #include "storage/storage_error.h"
 
@@ -94,9 +94,11 @@ bool Statement::column_is_null(int column) const {
   return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
 }
 
-Database::Database(const std::filesystem::path& path, bool create) : path_(path) {
+Database::Database(const std::filesystem::path& path, bool create, const std::string& vfs)
+    : path_(path) {
   const int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX;
-  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, vfs.empty() ? nullptr : vfs.c_str()) !=
+      SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -105,10 +107,43 @@ Database::Database(const std::filesystem::path& path, bool create) : path_(path)
   }
   // Writers wait for each other rather than failing at once.
   sqlite3_busy_timeout(db_, 10000);
-  exec("PRAGMA journal_mode=WAL");
-  // NORMAL in WAL mode: a commit survives a crash of the process (not of the OS).
-  exec("PRAGMA synchronous=NORMAL");
+  try {
+    // journal_mode answers with the mode it is now in; a file system without shared
+    // memory, or a read-only folder, may keep another one.
+    // A new store gets 1 kB pages: a version's pieces are deltas of 0.5-3 kB, which 4 kB
+    // pages left a fifth empty (an old store keeps its page size).
+    exec("PRAGMA page_size=1024");
+    auto mode = prepare("PRAGMA journal_mode=WAL");
+    if (!mode.step() || mode.column_text(0) != "wal") {
+      throw StorageError(StorageErrorKind::kIo, "cannot open store " + path.string() +
+                                                    ": WAL mode did not take (the journal is in " +
+                                                    mode.column_text(0) + " mode)");
+    }
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+  // FULL in WAL mode syncs the log at every commit: an acknowledged write is on disk, so
+  // it survives a power cut, not only a crash of the process (NORMAL's promise).
+  exec("PRAGMA synchronous=FULL");
   exec("PRAGMA foreign_keys=ON");
+}
+
+Database::ThreadUse::ThreadUse(Database& db) : db_(db) {
+  const std::thread::id me = std::this_thread::get_id();
+  std::thread::id idle{};
+  if (!db_.user_.compare_exchange_strong(idle, me) && idle != me) {
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       "the store " + db_.path_.string() +
+                           " was used from two threads at once through one registry: open one "
+                           "BrainRegistry per thread, or take them from a RegistryPool");
+  }
+  ++db_.use_depth_;
+}
+
+Database::ThreadUse::~ThreadUse() {
+  if (--db_.use_depth_ == 0) db_.user_.store(std::thread::id{});
 }
 
 Database::~Database() {

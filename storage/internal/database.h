@@ -1,10 +1,13 @@
-// A thin RAII layer over SQLite: one connection in WAL mode, prepared statements, and
-// write transactions that take the write lock up front (BEGIN IMMEDIATE), so two writers
-// never deadlock on a lock upgrade.
+// A thin RAII layer over SQLite: one connection in WAL mode with synchronous=FULL (a
+// commit is on disk before it returns, so an acknowledged write survives a power cut),
+// prepared statements, write transactions that take the write lock up front (BEGIN
+// IMMEDIATE, so two writers never deadlock on a lock upgrade), and the guard that keeps a
+// connection to one thread at a time.
 #pragma once
 
 #include <sqlite3.h>
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -12,6 +15,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -51,8 +55,9 @@ class Statement {
 
 class Database {
  public:
-  // Opens (creating if asked) a store file in WAL mode with foreign keys on.
-  Database(const std::filesystem::path& path, bool create);
+  // Opens (creating if asked) a store file in WAL mode with foreign keys on, through the
+  // named SQLite VFS ("" = the default). StorageError(kIo) if WAL mode does not take.
+  Database(const std::filesystem::path& path, bool create, const std::string& vfs = "");
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -80,7 +85,24 @@ class Database {
   const std::filesystem::path& path() const { return path_; }
   sqlite3* handle() { return db_; }
 
+  // Marks the connection as in use by this thread while it lives (nested uses by the same
+  // thread are fine). A second thread is refused with StorageError(kInvalidArgument): a
+  // SQLite connection opened without a mutex must never run two calls at once.
+  class ThreadUse {
+   public:
+    explicit ThreadUse(Database& db);
+    ~ThreadUse();
+    ThreadUse(const ThreadUse&) = delete;
+    ThreadUse& operator=(const ThreadUse&) = delete;
+
+   private:
+    Database& db_;
+  };
+  ThreadUse use() { return ThreadUse(*this); }
+
  private:
+  std::atomic<std::thread::id> user_{};
+  int use_depth_ = 0;  // touched only by the thread in user_
   sqlite3* db_ = nullptr;
   std::filesystem::path path_;
   std::unordered_map<std::string, std::unique_ptr<Statement>> cache_;

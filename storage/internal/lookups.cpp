@@ -1,7 +1,8 @@
-// Shared registry lookups.
-#include "storage/lookups.h"
+// Shared registry lookups and checks.
+#include "storage/internal/lookups.h"
 
-#include <chrono>
+#include <nlohmann/json.hpp>
+
 #include <string>
 
 #include "storage/brain_registry.h"
@@ -12,8 +13,9 @@ namespace flocke::storage {
 std::int64_t brain_id_by_name(Database& db, std::string_view brain) {
   auto q = db.cached("SELECT id FROM brains WHERE name = ?");
   q->bind(1, brain);
-  if (!q->step())
+  if (!q->step()) {
     throw StorageError(StorageErrorKind::kNotFound, "no brain named '" + std::string(brain) + "'");
+  }
   return q->column_int(0);
 }
 
@@ -29,23 +31,29 @@ void require_version_of(Database& db, std::int64_t brain_id, std::string_view br
 
 void require_name(std::string_view what, std::string_view name) {
   if (!is_valid_name(name)) {
-    throw StorageError(
-        StorageErrorKind::kInvalidArgument,
-        std::string(what) + " name '" + std::string(name) +
-            "' is not valid: use 1-64 of a-z, 0-9, '.', '_', '-', starting with a letter or digit");
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       std::string(what) + " name '" + std::string(name.substr(0, 80)) +
+                           (name.size() > 80 ? "...' " : "' ") +
+                           "is not valid: use 1-64 of a-z, 0-9, '.', '_', '-', starting with a "
+                           "letter or digit");
   }
 }
 
-void require_json_object(std::string_view what, std::string_view text) {
-  if (text.empty() || text.front() != '{' || text.back() != '}') {
-    throw StorageError(StorageErrorKind::kInvalidArgument, std::string(what) + " is a JSON object");
+void require_json_object(std::string_view what, std::string_view text, std::size_t max_bytes) {
+  if (text.size() > max_bytes) {
+    throw StorageError(StorageErrorKind::kTooLarge,
+                       std::string(what) + " of " + std::to_string(text.size()) +
+                           " bytes is over the limit of " + std::to_string(max_bytes));
   }
-}
-
-std::int64_t now_unix_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  const auto parsed = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (parsed.is_discarded()) {
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       std::string(what) + " is not valid JSON (it must be one JSON object)");
+  }
+  if (!parsed.is_object()) {
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       std::string(what) + " must be a JSON object, not a " + parsed.type_name());
+  }
 }
 
 }  // namespace flocke::storage

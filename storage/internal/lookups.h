@@ -1,12 +1,13 @@
 // Lookups and checks every part of the registry needs: a brain's row id by name, that a
-// version belongs to a brain, that a text is a JSON object, each with the error a caller
-// can act on; and the clock rows are stamped with.
+// version belongs to a brain, that a name or a JSON text is acceptable, each with the
+// error a caller can act on.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 
-#include "storage/database.h"
+#include "storage/internal/database.h"
 
 namespace flocke::storage {
 
@@ -18,9 +19,8 @@ void require_version_of(Database& db, std::int64_t brain_id, std::string_view br
 // StorageError(kInvalidArgument) naming `what` ("brain", "robot", ...) and the rule
 // unless is_valid_name(name).
 void require_name(std::string_view what, std::string_view name);
-// StorageError(kInvalidArgument) "<what> is a JSON object" unless `text` is braced.
-void require_json_object(std::string_view what, std::string_view text);
-// Milliseconds since the Unix epoch (system clock).
-std::int64_t now_unix_ms();
+// StorageError(kInvalidArgument) naming `what` unless `text` parses as one JSON object;
+// kTooLarge over `max_bytes`.
+void require_json_object(std::string_view what, std::string_view text, std::size_t max_bytes);
 
 }  // namespace flocke::storage

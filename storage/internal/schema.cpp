@@ -1,5 +1,5 @@
 // Schema migrations of the registry store.
-#include "storage/schema.h"
+#include "storage/internal/schema.h"
 
 #include <string>
 
@@ -103,6 +103,28 @@ CREATE TABLE jobs (
   created_ms INTEGER NOT NULL,
   updated_ms INTEGER NOT NULL);
 CREATE INDEX jobs_by_status ON jobs(status, id);
+)sql",
+    // 2 -> 3: versions named like git commits (their content hash and how their id was
+    // made: 1 = brain and manifest, as schema 2 did; 2 = commit object); chunks in a rowid
+    // table, so a payload of up to a page stays in its leaf instead of spilling most of
+    // an overflow page (a WITHOUT ROWID row keeps about 1 kB local), with the lineage
+    // that skip-deltas follow (generation, previous piece). New stores get 1 kB pages.
+    R"sql(
+ALTER TABLE versions ADD COLUMN content_hash TEXT;
+ALTER TABLE versions ADD COLUMN id_scheme INTEGER NOT NULL DEFAULT 1;
+CREATE TABLE chunks_by_rowid (
+  id INTEGER PRIMARY KEY,
+  hash BLOB NOT NULL UNIQUE,
+  base BLOB,
+  depth INTEGER NOT NULL,
+  plain_size INTEGER NOT NULL,
+  payload BLOB NOT NULL,
+  generation INTEGER NOT NULL DEFAULT 0,
+  previous BLOB);
+INSERT INTO chunks_by_rowid (hash, base, depth, plain_size, payload)
+  SELECT hash, base, depth, plain_size, payload FROM chunks;
+DROP TABLE chunks;
+ALTER TABLE chunks_by_rowid RENAME TO chunks;
 )sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);

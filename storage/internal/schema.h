@@ -2,11 +2,11 @@
 // each migration takes it one step up inside one transaction.
 #pragma once
 
-#include "storage/database.h"
+#include "storage/internal/database.h"
 
 namespace flocke::storage {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 // Brings the store to kSchemaVersion; a newer store is StorageError(kSchema).
 void migrate(Database& db);

@@ -70,7 +70,6 @@ Figures run_sessions(const std::string& preset, std::uint64_t seed, int sessions
     figures.versions = static_cast<int>(size.versions);
   }  // closing the last connection checkpoints the WAL into the file
   figures.file_bytes = static_cast<std::int64_t>(std::filesystem::file_size(store));
-  std::filesystem::remove_all(dir);
   return figures;
 }
 
@@ -82,7 +81,7 @@ int main(int argc, char** argv) {
   std::vector<std::uint64_t> seeds{1, 2, 3};
   int sessions = 100;
   long steps = 3000;
-  std::string files;
+  std::string files, keep;
   app.add_option("--preset", presets, "topology presets")->capture_default_str();
   app.add_option("--seed", seeds, "seeds (each a separate brain and store)")->capture_default_str();
   app.add_option("--sessions", sessions, "sessions per brain")
@@ -93,6 +92,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--files", files,
                  "also write each session's brain file into this folder (first seed only)");
+  app.add_option("--keep", keep, "keep the last store here (registry.db), to look inside");
   CLI11_PARSE(app, argc, argv);
   if (!files.empty()) std::filesystem::create_directories(files);
 
@@ -109,6 +109,12 @@ int main(int argc, char** argv) {
       fmt::print("{:<13} {:>4} {:>9} {:>14} {:>16.0f} {:>14.3f} {:>14.3f}\n", preset, seed,
                  f.versions, f.first_version_bytes, per_session, f.payload_bytes / 1e6,
                  f.file_bytes / 1e6);
+      if (!keep.empty()) {
+        std::filesystem::create_directories(keep);
+        std::filesystem::copy_file(dir / "registry.db", std::filesystem::path(keep) / "registry.db",
+                                   std::filesystem::copy_options::overwrite_existing);
+      }
+      std::filesystem::remove_all(dir);
     }
   }
   return 0;

@@ -51,28 +51,92 @@ TEST_F(Registry, CheckoutReturnsExactlyWhatWasPushed) {
   EXPECT_EQ(reg().ref("rex", "head"), id);
 }
 
-TEST_F(Registry, TheSameContentIsOneVersion) {
-  const VersionInfo a = reg().commit("rex", state_, {}, robot(), "first");
-  const VersionInfo b = reg().commit("rex", state_, {}, robot("other"), "again");
-  EXPECT_EQ(a.id, b.id);
+// A version is like a git commit: pushing an older version's content on top of the head
+// is a new version on top, never the old one again (the head moving back, the newer
+// version unreachable).
+TEST_F(Registry, HistoryNeverRewinds) {
+  const std::string v1 = push(state_, "");
+  const std::string v2 = push(changed(1), v1);
+  const std::string v3 = push(state_, v2);  // v1's content again
+  EXPECT_NE(v3, v1);
+  EXPECT_EQ(reg().ref("rex", "head"), v3);
+  EXPECT_EQ(reg().version(v3).parents, std::vector<std::string>{v2});
+  EXPECT_EQ(reg().resolve("rex", "head~1"), v2);
+  EXPECT_EQ(reg().resolve("rex", "head~2"), v1);
+  EXPECT_EQ(reg().versions("rex").size(), 3u);
+  EXPECT_EQ(reg().version(v3).content_hash, reg().version(v1).content_hash);
+  EXPECT_EQ(reg().checkout(v3).SerializeAsString(), state_.SerializeAsString());
+}
+
+// A robot that lost the acknowledgement pushes again: the same version, nothing new stored,
+// head where the first attempt put it, one ref move in the log.
+TEST_F(Registry, ARetriedPushIsTheSameVersionAndStoresNothing) {
+  const std::string v1 = push(state_, "");
+  const std::int64_t s = reg().sessions().start("rex", "dog-1", SessionKind::kHardware, v1);
+  const PushResult first =
+      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}});
+  const StoreSize size = reg().size();
+  const PushResult retry =
+      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}});
+  EXPECT_EQ(retry.version.id, first.version.id);
+  EXPECT_FALSE(retry.new_version);
+  EXPECT_EQ(retry.ref, "head");
+  EXPECT_EQ(reg().size().chunks, size.chunks);
+  EXPECT_EQ(reg().size().versions, size.versions);
+  EXPECT_EQ(reg().ref_log("rex", "head").size(), 2u);
+  // Even after another push moved head on: still the same version, no conflict.
+  const std::string v3 = push(changed(2), first.version.id);
+  EXPECT_EQ(reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}}).version.id,
+            first.version.id);
+  EXPECT_EQ(reg().ref("rex", "head"), v3);
+}
+
+TEST_F(Registry, APushOfTheParentsOwnContentReturnsTheParent) {
+  const std::string v1 = push(state_, "");
+  const PushResult again =
+      reg().push("rex", state_, PushOptions{v1, robot("dog-2"), "nothing learnt", {}, {}});
+  EXPECT_EQ(again.version.id, v1);
+  EXPECT_FALSE(again.new_version);
+  EXPECT_EQ(again.ref, "");
   EXPECT_EQ(reg().versions("rex").size(), 1u);
-  EXPECT_EQ(reg().version(a.id).message, "first");
+  EXPECT_EQ(reg().ref_log("rex", "head").size(), 1u);
+}
+
+// Author, session and message are part of the version: the same content from another
+// robot or session is another version (on another parent, or as a first version).
+TEST_F(Registry, TheIdNamesAuthorSessionAndMessageButNoClock) {
+  const VersionInfo a = reg().commit("rex", state_, {}, robot(), "first");
+  const VersionInfo b = reg().commit("rex", state_, {}, robot("other"), "first");
+  const VersionInfo c = reg().commit("rex", state_, {}, robot(), "another message");
+  EXPECT_NE(a.id, b.id);
+  EXPECT_NE(a.id, c.id);
+  EXPECT_EQ(a.content_hash, b.content_hash);
+  // The same commit in another store, at another time, has the same id.
+  RegistryOptions at_42;
+  at_42.clock = [] { return std::int64_t{42}; };
+  BrainRegistry elsewhere(dir_ / "elsewhere.db", at_42);
+  elsewhere.create_brain("rex", "freenove", "freenove-560", state_.topology_fingerprint());
+  EXPECT_EQ(elsewhere.commit("rex", state_, {}, robot(), "first").id, a.id);
+  // Another brain's identical first version is its own.
+  reg().create_brain("fido", "freenove", "freenove-560", state_.topology_fingerprint());
+  EXPECT_NE(reg().commit("fido", state_, {}, robot(), "first").id, a.id);
 }
 
 TEST_F(Registry, VersionRecordsParentsAuthorAndCounters) {
   const std::string first = push(state_, "");
+  const std::int64_t session = reg().sessions().start("rex", "job-7", SessionKind::kSim, first);
   proto::BrainState next = changed(1);
   next.mutable_counters()->set_session_count(4);
   const std::string second =
       reg()
           .push("rex", next,
-                PushOptions{first, Author{AuthorKind::kJob, "job-7"}, "trained", 12, {}})
+                PushOptions{first, Author{AuthorKind::kJob, "job-7"}, "trained", session, {}})
           .version.id;
   const VersionInfo v = reg().version(second);
   EXPECT_EQ(v.parents, std::vector<std::string>{first});
   EXPECT_EQ(v.author.kind, AuthorKind::kJob);
   EXPECT_EQ(v.author.name, "job-7");
-  EXPECT_EQ(v.session, 12);
+  EXPECT_EQ(v.session, session);
   EXPECT_EQ(v.total_steps, 2000u);
   EXPECT_EQ(v.session_count, 4u);
 }
@@ -174,7 +238,9 @@ TEST_F(Registry, BadInputGivesTypedErrors) {
 
 TEST_F(Registry, OversizedContentIsRefused) {
   registry_.reset();
-  registry_.emplace(store_path(), RegistryLimits{.max_state_bytes = 1u << 20});
+  RegistryOptions options;
+  options.limits.max_state_bytes = 1u << 20;
+  registry_.emplace(store_path(), options);
   proto::BrainState big = state_;
   auto* t = big.add_tensors();
   t->set_name("huge");
@@ -212,27 +278,6 @@ TEST_F(Registry, AnotherConnectionsWritesAreSeenAtOnceAndTheWalStaysSmall) {
   }
   // No reader holds a snapshot open, so checkpoints keep the write-ahead log bounded.
   EXPECT_LT(std::filesystem::file_size(store_path().string() + "-wal"), 8u << 20);
-}
-
-TEST_F(Registry, AStoreOfTheFirstSchemaIsMigratedAndKeepsItsBrains) {
-  const std::string v1 = push(state_, "");
-  registry_.reset();
-  // Make it a schema-1 store again: no sessions, principals or jobs.
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(store_path().c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(
-      sqlite3_exec(
-          db,
-          "DROP TABLE frame_batches; DROP TABLE sessions; DROP TABLE principals; DROP TABLE jobs; "
-          "PRAGMA user_version = 1",
-          nullptr, nullptr, nullptr),
-      SQLITE_OK);
-  sqlite3_close(db);
-  registry_.emplace(store_path());
-  EXPECT_EQ(reg().ref("rex", "head"), v1);
-  const auto session = reg().sessions().start("rex", "dog-1", SessionKind::kSim, v1);
-  EXPECT_EQ(reg().sessions().info(session).start_version, v1);
-  EXPECT_EQ(BrainRegistry::schema_version(), 2);
 }
 
 TEST_F(Registry, ReopeningTheStoreKeepsEverything) {

@@ -65,8 +65,8 @@ TEST_F(Corruption, AFlippedByteFailsTheVersionWithAClearErrorAndVerifyReportsIt)
     }
     const VerifyReport report = reg.verify();
     EXPECT_FALSE(report.ok());
-    EXPECT_GE(report.problems.size(), 2u);  // the chunk, and the version that uses it
-    EXPECT_GT(report.chunks_checked, 5);
+    EXPECT_GE(report.problems.size(), 2u);                // the chunk, and the version that uses it
+    EXPECT_EQ(report.chunks_checked, reg.size().chunks);  // every chunk was read
   }
 }
 

@@ -1,28 +1,22 @@
 // The job queue: claims in order, leases that expire, only the holder reports.
 #include "storage/job_queue.h"
 
-#include "storage/database.h"
+#include <cmath>
+
 #include "storage_fixtures.h"
 
 namespace flocke::storage {
 namespace {
 
-std::int64_t fake_now = 1'000'000;
-std::int64_t fake_clock() { return fake_now; }
-
+// The registry's jobs, on the fixture's hand-moved clock (RegistryOptions::clock).
 class Jobs : public testing::StoreWithBrain {
  protected:
   void SetUp() override {
     StoreWithBrain::SetUp();
     base_ = first_;
-    db_.emplace(store_path(), false);
-    queue_.emplace(*db_, fake_clock);
-    fake_now = 1'000'000;
   }
-  JobQueue& q() { return *queue_; }
+  JobQueue& q() { return reg_->jobs(); }
 
-  std::optional<Database> db_;
-  std::optional<JobQueue> queue_;
   std::string base_;
 };
 
@@ -45,12 +39,12 @@ TEST_F(Jobs, JobsAreClaimedOldestFirstAndOnce) {
 TEST_F(Jobs, ADeadWorkersLeaseExpiresAndTheJobRunsAgain) {
   const auto id = q().submit("rex", "{}", base_);
   ASSERT_TRUE(q().claim("worker-1", kLease));
-  fake_now += 29'000;
+  clock_.advance(std::chrono::milliseconds(29'000));
   EXPECT_FALSE(q().claim("worker-2", kLease)) << "a live lease was taken";
   q().heartbeat(id, "worker-1", 0.4, kLease);  // renewed at 29 s: holds to 59 s
-  fake_now += 29'000;
+  clock_.advance(std::chrono::milliseconds(29'000));
   EXPECT_FALSE(q().claim("worker-2", kLease));
-  fake_now += 2'000;  // worker-1 died: no heartbeat for 31 s
+  clock_.advance(std::chrono::milliseconds(2'000));  // worker-1 died: no heartbeat for 31 s
   const auto again = q().claim("worker-2", kLease);
   ASSERT_TRUE(again);
   EXPECT_EQ(again->id, id);
@@ -89,6 +83,27 @@ TEST_F(Jobs, BadInputGivesTypedErrors) {
   const auto id = q().submit("rex", "{}", "");
   q().claim("worker-1", kLease);
   EXPECT_THROW(q().succeed(id, "worker-1", std::string(64, 'f')), StorageError);
+}
+
+// A spec is parsed as JSON, not checked for braces; a progress that is not a number and a
+// lease that is not positive are refused before anything is written.
+TEST_F(Jobs, MalformedSpecsProgressAndLeasesAreRefused) {
+  for (const char* bad : {"{garbage}", "{\"steps\": 5", "[]", "{}}"}) {
+    try {
+      q().submit("rex", bad, "");
+      ADD_FAILURE() << "accepted the spec " << bad;
+    } catch (const StorageError& e) {
+      EXPECT_EQ(e.kind(), StorageErrorKind::kInvalidArgument) << e.what();
+    }
+  }
+  EXPECT_TRUE(q().list().empty());
+  const auto id = q().submit("rex", R"({"scene": "wall", "steps": 20000})", base_);
+  EXPECT_THROW(q().claim("worker-1", std::chrono::milliseconds(0)), StorageError);
+  ASSERT_TRUE(q().claim("worker-1", kLease));
+  EXPECT_THROW(q().heartbeat(id, "worker-1", std::nan(""), kLease), StorageError);
+  EXPECT_EQ(q().info(id).progress, 0.0);
+  q().heartbeat(id, "worker-1", 0.5, kLease);
+  EXPECT_EQ(q().info(id).progress, 0.5);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // The manifest codec: a round trip, and damaged bytes are a kCorrupt error, never a crash.
-#include "storage/manifest.h"
+#include "storage/internal/manifest.h"
 
 #include <gtest/gtest.h>
 
@@ -10,20 +10,23 @@
 namespace flocke::storage {
 namespace {
 
+// Five tensors of 0 to 40,000 values (floats and ints), so the stream spans several chunks.
 Manifest sample() {
   Manifest m;
   m.header = "header bytes";
+  std::uint64_t bytes = 0;
   for (int t = 0; t < 5; ++t) {
     TensorEntry e{"tensor." + std::to_string(t),
                   t % 2 ? TensorType::kInt64 : TensorType::kFloat,
-                  static_cast<std::uint64_t>(100 * t),
+                  static_cast<std::uint64_t>(10000 * t),
                   {}};
-    for (int c = 0; c <= t; ++c) {
-      ChunkHash h{};
-      h.fill(static_cast<std::uint8_t>(16 * t + c));
-      e.chunks.push_back(h);
-    }
+    bytes += e.count * value_width(e.type);
     m.tensors.push_back(e);
+  }
+  for (std::uint64_t c = 0; c < (bytes + kChunkBytes - 1) / kChunkBytes; ++c) {
+    ChunkHash h{};
+    h.fill(static_cast<std::uint8_t>(c));
+    m.stream_chunks.push_back(h);
   }
   return m;
 }
@@ -37,8 +40,19 @@ TEST(Manifest, RoundTrips) {
     EXPECT_EQ(back.tensors[i].name, m.tensors[i].name);
     EXPECT_EQ(back.tensors[i].type, m.tensors[i].type);
     EXPECT_EQ(back.tensors[i].count, m.tensors[i].count);
-    EXPECT_EQ(back.tensors[i].chunks, m.tensors[i].chunks);
   }
+  EXPECT_EQ(back.stream_chunks, m.stream_chunks);
+  EXPECT_EQ(back.format, 2);
+}
+
+// A chunk list that does not cover the tensors' bytes exactly is corrupt.
+TEST(Manifest, AChunkListThatDoesNotFitTheTensorsIsCorrupt) {
+  Manifest m = sample();
+  m.stream_chunks.pop_back();
+  EXPECT_THROW(decode_manifest(encode_manifest(m)), StorageError);
+  m = sample();
+  m.stream_chunks.push_back(m.stream_chunks.back());
+  EXPECT_THROW(decode_manifest(encode_manifest(m)), StorageError);
 }
 
 // Truncations, flipped bytes and random garbage: decoded or refused as corrupt.

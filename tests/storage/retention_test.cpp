@@ -1,5 +1,5 @@
-// Retention removes what nothing can reach, and never what a ref, a live session or a
-// job can; diffs count changed values per tensor.
+// Retention removes what nothing can reach, and never what a ref, the ref log, a session or
+// a job can; diffs count changed values per tensor. Ages run on the test's clock.
 #include <random>
 
 #include "storage_fixtures.h"
@@ -13,7 +13,7 @@ class Retention : public TempStore {
  protected:
   void SetUp() override {
     TempStore::SetUp();
-    reg_.emplace(store_path());
+    reg_.emplace(store_path(), testing::options_with(clock_));
     state_ = testing::fresh_state();
     reg_->create_brain("rex", "freenove", "freenove-560", state_.topology_fingerprint());
     plastic_ = testing::plastic_synapses("freenove-560", 1);
@@ -29,8 +29,14 @@ class Retention : public TempStore {
     }
     return ids;
   }
-  static constexpr RetentionPolicy kNow{std::chrono::milliseconds(-1000)};
+  // Two days on, under a one-day minimum age: whatever is unreachable now goes.
+  RetentionReport retain_after_two_days(RetentionPolicy policy = {}) {
+    clock_.advance(std::chrono::hours(48));
+    policy.min_age = std::chrono::hours(24);
+    return reg_->apply_retention(policy);
+  }
 
+  testing::FakeClock clock_;
   std::optional<BrainRegistry> reg_;
   proto::BrainState state_;
   std::vector<std::uint32_t> plastic_;
@@ -39,7 +45,7 @@ class Retention : public TempStore {
 
 TEST_F(Retention, NothingReachableFromARefIsRemoved) {
   const auto ids = chain(30, "");
-  const auto report = reg_->apply_retention(kNow);
+  const auto report = retain_after_two_days();
   EXPECT_EQ(report.versions_removed, 0);
   EXPECT_EQ(report.chunks_removed, 0);
   for (const auto& id : ids) EXPECT_NO_THROW(reg_->checkout(id));
@@ -58,9 +64,14 @@ TEST_F(Retention, AnAbandonedBranchIsRemovedAndEverythingElseStillVerifies) {
   reg_->move_ref("rex", "experiment", "", b, "ana", "try");
   reg_->move_ref("rex", "experiment", b, main_line[4], "ana", "abandon");
   const auto before = reg_->size();
-  // Too young under the default policy (30 days): nothing goes.
+  // Too young under the default policy (30 days): nothing goes; and while the ref log
+  // names the branch's head (undo could go back to it), nothing goes either.
   EXPECT_EQ(reg_->apply_retention(RetentionPolicy{}).versions_removed, 0);
-  const auto report = reg_->apply_retention(kNow);
+  EXPECT_EQ(retain_after_two_days().versions_removed, 0);
+  // Once the ref log's window has passed the moves, the branch goes.
+  RetentionPolicy policy;
+  policy.ref_log_window = std::chrono::hours(1);
+  const auto report = retain_after_two_days(policy);
   EXPECT_EQ(report.versions_removed, 6);
   EXPECT_GT(report.chunks_removed, 0);
   EXPECT_GT(report.bytes_freed, 0);
@@ -87,11 +98,39 @@ TEST_F(Retention, SessionsLiveOrEndedAndJobsKeepTheirVersions) {
   const auto ended = reg_->sessions().start("rex", "dog-2", SessionKind::kSim, main_line[0]);
   reg_->sessions().end(ended, SessionStatus::kEnded, ended_version, "{}");
   reg_->jobs().submit("rex", "{}", job_version);
-  EXPECT_EQ(reg_->apply_retention(kNow).versions_removed, 1);
+  EXPECT_EQ(retain_after_two_days().versions_removed, 1);
   EXPECT_NO_THROW(reg_->checkout(ended_version));
   EXPECT_NO_THROW(reg_->checkout(session_version));
   EXPECT_NO_THROW(reg_->checkout(job_version));
   EXPECT_THROW(reg_->checkout(orphan), StorageError);
+}
+
+// A rollback leaves the newer version reachable only through the ref log; retention keeps
+// it, so undo still works afterwards.
+TEST_F(Retention, UndoWorksAfterRetention) {
+  const auto ids = chain(3, "");
+  reg_->rollback("rex", "head", ids[0], "ana", "walks worse");
+  EXPECT_EQ(retain_after_two_days().versions_removed, 0);
+  EXPECT_EQ(reg_->undo("rex", "head", "ana"), ids[2]);
+  EXPECT_EQ(reg_->checkout(ids[2]).SerializeAsString(), state_.SerializeAsString());
+}
+
+// With a ref-log window, a version named only by old moves is removed, and undo says so.
+TEST_F(Retention, UndoToAVersionRetentionRemovedIsAnErrorNamingIt) {
+  const auto ids = chain(3, "");
+  reg_->rollback("rex", "head", ids[0], "ana", "walks worse");
+  RetentionPolicy policy;
+  policy.ref_log_window = std::chrono::hours(1);
+  EXPECT_EQ(retain_after_two_days(policy).versions_removed, 2);
+  try {
+    reg_->undo("rex", "head", "ana");
+    FAIL() << "undid a move to a removed version";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), StorageErrorKind::kNotFound);
+    EXPECT_NE(std::string(e.what()).find(ids[2]), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("retention"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(reg_->ref("rex", "head"), ids[0]);
 }
 
 TEST_F(Retention, DiffCountsChangedValuesPerTensor) {

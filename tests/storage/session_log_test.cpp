@@ -1,6 +1,9 @@
 // Sessions and frame batches: lifecycle, idempotent appends, range reads, CSV export.
 #include "storage/session_log.h"
 
+#include <functional>
+#include <limits>
+
 #include <sstream>
 
 #include "storage_fixtures.h"
@@ -134,6 +137,53 @@ TEST_F(Sessions, BadInputGivesTypedErrors) {
     EXPECT_NE(std::string(e.what()).find("aborted"), std::string::npos) << e.what();
   }
   EXPECT_THROW(log().end(id, SessionStatus::kEnded, "", "{}"), StorageError);
+}
+
+void expect_invalid(const std::function<void()>& f, const char* what) {
+  try {
+    f();
+    ADD_FAILURE() << "accepted " << what;
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), StorageErrorKind::kInvalidArgument) << what << ": " << e.what();
+  }
+}
+
+// The summary is parsed as JSON, not checked for braces.
+TEST_F(Sessions, ASummaryThatIsNotOneJsonObjectIsRefused) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  for (const char* bad : {"{garbage}", "{\"a\": }", "[1, 2]", "{} {}", "", "\"text\""}) {
+    expect_invalid([&] { log().end(id, SessionStatus::kEnded, "", bad); }, bad);
+  }
+  EXPECT_EQ(log().info(id).status, SessionStatus::kLive);
+  log().end(id, SessionStatus::kEnded, "", R"({"distance_m": 1.5, "falls": 0})");
+}
+
+// Sequence numbers cannot wrap around 2^64 or leave SQLite's signed range, and a frame's
+// time must be a number the range reads can compare.
+TEST_F(Sessions, SequencesThatWouldWrapAndTimesThatAreNotNumbersAreRefused) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  const auto batch_at = [&](std::uint64_t first, int frames) {
+    proto::FrameBatch b;
+    b.set_first_sequence(first);
+    for (int i = 0; i < frames; ++i) {
+      *b.add_frames() = batches_[0].frames(i);
+      b.mutable_frames(i)->set_sequence(first + static_cast<std::uint64_t>(i));  // may wrap
+    }
+    return b;
+  };
+  expect_invalid([&] { log().append(id, batch_at(UINT64_MAX - 1, 3)); }, "a wrapping batch");
+  expect_invalid([&] { log().append(id, batch_at(1ull << 63, 1)); }, "a sequence past 2^63");
+  expect_invalid([&] { log().append(id, batch_at(kMaxFrameSequence, 2)); },
+                 "a batch past the last sequence");
+  proto::FrameBatch no_time = batch_at(0, 3);
+  no_time.mutable_frames(1)->set_time_s(std::numeric_limits<double>::quiet_NaN());
+  expect_invalid([&] { log().append(id, no_time); }, "a NaN time");
+  EXPECT_EQ(log().info(id).frame_count, 0);
+  // The last sequence number itself is fine, and reads back.
+  EXPECT_TRUE(log().append(id, batch_at(kMaxFrameSequence, 1)));
+  const auto frames = log().frames(id);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].sequence(), kMaxFrameSequence);
 }
 
 }  // namespace

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -80,17 +83,39 @@ inline void perturb_plastic_weights(proto::BrainState& state,
 
 inline Author robot(const std::string& name = "dog-1") { return Author{AuthorKind::kRobot, name}; }
 
-// A store with one freenove-560 brain "rex" whose head is a fresh state (`first_`).
+// A clock the test moves by hand, for RegistryOptions::clock (leases, retention ages).
+class FakeClock {
+ public:
+  Clock clock() const {
+    return [now = now_] { return now->load(); };
+  }
+  void advance(std::chrono::milliseconds by) { *now_ += by.count(); }
+  std::int64_t now() const { return now_->load(); }
+
+ private:
+  std::shared_ptr<std::atomic<std::int64_t>> now_ =
+      std::make_shared<std::atomic<std::int64_t>>(1'700'000'000'000);
+};
+
+inline RegistryOptions options_with(const FakeClock& clock) {
+  RegistryOptions options;
+  options.clock = clock.clock();
+  return options;
+}
+
+// A store with one freenove-560 brain "rex" whose head is a fresh state (`first_`), on a
+// clock of the test's own.
 class StoreWithBrain : public TempStore {
  protected:
   void SetUp() override {
     TempStore::SetUp();
-    reg_.emplace(store_path());
+    reg_.emplace(store_path(), options_with(clock_));
     state_ = fresh_state();
     reg_->create_brain("rex", "freenove", "freenove-560", state_.topology_fingerprint());
     first_ = reg_->push("rex", state_, PushOptions{"", robot(), "fresh", {}, {}}).version.id;
   }
 
+  FakeClock clock_;
   std::optional<BrainRegistry> reg_;
   proto::BrainState state_;
   std::string first_;
@@ -103,6 +128,31 @@ class StoreWithBrain : public TempStore {
 #include "proto/frame.pb.h"
 
 namespace flocke::storage::testing {
+
+// A brain trained session after session on the synthetic body, as a robot would run it:
+// each of `sessions` sessions `steps` control steps on a body of its own; the state after
+// each session.
+inline std::vector<proto::BrainState> trained_sessions(const std::string& preset,
+                                                       std::uint64_t seed, int sessions,
+                                                       long steps = 3000) {
+  BrainConfig config;
+  config.preset = preset;
+  config.seed = seed;
+  Brain brain(config);
+  MotorCommand command;
+  std::vector<proto::BrainState> states;
+  for (int s = 0; s < sessions; ++s) {
+    SyntheticBody body(seed * 1000 + static_cast<std::uint64_t>(s));
+    brain.begin_session();
+    for (long i = 0; i < steps; ++i) {
+      brain.step(body.sensors(), command);
+      body.apply(command);
+    }
+    brain.end_session();
+    states.push_back(save_brain_state(brain));
+  }
+  return states;
+}
 
 // Telemetry as a robot streams it: a brain on the synthetic body, one frame per 20 ms
 // control step, cut into batches of `batch_frames`.
