@@ -34,6 +34,11 @@ constexpr float side_sign(int leg) { return is_left_leg(leg) ? 1.0f : -1.0f; }
 // Steering everywhere in the brain: steer > 0 turns LEFT, steer < 0 turns right. A heading
 // to a target is (target angle - yaw) / pi in [-1, 1], > 0 = the target is on the left.
 
+// The Freenove FNK0050's mass (from its geoms) and standing base height: the defaults of
+// the parts that scale with the body (posture reflexes, the olive's low-height error).
+inline constexpr float kFreenoveMassKg = 0.532f;
+inline constexpr float kFreenoveStandingHeightM = 0.089f;
+
 // The ultrasonic sensor's "nothing in range" reading (HC-SR04 sees 2 cm to 4 m).
 inline constexpr float kRangeMaxM = 4.0f;
 // True when a sonar reading shows something nearer than `within_m`; false for "nothing in

@@ -35,39 +35,37 @@ CpgKind cpg_kind_from_name(std::string_view name) {
               "unknown CPG '" + std::string(name) + "' (known: sine, freenove, mogli)");
 }
 
-BrainConfig Brain::resolved(BrainConfig config, const Topology& topology) {
-  config.cerebellum.granule_count = topology.range(Population::kGranule).size;
-  config.olive.standing_height_m = config.standing_height_m;
-  config.posture.body_mass_kg = config.body_mass_kg;
-  config.preset = topology.preset.name;
-  return config;
-}
-
 Brain::Brain(const BrainConfig& config) : Brain(config, fresh_topology(config)) {}
 
 Brain::Brain(const BrainConfig& config, std::pair<Topology, Random>&& seeded)
     : Brain(config, std::move(seeded.first), seeded.second) {}
 
 Brain::Brain(const BrainConfig& config, Topology topology, Random random)
-    : config_(resolved(config, topology)),
+    : config_(config),
       random_(random),
       network_(std::move(topology), config_.network),
       decoder_(config_.decoder),
-      cerebellum_(config_.cerebellum, random_),
-      olive_(config_.olive),
+      cerebellum_(config_.cerebellum, network_.topology().range(Population::kGranule).size,
+                  random_),
+      olive_(config_.olive, config_.standing_height_m),
       gate_(config_.gate),
       neuromodulators_(config_.neuromodulators),
       reward_(config_.reward),
       spinal_cpg_(config_.spinal_cpg),
       freenove_cpg_(config_.freenove_cpg),
       mogli_cpg_(config_.mogli_cpg),
-      posture_(config_.posture),
+      posture_(config_.posture, config_.body_mass_kg),
       obstacle_(config_.obstacle),
       avoidance_(config_.avoidance),
       vor_(config_.vor),
       phototaxis_(config_.phototaxis),
       light_memory_(config_.light_memory),
       run_and_tumble_(config_.run_and_tumble) {
+  if (config_.preset != network_.topology().preset.name) {
+    throw Error(ErrorKind::kInvalidArgument, "brain configuration of preset '" + config_.preset +
+                                                 "' on a topology of preset '" +
+                                                 network_.topology().preset.name + "'");
+  }
   if (network_.topology().range(Population::kOutput).size != kMotorCount) {
     throw Error(ErrorKind::kInvalidArgument,
                 "topology '" + config_.preset + "' must have 12 output neurons");

@@ -43,8 +43,10 @@ struct BrainConfig {
   std::uint64_t seed = 1;
   CpgKind cpg = CpgKind::kSine;
   BlendMode blend = BlendMode::kAdditive;
-  float body_mass_kg = 0.532f;         // reflex gain scales with mass
-  float standing_height_m = 0.089f;    // the olive's low-height error
+  // The body's (models/brain_defaults.h sets them per body): the posture reflexes scale
+  // with its mass, the olive's low-height error with its standing height.
+  float body_mass_kg = kFreenoveMassKg;
+  float standing_height_m = kFreenoveStandingHeightM;
   float tonic_current = 0.02f;         // on granule and motor-hidden cells
   float purkinje_drive = 1.0f;         // SNN PkC current per unit of Purkinje soma voltage
   float nuclear_drive = 1.0f;          // SNN DCN current per unit of DCN output
@@ -57,15 +59,15 @@ struct BrainConfig {
   RStdpConfig rstdp;
   SensorEncoderConfig encoder;
   MotorDecoderConfig decoder;
-  CerebellumConfig cerebellum;  // granule_count is set from the preset
-  InferiorOliveConfig olive;    // standing_height_m is set from above
+  CerebellumConfig cerebellum;
+  InferiorOliveConfig olive;
   CompetenceGateConfig gate;
   NeuromodulatorConfig neuromodulators;
   RewardConfig reward;
   SpinalCpgConfig spinal_cpg;
   FreenoveCpgConfig freenove_cpg;
   MogliCpgConfig mogli_cpg;
-  PostureReflexConfig posture;  // body_mass_kg is set from above
+  PostureReflexConfig posture;
   ObstacleReflexConfig obstacle;
   AvoidanceMicrozoneConfig avoidance;
   VorSteeringConfig vor;
@@ -167,7 +169,6 @@ class Brain {
 
  private:
   Brain(const BrainConfig& config, std::pair<Topology, Random>&& seeded);
-  static BrainConfig resolved(BrainConfig config, const Topology& topology);
   float steering_command(const Sensors& sensors);
   void drive_network(const Sensors& sensors);
   float gait_amplitude(float obstacle_amplitude) const;

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <limits>
 
+#include "proto/error.h"
+
 namespace flocke {
 
 namespace {
@@ -71,9 +73,13 @@ SynapsePass parallel_fibre_pass(const float* __restrict g, const std::uint32_t* 
 
 }  // namespace
 
-Cerebellum::Cerebellum(const CerebellumConfig& config, Random& random) : config_(config) {
-  assert(config.granule_count > 0);
-  const int n = config.granule_count;
+Cerebellum::Cerebellum(const CerebellumConfig& config, int granule_count, Random& random)
+    : config_(config), granule_count_(granule_count) {
+  if (granule_count <= 0) {
+    throw Error(ErrorKind::kInvalidArgument,
+                "the cerebellum needs granule cells (got " + std::to_string(granule_count) + ")");
+  }
+  const int n = granule_count;
   state_.granule_rate.assign(n, 0.0f);
   state_.granule_threshold = config.granule_threshold_base;
 
@@ -109,12 +115,12 @@ void Cerebellum::update(std::span<const float> granule_spike_counts, int substep
                         const ClimbingFibres& climbing_fibres, float dopamine, float upright) {
   const CerebellumConfig& c = config_;
   State& s = state_;
-  assert(static_cast<int>(granule_spike_counts.size()) == c.granule_count);
+  assert(static_cast<int>(granule_spike_counts.size()) == granule_count_);
   assert(substeps > 0);
   if (s.step < std::numeric_limits<std::int32_t>::max()) ++s.step;
 
   // 1-2. Rate readout fused with the count of active cells for the Golgi controller.
-  const int n = c.granule_count;
+  const int n = granule_count_;
   float* g = s.granule_rate.data();
   const float* counts = granule_spike_counts.data();
   const float decay = c.readout_decay;
@@ -248,7 +254,7 @@ void Cerebellum::reset_episode() {
 // The parts are named as BrainState names them (brain_state.cpp), so a refused brain file
 // says which tensor is wrong.
 std::string_view Cerebellum::state_misfit(const State& state) const {
-  const std::size_t n = static_cast<std::size_t>(config_.granule_count);
+  const std::size_t n = static_cast<std::size_t>(granule_count_);
   if (state.granule_rate.size() != n) return "cerebellum.granule_rate has the wrong size";
   if (state.synapse_begin.size() != kPurkinjeCount + 1 || state.synapse_begin[0] != 0) {
     return "cerebellum.synapse_begin is misshapen";

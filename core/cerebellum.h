@@ -26,8 +26,6 @@ using PurkinjeArray = std::array<float, kPurkinjeCount>;
 using ClimbingFibres = PurkinjeArray;
 
 struct CerebellumConfig {
-  int granule_count = 269;  // freenove-560; the topology preset sets it
-
   // Granule readout and Golgi sparseness control.
   float readout_decay = 0.92f;      // g <- decay g + (1 - decay) rate
   float active_rate = 0.01f;        // a granule cell counts as active above this g
@@ -122,8 +120,9 @@ class Cerebellum {
     std::int32_t step = 0;  // updates so far (saturating); drives the ramp
   };
 
-  // Draws the PF -> PkC mask and weights from `random`.
-  Cerebellum(const CerebellumConfig& config, Random& random);
+  // Draws the PF -> PkC mask and weights from `random` for `granule_count` granule cells
+  // (the topology's: the preset decides it, not the configuration).
+  Cerebellum(const CerebellumConfig& config, int granule_count, Random& random);
 
   // One control step. `granule_spike_counts` holds the spikes of each granule cell over
   // the `substeps` SNN substeps of this step; `upright` gates the correction (0..1).
@@ -148,6 +147,7 @@ class Cerebellum {
   float ramp() const;
 
   const CerebellumConfig& config() const { return config_; }
+  int granule_count() const { return granule_count_; }
   const State& state() const { return state_; }
   State& mutable_state() { return state_; }
 
@@ -158,6 +158,7 @@ class Cerebellum {
 
  private:
   CerebellumConfig config_;
+  int granule_count_;
   State state_;
 };
 

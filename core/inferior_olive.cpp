@@ -59,7 +59,8 @@ float yaw_rate_sign(int leg) { return side_sign(leg) * (is_front_leg(leg) ? 1.0f
 
 }  // namespace
 
-InferiorOlive::InferiorOlive(const InferiorOliveConfig& config) : config_(config) {
+InferiorOlive::InferiorOlive(const InferiorOliveConfig& config, float standing_height_m)
+    : config_(config), standing_height_m_(standing_height_m) {
   state_.forward_gain.fill(config.forward_gain_init);
   state_.heading_gain = config.heading_gain_init;
 }
@@ -135,7 +136,7 @@ void InferiorOlive::balance(const Sensors& sensors) {
   // Skipped where the height is unknown (hardware).
   if (std::isfinite(sensors.height_m)) {
     const float low =
-        clampf((c.low_height_fraction * c.standing_height_m - sensors.height_m) / c.height_scale_m,
+        clampf((c.low_height_fraction * standing_height_m_ - sensors.height_m) / c.height_scale_m,
                0.0f, 1.0f);
     if (low > c.cf_threshold) {
       for (int leg = 0; leg < kLegCount; ++leg) {

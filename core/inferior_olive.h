@@ -28,7 +28,6 @@ struct InferiorOliveConfig {
   float roll_gain = 0.5f;
   float pitch_scale = 0.3f;
   float pitch_gain = 0.3f;
-  float standing_height_m = 0.089f;  // Freenove settles at 0.089 m; the Go2 at about 0.27
   float low_height_fraction = 0.6f;  // error once the body is below this share of it
   float height_scale_m = 0.1f;
   float height_gain = 0.3f;
@@ -98,7 +97,9 @@ class InferiorOlive {
     std::int32_t primed = 0;        // 1 once a previous sample exists
   };
 
-  explicit InferiorOlive(const InferiorOliveConfig& config = {});
+  // `standing_height_m` is the body's (the low-height error's reference), not a tuning.
+  explicit InferiorOlive(const InferiorOliveConfig& config = {},
+                         float standing_height_m = kFreenoveStandingHeightM);
 
   // One control step. `previous_command` and `previous_steer` are what the brain sent
   // last step (they caused the change from the last sample to `sensors`); `step` is the
@@ -117,6 +118,7 @@ class InferiorOlive {
   const JointArray& forward_gain() const { return state_.forward_gain; }
 
   const InferiorOliveConfig& config() const { return config_; }
+  float standing_height_m() const { return standing_height_m_; }
   const State& state() const { return state_; }
   State& mutable_state() { return state_; }
 
@@ -127,6 +129,7 @@ class InferiorOlive {
   void obstacle(float range_m);
 
   InferiorOliveConfig config_;
+  float standing_height_m_;
   State state_;
 };
 

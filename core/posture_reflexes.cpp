@@ -59,10 +59,10 @@ float PostureReflexes::vertical_from_imu(float roll_rad, float pitch_rad) {
   return std::cos(roll_rad) * std::cos(pitch_rad);
 }
 
-float PostureReflexes::reflex_gain(const Config& c, float vertical) {
+float PostureReflexes::reflex_gain(const Config& c, float body_mass_kg, float vertical) {
   const float lean = 1.0f - vertical;
   const float tilt = std::min(1.0f, lean * lean / c.gain_tilt_norm);
-  return (c.gain_base + c.gain_span * tilt) * c.body_mass_kg / c.reference_mass_kg;
+  return (c.gain_base + c.gain_span * tilt) * body_mass_kg / c.reference_mass_kg;
 }
 
 float PostureReflexes::fade(const Config& c, int total_steps) {
@@ -211,7 +211,7 @@ JointArray PostureReflexes::update(const Sensors& sensors) {
     }
   }
 
-  const float k_r = reflex_gain(c, vertical);
+  const float k_r = reflex_gain(c, body_mass_kg_, vertical);
   JointArray out;
   for (int j = 0; j < kMotorCount; ++j) {
     out[j] = std::clamp(k_r * std::clamp(raw[j], -1.0f, 1.0f), -1.0f, 1.0f);

@@ -21,8 +21,7 @@ enum class Posture : int {
 };
 
 struct PostureReflexConfig {
-  // k_r = (base + span * min(1, (1 - up)^2 / tilt_norm)) * mass / reference_mass.
-  float body_mass_kg = 0.532f;  // Freenove from its geoms; set per body
+  // k_r = (base + span * min(1, (1 - up)^2 / tilt_norm)) * body mass / reference_mass.
   float reference_mass_kg = 20.0f;
   float gain_base = 0.15f;
   float gain_span = 0.75f;
@@ -89,7 +88,9 @@ class PostureReflexes {
   using Config = PostureReflexConfig;
   using State = PostureReflexState;
 
-  explicit PostureReflexes(const Config& config = {}) : config_(config) {}
+  // The body's mass scales every reflex (it is the body's, not a tuning).
+  explicit PostureReflexes(const Config& config = {}, float body_mass_kg = kFreenoveMassKg)
+      : config_(config), body_mass_kg_(body_mass_kg) {}
 
   // One control step: returns the reflex offsets per actuator in MotorCommand units
   // (anatomical convention, each in [-1, 1]), already scaled by k_r. Reads roll, pitch,
@@ -98,8 +99,8 @@ class PostureReflexes {
 
   // R_zz of a ZYX (yaw-pitch-roll) orientation: cos(roll) cos(pitch).
   static float vertical_from_imu(float roll_rad, float pitch_rad);
-  // k_r for a given R_zz and mass.
-  static float reflex_gain(const Config& config, float vertical);
+  // k_r for a given R_zz and body mass.
+  static float reflex_gain(const Config& config, float body_mass_kg, float vertical);
   // The fade multiplier after `total_steps` steps.
   static float fade(const Config& config, int total_steps);
 
@@ -107,6 +108,7 @@ class PostureReflexes {
   void reset() { state_ = State{}; }
 
   const Config& config() const { return config_; }
+  float body_mass_kg() const { return body_mass_kg_; }
   const State& state() const { return state_; }
   State& mutable_state() { return state_; }
 
@@ -114,6 +116,7 @@ class PostureReflexes {
   void advance_posture(float vertical, float roll_rad, float speed_m_s);
 
   Config config_;
+  float body_mass_kg_;
   State state_;
 };
 

@@ -19,11 +19,7 @@ namespace {
 constexpr int kSubsteps = 3;
 constexpr int kGranules = 269;
 
-CerebellumConfig config_269() {
-  CerebellumConfig config;
-  config.granule_count = kGranules;
-  return config;
-}
+CerebellumConfig config_269() { return CerebellumConfig{}; }
 
 // Spike counts of one step: cells [0, active) spike with probability p in each substep.
 std::vector<float> granule_counts(Random& random, int active, float p) {
@@ -54,7 +50,7 @@ TEST(Cerebellum, ParallelFibresAreSparseWithScaledInitialWeights) {
   const float w0 = 0.5f / std::sqrt(config.pf_probability * kGranules);
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     Random random(seed);
-    const Cerebellum cb(config, random);
+    const Cerebellum cb(config, kGranules, random);
     const auto& s = cb.state();
     const double fraction = static_cast<double>(cb.synapse_count()) / (kGranules * kPurkinjeCount);
     EXPECT_NEAR(fraction, config.pf_probability, 0.03);
@@ -79,7 +75,8 @@ TEST(Cerebellum, ParallelFibresAreSparseWithScaledInitialWeights) {
 
 TEST(Cerebellum, SameSeedSameWiringOtherSeedOther) {
   Random a(5), b(5), c(6);
-  const Cerebellum x(config_269(), a), y(config_269(), b), z(config_269(), c);
+  const Cerebellum x(config_269(), kGranules, a), y(config_269(), kGranules, b),
+      z(config_269(), kGranules, c);
   EXPECT_EQ(x.state().synapse_granule, y.state().synapse_granule);
   EXPECT_EQ(x.state().weight, y.state().weight);
   EXPECT_NE(x.state().synapse_granule, z.state().synapse_granule);
@@ -87,7 +84,7 @@ TEST(Cerebellum, SameSeedSameWiringOtherSeedOther) {
 
 TEST(Cerebellum, GolgiBiasRisesWhenTooManyGranuleCellsAreActive) {
   Random random(1);
-  Cerebellum cb(config_269(), random);
+  Cerebellum cb(config_269(), kGranules, random);
   const std::vector<float> all_firing(kGranules, static_cast<float>(kSubsteps));
   float previous_bias = cb.state().golgi_bias;
   for (int t = 0; t < 50; ++t) {
@@ -103,7 +100,7 @@ TEST(Cerebellum, GolgiBiasRisesWhenTooManyGranuleCellsAreActive) {
 
 TEST(Cerebellum, GolgiBiasFallsWhenGranuleCellsAreSilent) {
   Random random(1);
-  Cerebellum cb(config_269(), random);
+  Cerebellum cb(config_269(), kGranules, random);
   const std::vector<float> silent(kGranules, 0.0f);
   float previous_bias = cb.state().golgi_bias;
   for (int t = 0; t < 50; ++t) {
@@ -119,7 +116,7 @@ TEST(Cerebellum, GolgiBiasFallsWhenGranuleCellsAreSilent) {
 
 TEST(Cerebellum, CalciumRisesInProportionToClimbingFibreStrength) {
   Random random(1);
-  Cerebellum cb(config_269(), random);
+  Cerebellum cb(config_269(), kGranules, random);
   ClimbingFibres cf;
   for (int k = 0; k < kPurkinjeCount; ++k) cf[k] = 0.04f * static_cast<float>(k + 1);
   cb.update(std::vector<float>(kGranules, 0.0f), kSubsteps, cf, 0.0f, 1.0f);
@@ -133,7 +130,7 @@ TEST(Cerebellum, CalciumRisesInProportionToClimbingFibreStrength) {
 TEST(Cerebellum, SilentClimbingFibrePotentiatesOnlyActiveParallelFibres) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     Random random(seed);
-    Cerebellum cb(config_269(), random);
+    Cerebellum cb(config_269(), kGranules, random);
     const std::vector<float> initial = cb.state().weight;
     constexpr int kActive = 30;
     for (int t = 0; t < 100; ++t) {
@@ -156,7 +153,7 @@ TEST(Cerebellum, SilentClimbingFibrePotentiatesOnlyActiveParallelFibres) {
 
 TEST(Cerebellum, DopamineBoostsLtpAndSuppressesLtd) {
   Random random(1);
-  const Cerebellum start(config_269(), random);
+  const Cerebellum start(config_269(), kGranules, random);
   const std::vector<float> counts = granule_counts(random, 40, 0.3f);
   auto run = [&](float cf, float dopamine) {
     Cerebellum cb = start;
@@ -174,7 +171,7 @@ TEST(Cerebellum, DopamineBoostsLtpAndSuppressesLtd) {
 TEST(Cerebellum, WeightsStayBetweenZeroAndTwo) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     Random random(seed);
-    Cerebellum cb(config_269(), random);
+    Cerebellum cb(config_269(), kGranules, random);
     const std::vector<float> all_firing(kGranules, static_cast<float>(kSubsteps));
     for (int t = 0; t < 1500; ++t) cb.update(all_firing, kSubsteps, uniform_cf(0.0f), 1.0f, 1.0f);
     const auto& w = cb.state().weight;
@@ -209,9 +206,9 @@ TEST(Cerebellum, AsymmetricObstacleCfTeachesPositiveCorrection) {
       }
     };
     Random random(seed);
-    const Cerebellum fresh(config_269(), random);
+    const Cerebellum fresh(config_269(), kGranules, random);
     Run run{random, fresh, InferiorOlive{}, Sensors{}};
-    run.sensors.height_m = run.olive.config().standing_height_m;
+    run.sensors.height_m = run.olive.standing_height_m();
     run.sensors.forward_velocity_m_s = 0.5f;  // moving as desired: no velocity CF
 
     // Past the ramp without learning (no granule activity), then context without error.
@@ -272,7 +269,7 @@ TEST(Cerebellum, AsymmetricObstacleCfTeachesPositiveCorrection) {
 
 TEST(Cerebellum, DcnReboundsAboveBaselineAfterInhibitionAndDecaysBack) {
   Random random(1);
-  Cerebellum cb(config_269(), random);
+  Cerebellum cb(config_269(), kGranules, random);
   const std::vector<float> silent(kGranules, 0.0f);
   for (int t = 0; t < 50; ++t) cb.update(silent, kSubsteps, uniform_cf(0.0f), 0.0f, 1.0f);
   const float baseline = cb.dcn()[0];
@@ -303,7 +300,7 @@ float steady_correction(int steps, float upright) {
   Random random(1);
   CerebellumConfig config = config_269();
   config.ltd_rate = config.ltp_rate = 0.0f;
-  Cerebellum cb(config, random);
+  Cerebellum cb(config, kGranules, random);
   auto& s = cb.mutable_state();
   for (int a = 0; a < kMotorCount; ++a) {
     const int k = push_index(a);
@@ -334,7 +331,7 @@ TEST(Cerebellum, CorrectionIsGatedByUpright) {
 
 TEST(Cerebellum, CorrectionIsClippedToPlusMinusOne) {
   Random random(1);
-  Cerebellum cb(config_269(), random);
+  Cerebellum cb(config_269(), kGranules, random);
   cb.mutable_state().step = cb.config().ramp_steps;
   auto& s = cb.mutable_state();
   for (int a = 0; a < kMotorCount; ++a) s.rebound[push_index(a)] = 1.0f;  // DCN push at max
@@ -348,7 +345,7 @@ TEST(Cerebellum, CorrectionIsClippedToPlusMinusOne) {
 
 TEST(Cerebellum, EpisodeResetClearsEpisodeStateAndKeepsLearning) {
   Random random(2);
-  Cerebellum cb(config_269(), random);
+  Cerebellum cb(config_269(), kGranules, random);
   for (int t = 0; t < 300; ++t) {
     cb.update(granule_counts(random, 50, 0.2f), kSubsteps, uniform_cf(t % 50 < 5 ? 0.8f : 0.0f),
               0.4f, 1.0f);
@@ -402,7 +399,7 @@ void expect_same_state(const Cerebellum::State& a, const Cerebellum::State& b) {
 
 TEST(Cerebellum, RestoredStateContinuesBitIdentically) {
   Random random(3), inputs(11);
-  Cerebellum original(config_269(), random);
+  Cerebellum original(config_269(), kGranules, random);
   auto drive = [&](Cerebellum& cb, Random& r, int steps) {
     for (int t = 0; t < steps; ++t) {
       ClimbingFibres cf;
@@ -414,7 +411,7 @@ TEST(Cerebellum, RestoredStateContinuesBitIdentically) {
   drive(original, inputs, 400);
 
   Random other(99);
-  Cerebellum restored(config_269(), other);
+  Cerebellum restored(config_269(), kGranules, other);
   ASSERT_NE(restored.state().synapse_granule, original.state().synapse_granule);
   restored.mutable_state() = original.state();
   ASSERT_TRUE(restored.state_fits(restored.state()));
@@ -427,7 +424,7 @@ TEST(Cerebellum, RestoredStateContinuesBitIdentically) {
 
 TEST(Cerebellum, StateFitsRejectsMismatchedOrCorruptState) {
   Random random(4);
-  const Cerebellum cb(config_269(), random);
+  const Cerebellum cb(config_269(), kGranules, random);
   Cerebellum::State bad = cb.state();
   bad.granule_rate.pop_back();
   EXPECT_FALSE(cb.state_fits(bad));

@@ -20,7 +20,7 @@ constexpr float kPi = 3.14159265f;
 // A level robot standing at its height and walking as fast as desired: no error.
 Sensors calm() {
   Sensors s;
-  s.height_m = InferiorOliveConfig{}.standing_height_m;
+  s.height_m = kFreenoveStandingHeightM;
   s.forward_velocity_m_s = 0.5f;
   return s;
 }
@@ -195,10 +195,10 @@ TEST(InferiorOlive, LeftwardDriftPlacesTheFeetLeft) {
 TEST(InferiorOlive, SunkBodyExtendsTheKnees) {
   const InferiorOliveConfig c;
   Sensors s = calm();
-  s.height_m = 0.3f * c.standing_height_m;
+  s.height_m = 0.3f * kFreenoveStandingHeightM;
   const ClimbingFibres cf = olive_at(s, kBalanceStep);
   const float expected =
-      c.height_gain * (c.low_height_fraction - 0.3f) * c.standing_height_m / c.height_scale_m;
+      c.height_gain * (c.low_height_fraction - 0.3f) * kFreenoveStandingHeightM / c.height_scale_m;
   for (int leg = 0; leg < kLegCount; ++leg) {
     EXPECT_NEAR(pull_cf(cf, leg, kKnee), expected, 1e-5f);  // knee - = extension
     EXPECT_EQ(push_cf(cf, leg, kKnee), 0.0f);

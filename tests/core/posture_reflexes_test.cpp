@@ -17,11 +17,8 @@ constexpr int kFR = joint_index(kFrontRight, kKnee);
 constexpr int kRL = joint_index(kRearLeft, kKnee);
 constexpr int kRR = joint_index(kRearRight, kKnee);
 
-PostureReflexConfig heavy_body() {
-  PostureReflexConfig c;
-  c.body_mass_kg = 20.0f;  // k_r's mass factor 1, so patterns are clearly visible
-  return c;
-}
+// k_r's mass factor is 1 at this mass, so patterns are clearly visible.
+constexpr float kHeavyKg = 20.0f;
 
 Sensors tilted(float roll, float pitch) {
   Sensors s;
@@ -35,13 +32,13 @@ Sensors tilted(float roll, float pitch) {
 Sensors with_vertical(float vertical) { return tilted(std::acos(vertical), 0.0f); }
 
 TEST(PostureReflexes, ReflexGainGrowsWithTiltAndScalesWithMass) {
-  PostureReflexConfig c = heavy_body();
-  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 1.0f), 0.15f, 1e-6f);   // level
-  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 0.3f), 0.90f, 1e-6f);   // fall threshold
-  EXPECT_NEAR(PostureReflexes::reflex_gain(c, -1.0f), 0.90f, 1e-6f);  // saturated
-  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 0.65f), 0.15f + 0.75f * 0.1225f / 0.49f, 1e-6f);
-  c.body_mass_kg = 10.0f;
-  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 1.0f), 0.075f, 1e-6f);
+  const PostureReflexConfig c;
+  EXPECT_NEAR(PostureReflexes::reflex_gain(c, kHeavyKg, 1.0f), 0.15f, 1e-6f);   // level
+  EXPECT_NEAR(PostureReflexes::reflex_gain(c, kHeavyKg, 0.3f), 0.90f, 1e-6f);   // fall threshold
+  EXPECT_NEAR(PostureReflexes::reflex_gain(c, kHeavyKg, -1.0f), 0.90f, 1e-6f);  // saturated
+  EXPECT_NEAR(PostureReflexes::reflex_gain(c, kHeavyKg, 0.65f), 0.15f + 0.75f * 0.1225f / 0.49f,
+              1e-6f);
+  EXPECT_NEAR(PostureReflexes::reflex_gain(c, 10.0f, 1.0f), 0.075f, 1e-6f);
 }
 
 TEST(PostureReflexes, VerticalIsOneLevelAndNegativeOnTheBack) {
@@ -53,7 +50,7 @@ TEST(PostureReflexes, VerticalIsOneLevelAndNegativeOnTheBack) {
 // roll > 0 = right side down: the right legs lengthen (knee extends, < 0), the left legs
 // shorten (knee flexes, > 0), which lifts the low right side.
 TEST(PostureReflexes, VestibulospinalRollRightSideDownExtendsRightKneesAndFlexesLeft) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   const JointArray out = reflexes.update(tilted(0.2f, 0.0f));
   ASSERT_EQ(reflexes.posture(), Posture::kStanding);
   EXPECT_LT(out[kFR], 0.0f);
@@ -67,7 +64,7 @@ TEST(PostureReflexes, VestibulospinalRollRightSideDownExtendsRightKneesAndFlexes
 }
 
 TEST(PostureReflexes, VestibulospinalRollLeftSideDownExtendsLeftKnees) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   const JointArray out = reflexes.update(tilted(-0.2f, 0.0f));
   EXPECT_LT(out[kFL], 0.0f);
   EXPECT_LT(out[kRL], 0.0f);
@@ -77,7 +74,7 @@ TEST(PostureReflexes, VestibulospinalRollLeftSideDownExtendsLeftKnees) {
 
 // pitch > 0 = nose down: the front legs lengthen, the rear legs shorten.
 TEST(PostureReflexes, VestibulospinalNoseDownExtendsFrontKneesAndFlexesRear) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   const JointArray out = reflexes.update(tilted(0.0f, 0.2f));
   EXPECT_LT(out[kFL], 0.0f);
   EXPECT_LT(out[kFR], 0.0f);
@@ -86,8 +83,8 @@ TEST(PostureReflexes, VestibulospinalNoseDownExtendsFrontKneesAndFlexesRear) {
 }
 
 TEST(PostureReflexes, VestibulospinalCorrectionGrowsWithTilt) {
-  PostureReflexes small(heavy_body());
-  PostureReflexes large(heavy_body());
+  PostureReflexes small({}, kHeavyKg);
+  PostureReflexes large({}, kHeavyKg);
   const float a = small.update(tilted(0.1f, 0.0f))[kFR];
   const float b = large.update(tilted(0.25f, 0.0f))[kFR];
   EXPECT_LT(a, 0.0f);
@@ -95,13 +92,13 @@ TEST(PostureReflexes, VestibulospinalCorrectionGrowsWithTilt) {
 }
 
 TEST(PostureReflexes, VestibulospinalIgnoresTiltInsideDeadZone) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   const JointArray out = reflexes.update(tilted(0.04f, -0.04f));
   for (float u : out) EXPECT_EQ(u, 0.0f);
 }
 
 TEST(PostureReflexes, RightingEngagesOnTheBackAfterTheStandingStateIsHeld) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   const Sensors on_back = tilted(2.9f, 0.0f);  // R_zz about -0.97
   const int min_steps = reflexes.config().min_steps_per_state;
   for (int i = 0; i < min_steps; ++i) {
@@ -115,7 +112,7 @@ TEST(PostureReflexes, RightingEngagesOnTheBackAfterTheStandingStateIsHeld) {
 }
 
 TEST(PostureReflexes, RollingPushesAsymmetricallyOverTheLowSide) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   const Sensors on_back = tilted(2.9f, 0.0f);  // roll > 0: the right side is the lower
   JointArray out{};
   for (int i = 0; i < 200 && reflexes.posture() != Posture::kRolling; ++i) {
@@ -132,9 +129,9 @@ TEST(PostureReflexes, RollingPushesAsymmetricallyOverTheLowSide) {
 }
 
 TEST(PostureReflexes, SupineKicksOscillateAfterOnset) {
-  PostureReflexConfig c = heavy_body();
+  PostureReflexConfig c;
   c.min_steps_per_state = 200;  // keep it supine long enough to watch the kicks
-  PostureReflexes reflexes(c);
+  PostureReflexes reflexes(c, kHeavyKg);
   reflexes.mutable_state().posture = Posture::kSupine;
   const Sensors on_back = tilted(3.1f, 0.0f);
   float min_pitch = 0.0f, max_pitch = 0.0f;
@@ -153,7 +150,7 @@ TEST(PostureReflexes, SupineKicksOscillateAfterOnset) {
 }
 
 TEST(PostureReflexes, RecoveryChainRunsFromBackToStanding) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   std::vector<Posture> visited;
   auto run = [&](float vertical, int steps) {
     for (int i = 0; i < steps; ++i) {
@@ -179,7 +176,7 @@ TEST(PostureReflexes, RecoveryChainRunsFromBackToStanding) {
 }
 
 TEST(PostureReflexes, EveryPostureIsHeldForTheMinimumSteps) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   const float jitter[] = {0.95f, 0.2f, -0.6f, 0.5f, 0.8f, 0.1f, 0.9f};
   std::vector<int> run_lengths;
   Posture last = reflexes.posture();
@@ -200,7 +197,7 @@ TEST(PostureReflexes, EveryPostureIsHeldForTheMinimumSteps) {
 }
 
 TEST(PostureReflexes, CrossedExtensionExtendsTheDiagonalKnee) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   Sensors s = tilted(0.0f, 0.0f);
   s.joint_angle_rad[kFL] = 0.4f;  // FL flexes
   const JointArray out = reflexes.update(s);
@@ -211,9 +208,9 @@ TEST(PostureReflexes, CrossedExtensionExtendsTheDiagonalKnee) {
 }
 
 TEST(PostureReflexes, CrossedExtensionCanPairContralateralLegs) {
-  PostureReflexConfig c = heavy_body();
+  PostureReflexConfig c;
   c.crossed_diagonal = false;
-  PostureReflexes reflexes(c);
+  PostureReflexes reflexes(c, kHeavyKg);
   Sensors s = tilted(0.0f, 0.0f);
   s.joint_angle_rad[kRR] = 0.4f;  // RR flexes
   const JointArray out = reflexes.update(s);
@@ -224,7 +221,7 @@ TEST(PostureReflexes, CrossedExtensionCanPairContralateralLegs) {
 }
 
 TEST(PostureReflexes, CrossedExtensionIsSilentForSmallDifferences) {
-  PostureReflexes reflexes(heavy_body());
+  PostureReflexes reflexes({}, kHeavyKg);
   Sensors s = tilted(0.0f, 0.0f);
   s.joint_angle_rad[kFR] = 0.05f;
   const JointArray out = reflexes.update(s);
@@ -232,8 +229,8 @@ TEST(PostureReflexes, CrossedExtensionIsSilentForSmallDifferences) {
 }
 
 TEST(PostureReflexes, ReflexesFadeAsTheBrainMatures) {
-  PostureReflexes fresh(heavy_body());
-  PostureReflexes mature(heavy_body());
+  PostureReflexes fresh({}, kHeavyKg);
+  PostureReflexes mature({}, kHeavyKg);
   mature.mutable_state().total_steps = mature.config().fade_end_steps;
   const float a = fresh.update(tilted(0.2f, 0.0f))[kFR];
   const float b = mature.update(tilted(0.2f, 0.0f))[kFR];
@@ -243,10 +240,8 @@ TEST(PostureReflexes, ReflexesFadeAsTheBrainMatures) {
 }
 
 TEST(PostureReflexes, OutputScalesWithBodyMass) {
-  PostureReflexConfig light = heavy_body();
-  light.body_mass_kg = 5.0f;
-  PostureReflexes heavy_reflexes(heavy_body());
-  PostureReflexes light_reflexes(light);
+  PostureReflexes heavy_reflexes({}, kHeavyKg);
+  PostureReflexes light_reflexes({}, 5.0f);
   const float a = heavy_reflexes.update(tilted(0.2f, 0.1f))[kRR];
   const float b = light_reflexes.update(tilted(0.2f, 0.1f))[kRR];
   ASSERT_NE(a, 0.0f);
@@ -254,7 +249,7 @@ TEST(PostureReflexes, OutputScalesWithBodyMass) {
 }
 
 TEST(PostureReflexes, RestoredStateContinuesBitIdentically) {
-  PostureReflexes original(heavy_body());
+  PostureReflexes original({}, kHeavyKg);
   auto input = [](int i) {
     Sensors s = tilted(2.5f * std::sin(0.004f * i), 0.3f * std::cos(0.01f * i));
     s.joint_angle_rad[kFL] = 0.3f * std::sin(0.05f * i);
@@ -262,7 +257,7 @@ TEST(PostureReflexes, RestoredStateContinuesBitIdentically) {
     return s;
   };
   for (int i = 0; i < 700; ++i) original.update(input(i));
-  PostureReflexes restored(heavy_body());
+  PostureReflexes restored({}, kHeavyKg);
   restored.mutable_state() = original.state();
   for (int i = 700; i < 2000; ++i) {
     const JointArray a = original.update(input(i));
