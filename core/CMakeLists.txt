@@ -1,10 +1,10 @@
 # The brain: pure C++ and Eigen, no I/O. Links only the proto layer (BrainState).
 add_library(flocke_core STATIC
   ablation.cpp avoidance_microzone.cpp body_conventions.cpp brain.cpp brain_diff.cpp
-  brain_state.cpp cerebellum.cpp competence_gate.cpp freenove_cpg.cpp freenove_ik.cpp
+  brain_state.cpp cerebellum.cpp competence_gate.cpp config_check.cpp freenove_cpg.cpp freenove_ik.cpp
   inferior_olive.cpp mogli_cpg.cpp motor_decoder.cpp neuromodulators.cpp obstacle_reflex.cpp
   posture_reflexes.cpp random.cpp reward.cpp reward_modulated_stdp.cpp run_and_tumble.cpp
-  sensor_encoder.cpp spiking_network.cpp spinal_cpg.cpp steering.cpp synthetic_body.cpp
+  sensor_encoder.cpp sensor_guard.cpp spiking_network.cpp spinal_cpg.cpp steering.cpp synthetic_body.cpp
   task_error.cpp telemetry_frame.cpp topology.cpp)
 flocke_link_folder(core)
 target_include_directories(flocke_core PUBLIC ${FLOCKE_INCLUDE_DIR})

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/body_conventions.h"
+#include "core/config_check.h"
 
 namespace flocke {
 
@@ -38,6 +39,18 @@ float AvoidanceMicrozone::update(float range_m, float climbing_fibre) {
   // nucleus. Scaled by how strongly any range cell responds (nothing seen, no turn).
   s.response = active > 0.0f ? (1.0f - purkinje / active) * std::min(1.0f, active) : 0.0f;
   return c.turn_gain * s.response;
+}
+
+void AvoidanceMicrozoneConfig::validate() const {
+  ConfigCheck("avoidance")
+      .finite("first_centre_m", first_centre_m)
+      .positive("centre_spacing_m", centre_spacing_m)
+      .positive("tuning_width_m", tuning_width_m)
+      .non_negative("range_max_m", range_max_m)
+      .in_range("eligibility_decay", eligibility_decay, 0, 1)
+      .in_range("ltd_rate", ltd_rate, 0, 1)
+      .in_range("ltp_rate", ltp_rate, 0, 1)
+      .finite_non_negative("turn_gain", turn_gain);
 }
 
 }  // namespace flocke

@@ -21,6 +21,9 @@ struct AvoidanceMicrozoneConfig {
   float ltd_rate = 0.01f;            // per step of full climbing fibre, times eligibility
   float ltp_rate = 0.0005f;          // extinction: active without a climbing fibre, back to 1
   float turn_gain = 0.5f;            // steer of a fully disinhibited nucleus
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct AvoidanceMicrozoneState {

@@ -96,10 +96,6 @@ struct JointUnits {
   }
 };
 
-// True when every reading a body must give is finite (height and velocities may be NaN:
-// unknown). Brain::step requires it.
-bool sensors_are_valid(const Sensors& sensors);
-
 // IMU upright measure: 1 - tilt / 45 degrees, floored at 0.
 float upright_from_tilt(float pitch_rad, float roll_rad);
 

@@ -2,21 +2,64 @@
 #include "core/brain.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 
+#include "core/config_check.h"
 #include "proto/error.h"
 
 namespace flocke {
 namespace {
 
 std::pair<Topology, Random> fresh_topology(const BrainConfig& config) {
+  config.validate();  // before a topology is built from it
   Random random(config.seed);
   Topology topology = build_topology(preset_by_name(config.preset), random);
   return {std::move(topology), random};
 }
 
+const BrainConfig& validated(const BrainConfig& config) {
+  config.validate();
+  return config;
+}
+
 }  // namespace
+
+void BrainConfig::validate() const {
+  preset_by_name(preset);  // Error(kInvalidArgument) naming the known presets
+  ConfigCheck("brain")
+      .require(cpg == CpgKind::kSine || cpg == CpgKind::kFreenove || cpg == CpgKind::kMogli, "cpg",
+               static_cast<int>(cpg), "be sine (0), freenove (1) or mogli (2)")
+      .require(blend == BlendMode::kAdditive || blend == BlendMode::kLinear, "blend",
+               static_cast<int>(blend), "be additive or linear")
+      .positive("body_mass_kg", body_mass_kg)
+      .positive("standing_height_m", standing_height_m)
+      .finite("tonic_current", tonic_current)
+      .finite("purkinje_drive", purkinje_drive)
+      .finite("nuclear_drive", nuclear_drive)
+      .finite_non_negative("golgi_inhibition", golgi_inhibition)
+      .in_range("reward_baseline_rate", reward_baseline_rate, 0.0, 1.0)
+      .in_range("obstacle_brake_max", obstacle_brake_max, 0.0, 1.0)
+      .finite_non_negative("obstacle_brake_gain", obstacle_brake_gain);
+  network.validate();
+  rstdp.validate();
+  encoder.validate();
+  decoder.validate();
+  cerebellum.validate();
+  olive.validate();
+  gate.validate();
+  neuromodulators.validate();
+  reward.validate();
+  spinal_cpg.validate();
+  freenove_cpg.validate();
+  mogli_cpg.validate();
+  posture.validate();
+  obstacle.validate();
+  avoidance.validate();
+  vor.validate();
+  phototaxis.validate();
+  light_memory.validate();
+  run_and_tumble.validate();
+}
 
 std::string_view cpg_kind_name(CpgKind kind) {
   switch (kind) {
@@ -41,7 +84,7 @@ Brain::Brain(const BrainConfig& config, std::pair<Topology, Random>&& seeded)
     : Brain(config, std::move(seeded.first), seeded.second) {}
 
 Brain::Brain(const BrainConfig& config, Topology topology, Random random)
-    : config_(config),
+    : config_(validated(config)),
       random_(random),
       network_(std::move(topology), config_.network),
       decoder_(config_.decoder),
@@ -186,89 +229,121 @@ void Brain::step_cpg(const CpgDrive& drive, float dt_s) {
   }
 }
 
-void Brain::step(const Sensors& s, MotorCommand& command) {
-  assert(sensors_are_valid(s) && "Brain::step needs finite sensor readings");
+// One control step as its pipeline (DESIGN.md "The brain's step"); each stage reads the
+// neuromodulator levels as the previous step left them, and only learning changes them.
+void Brain::step(const Sensors& raw, MotorCommand& command) {
+  report_.missing_readings = sensor_guard_.admit(raw, sensors_);
+  const Sensors& s = sensors_;
   ++counters_.session_steps;
   const std::uint64_t step_index = counters_.total_steps++;
-  const auto& mod = neuromodulators_.state();
 
-  // Brainstem: obstacle reflex and steering. The reflex's turn teaches the avoidance
-  // microzone, whose learnt turn (same side) comes earlier with experience.
-  const ObstacleResponse obstacle = obstacle_.respond(s.range_m);
+  const BrainstemOutput brainstem = step_brainstem(s);
+  step_network(s);
+  step_cerebellum(s, step_index);
+  const MotorOutput motor = step_motor(s, brainstem, command);
+  const LearningOutput learning = step_learning(s);
+
+  loop_.previous_command = command;
+  loop_.previous_steer = brainstem.steer;
+  loop_.previous_task_error = learning.task_error;
+  write_report(brainstem, motor, learning);
+}
+
+// Obstacle reflex and steering. The reflex's turn teaches the avoidance microzone, whose
+// learnt turn (same side) comes earlier with experience.
+Brain::BrainstemOutput Brain::step_brainstem(const Sensors& s) {
+  BrainstemOutput out;
+  out.obstacle = obstacle_.respond(s.range_m);
   const float reflex_turn = config_.obstacle.turn_gain > 0.0f
-                                ? std::abs(obstacle.steer) / config_.obstacle.turn_gain
+                                ? std::abs(out.obstacle.steer) / config_.obstacle.turn_gain
                                 : 0.0f;
-  const float avoidance_turn = avoidance_.update(s.range_m, reflex_turn);
+  out.avoidance_turn = avoidance_.update(s.range_m, reflex_turn);
   const float turn_side = config_.obstacle.turn_left ? 1.0f : -1.0f;
-  const float steer =
-      steering_command(s) + obstacle.steer + (obstacle.reverse ? 0.0f : turn_side * avoidance_turn);
+  out.steer = steering_command(s) + out.obstacle.steer +
+              (out.obstacle.reverse ? 0.0f : turn_side * out.avoidance_turn);
+  return out;
+}
 
-  // Spiking network and the actor.
+// The spiking network's substeps on this step's currents, and the actor decoded from the
+// output cells.
+void Brain::step_network(const Sensors& s) {
   drive_network(s);
-  network_.run_step(mod.norepinephrine, random_);
-  const Topology& t = network_.topology();
-  const int substeps = config_.network.substeps_per_step;
-  decoder_.decode(network_.step_spike_count().data() + t.range(Population::kOutput).begin, substeps,
+  network_.run_step(neuromodulators_.state().norepinephrine, random_);
+  const int output = network_.topology().range(Population::kOutput).begin;
+  decoder_.decode(network_.step_spike_count().data() + output, config_.network.substeps_per_step,
                   actor_);
+}
 
-  // Cerebellum on this step's granule activity and the olive's error signals.
+// The olive's error signals, and the cerebellum on this step's granule activity.
+void Brain::step_cerebellum(const Sensors& s, std::uint64_t step_index) {
+  const auto& mod = neuromodulators_.state();
   const ClimbingFibres& cf = olive_.update(s, loop_.previous_command, loop_.previous_steer,
                                            step_index, mod.norepinephrine);
-  const auto grc = t.range(Population::kGranule);
+  const auto grc = network_.topology().range(Population::kGranule);
   cerebellum_.update(std::span<const float>(network_.step_spike_count().data() + grc.begin,
                                             static_cast<std::size_t>(grc.size)),
-                     substeps, cf, mod.dopamine, s.upright);
+                     config_.network.substeps_per_step, cf, mod.dopamine, s.upright);
+}
 
-  // Pattern generator, reflexes, gate and blend.
+// Pattern generator, reflexes, gate and the blend into the motor command.
+Brain::MotorOutput Brain::step_motor(const Sensors& s, const BrainstemOutput& brainstem,
+                                     MotorCommand& command) {
   CpgDrive drive;
-  drive.steer = steer;
-  drive.norepinephrine = mod.norepinephrine;
-  drive.inhibition = gait_amplitude(obstacle.amplitude);
-  drive.reverse = obstacle.reverse;
+  drive.steer = brainstem.steer;
+  drive.norepinephrine = neuromodulators_.state().norepinephrine;
+  drive.inhibition = gait_amplitude(brainstem.obstacle.amplitude);
+  drive.reverse = brainstem.obstacle.reverse;
   drive.maturity_limit = gate_.competence();
   step_cpg(drive, s.dt_s);
   reflex_ = posture_.update(s);
   gate_.update(s.upright, s.fallen);
-  const float cpg_weight = gate_.cpg_weight();
-  blend_motor_command(config_.blend, cpg_weight, cpg_output_, actor_, cerebellum_.correction(),
+  MotorOutput out{gate_.cpg_weight(), drive.inhibition};
+  blend_motor_command(config_.blend, out.cpg_weight, cpg_output_, actor_, cerebellum_.correction(),
                       reflex_, command);
+  return out;
+}
 
-  // Reward, errors, neuromodulators and learning.
-  const float reward = reward_.compute(s);
-  const float task_error = task_error_.compute(s.ball_visible, s.ball_distance_m, s.ball_heading);
-  const float prediction_error = s.ball_visible ? task_error : olive_.state().forward_error_mean;
+// Reward, errors, neuromodulators and learning: R-STDP learns from the reward minus its
+// running baseline, and the Mogli oscillator's coupling from the same signal.
+Brain::LearningOutput Brain::step_learning(const Sensors& s) {
+  LearningOutput out;
+  out.reward = reward_.compute(s);
+  out.task_error = task_error_.compute(s.ball_visible, s.ball_distance_m, s.ball_heading);
+  out.prediction_error = s.ball_visible ? out.task_error : olive_.state().forward_error_mean;
   if (!loop_.reward_baseline_primed) {
-    loop_.reward_baseline = reward;
+    loop_.reward_baseline = out.reward;
     loop_.reward_baseline_primed = 1;
   }
-  const float modulation_reward = reward - loop_.reward_baseline;
-  loop_.reward_baseline += config_.reward_baseline_rate * (reward - loop_.reward_baseline);
-  neuromodulators_.update(reward,
-                          std::abs(prediction_error) + (1.0f - std::clamp(s.upright, 0.0f, 1.0f)));
-  const RStdpResult learned = apply_rstdp(network_, modulation_reward, prediction_error,
-                                          neuromodulators_.state().acetylcholine, config_.rstdp);
-  if (config_.cpg == CpgKind::kMogli) mogli_cpg_.learn(modulation_reward);
+  out.modulation_reward = out.reward - loop_.reward_baseline;
+  loop_.reward_baseline += config_.reward_baseline_rate * (out.reward - loop_.reward_baseline);
+  neuromodulators_.update(
+      out.reward, std::abs(out.prediction_error) + (1.0f - std::clamp(s.upright, 0.0f, 1.0f)));
+  out.synapses_changed = apply_rstdp(network_, out.modulation_reward, out.prediction_error,
+                                     neuromodulators_.state().acetylcholine, config_.rstdp)
+                             .synapses_changed;
+  if (config_.cpg == CpgKind::kMogli) mogli_cpg_.learn(out.modulation_reward);
+  return out;
+}
 
-  loop_.previous_command = command;
-  loop_.previous_steer = steer;
-  loop_.previous_task_error = task_error;
-
-  report_.reward = reward;
-  report_.modulation_reward = modulation_reward;
-  report_.prediction_error = prediction_error;
-  report_.task_error = task_error;
+void Brain::write_report(const BrainstemOutput& brainstem, const MotorOutput& motor,
+                         const LearningOutput& learning) {
+  const auto& mod = neuromodulators_.state();
+  report_.reward = learning.reward;
+  report_.modulation_reward = learning.modulation_reward;
+  report_.prediction_error = learning.prediction_error;
+  report_.task_error = learning.task_error;
   report_.competence = gate_.competence();
-  report_.cpg_weight = cpg_weight;
-  report_.dopamine = neuromodulators_.state().dopamine;
-  report_.norepinephrine = neuromodulators_.state().norepinephrine;
-  report_.acetylcholine = neuromodulators_.state().acetylcholine;
-  report_.serotonin = neuromodulators_.state().serotonin;
+  report_.cpg_weight = motor.cpg_weight;
+  report_.dopamine = mod.dopamine;
+  report_.norepinephrine = mod.norepinephrine;
+  report_.acetylcholine = mod.acetylcholine;
+  report_.serotonin = mod.serotonin;
   report_.firing_fraction = network_firing_fraction();
   report_.mean_abs_correction = cerebellum_.mean_abs_correction();
-  report_.steer = steer;
-  report_.avoidance_turn = avoidance_turn;
-  report_.gait_amplitude = drive.inhibition;
-  report_.synapses_changed = learned.synapses_changed;
+  report_.steer = brainstem.steer;
+  report_.avoidance_turn = brainstem.avoidance_turn;
+  report_.gait_amplitude = motor.gait_amplitude;
+  report_.synapses_changed = learning.synapses_changed;
 }
 
 }  // namespace flocke

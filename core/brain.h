@@ -25,6 +25,7 @@
 #include "core/reward_modulated_stdp.h"
 #include "core/run_and_tumble.h"
 #include "core/sensor_encoder.h"
+#include "core/sensor_guard.h"
 #include "core/spiking_network.h"
 #include "core/spinal_cpg.h"
 #include "core/steering.h"
@@ -74,6 +75,11 @@ struct BrainConfig {
   PhototaxisPidConfig phototaxis;
   LightMemoryConfig light_memory;
   RunAndTumbleConfig run_and_tumble;
+
+  // Every field of the brain's and of each part's configuration in its allowed range, else
+  // Error(kInvalidArgument) naming the field ("cerebellum.tau_apical = 0: must be >= 1");
+  // an unknown preset too. The Brain constructor calls it, before any part is built.
+  void validate() const;
 };
 
 // Counted by the system (decision 10).
@@ -85,6 +91,7 @@ struct BrainCounters {
 
 // What the last step did, for metrics and telemetry.
 struct BrainStepReport {
+  int missing_readings = 0;  // sensor readings that were not usable numbers (SensorGuard)
   float reward = 0.0f;
   float modulation_reward = 0.0f;  // reward minus its baseline, as R-STDP saw it
   float prediction_error = 0.0f;
@@ -119,7 +126,9 @@ class Brain {
   // A brain on a given topology (restoring a saved one); `random` continues from there.
   Brain(const BrainConfig& config, Topology topology, Random random);
 
-  // One control step. Allocates nothing.
+  // One control step, as its pipeline of stages (brainstem, network, cerebellum, motor,
+  // learning, report). A reading that is not a finite number is missing (SensorGuard),
+  // counted in report().missing_readings. Allocates nothing.
   void step(const Sensors& sensors, MotorCommand& command);
 
   // Session bookkeeping: a new session restarts session_steps; ending one counts it.
@@ -163,12 +172,42 @@ class Brain {
   PhototaxisPid& phototaxis() { return phototaxis_; }
   LightMemory& light_memory() { return light_memory_; }
   RunAndTumble& run_and_tumble() { return run_and_tumble_; }
+  SensorGuard& sensor_guard() { return sensor_guard_; }
+  const SensorGuard& sensor_guard() const { return sensor_guard_; }
   BrainLoopState& loop_state() { return loop_; }
   const JointArray& actor() const { return actor_; }
   const JointArray& cpg_output() const { return cpg_output_; }
 
  private:
   Brain(const BrainConfig& config, std::pair<Topology, Random>&& seeded);
+  // What the stages of a step hand on.
+  struct BrainstemOutput {
+    ObstacleResponse obstacle;
+    float steer = 0.0f;           // > 0 turns left
+    float avoidance_turn = 0.0f;  // the learnt obstacle turn's magnitude, part of steer
+  };
+  struct MotorOutput {
+    float cpg_weight = 0.0f;
+    float gait_amplitude = 1.0f;
+  };
+  struct LearningOutput {
+    float reward = 0.0f;
+    float modulation_reward = 0.0f;
+    float prediction_error = 0.0f;
+    float task_error = 0.0f;
+    int synapses_changed = 0;
+  };
+
+  // The stages of step(), in order.
+  BrainstemOutput step_brainstem(const Sensors& sensors);
+  void step_network(const Sensors& sensors);
+  void step_cerebellum(const Sensors& sensors, std::uint64_t step_index);
+  MotorOutput step_motor(const Sensors& sensors, const BrainstemOutput& brainstem,
+                         MotorCommand& command);
+  LearningOutput step_learning(const Sensors& sensors);
+  void write_report(const BrainstemOutput& brainstem, const MotorOutput& motor,
+                    const LearningOutput& learning);
+
   float steering_command(const Sensors& sensors);
   void drive_network(const Sensors& sensors);
   float gait_amplitude(float obstacle_amplitude) const;
@@ -194,12 +233,14 @@ class Brain {
   PhototaxisPid phototaxis_;
   LightMemory light_memory_;
   RunAndTumble run_and_tumble_;
+  SensorGuard sensor_guard_;
 
   BrainCounters counters_;
   BrainLoopState loop_;
   BrainStepReport report_;
 
   // Scratch, sized once.
+  Sensors sensors_{};  // this step's readings as admitted by the sensor guard
   InputChannels channels_{};
   JointArray actor_{}, cpg_output_{}, reflex_{};
 };

@@ -25,6 +25,11 @@ class TensorWriter {
     t.set_name(name);
     write(t, value);
   }
+  // A tensor that states saved before it existed lack: written like any other.
+  template <typename T>
+  void optional(const std::string& name, const T& value) {
+    (*this)(name, value);
+  }
 
  private:
   static void write(proto::Tensor& t, float v) { t.add_floats(v); }
@@ -71,6 +76,12 @@ class TensorReader {
   template <typename T>
   void operator()(const std::string& name, T& value) {
     read(find(name), value);
+  }
+  // A tensor that states saved before it existed lack: read if present, else the value
+  // keeps its fresh default.
+  template <typename T>
+  void optional(const std::string& name, T& value) {
+    if (const auto it = by_name_.find(name); it != by_name_.end()) read(*it->second, value);
   }
 
  private:
@@ -336,6 +347,7 @@ void visit_brain(V& v, B& brain) {
   visit_loop(v, brain.loop_state(), brain.reward_function().mutable_state(),
              brain.task_error().mutable_state());
   visit_cpgs(v, brain);
+  v.optional("sensors.last_finite", brain.sensor_guard().mutable_state().last_finite);
   Random::State random_state = brain.random().state();
   v("random.state", random_state);
   if constexpr (V::kReads) brain.random().set_state(random_state);
@@ -430,6 +442,8 @@ void check_ranges(Brain& brain) {
   expect_range(mogli.fl_hip_flexing == 0 || mogli.fl_hip_flexing == 1, "mogli.fl_hip_flexing");
   expect_range(brain.olive().state().primed == 0 || brain.olive().state().primed == 1,
                "olive.primed");
+  const float last_dt_s = brain.sensor_guard().last_control_period_s();
+  expect_range(last_dt_s > 0.0f && last_dt_s <= 1.0f, "sensors.last_finite");
   expect_range(brain.loop_state().reward_baseline_primed == 0 ||
                    brain.loop_state().reward_baseline_primed == 1,
                "loop.reward_baseline_primed");

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/config_check.h"
 #include "proto/error.h"
 
 namespace flocke {
@@ -287,6 +288,61 @@ std::string_view Cerebellum::state_misfit(const State& state) const {
   }
   if (state.step < 0) return "cerebellum.step is negative";
   return {};
+}
+
+void CerebellumConfig::validate() const {
+  ConfigCheck check("cerebellum");
+  check.in_range("readout_decay", readout_decay, 0, 1)
+      .non_negative("active_rate", active_rate)
+      .in_range("target_sparseness", target_sparseness, 0, 1)
+      .in_range("golgi_rate", golgi_rate, 0, 1)
+      .finite("golgi_bias_min", golgi_bias_min)
+      .finite("golgi_bias_max", golgi_bias_max)
+      .not_above("golgi_bias_min", golgi_bias_min, "golgi_bias_max", golgi_bias_max)
+      .finite_non_negative("golgi_gain", golgi_gain)
+      .finite("granule_threshold_base", granule_threshold_base)
+      .finite("granule_threshold_min", granule_threshold_min);
+  check.in_range("pf_probability", pf_probability, 0, 1)
+      .non_negative("weight_spread_lo", weight_spread_lo)
+      .finite("weight_spread_hi", weight_spread_hi)
+      .not_above("weight_spread_lo", weight_spread_lo, "weight_spread_hi", weight_spread_hi)
+      .positive("weight_max", weight_max)
+      .finite("weight_max", weight_max)
+      .in_range("eligibility_decay", eligibility_decay, 0, 1)
+      .finite_non_negative("reset_rate_level", reset_rate_level);
+  // Explicit Euler steps of one control step: below 1 they overshoot, below 0.5 diverge.
+  check.not_below("tau_apical", tau_apical, 1)
+      .not_below("tau_basal", tau_basal, 1)
+      .not_below("tau_soma", tau_soma, 1)
+      .finite_non_negative("apical_to_soma", apical_to_soma)
+      .finite_non_negative("basal_to_soma", basal_to_soma)
+      .positive("spike_threshold", spike_threshold)
+      .at_least("refractory_steps", refractory_steps, 0)
+      .in_range("activity_decay", activity_decay, 0, 1)
+      .in_range("calcium_decay", calcium_decay, 0, 1)
+      .finite_non_negative("calcium_per_cf", calcium_per_cf)
+      .non_negative("calcium_cf_threshold", calcium_cf_threshold)
+      .non_negative("calcium_max", calcium_max)
+      .finite("calcium_max", calcium_max);
+  check.in_range("ltd_rate", ltd_rate, 0, 1)
+      .in_range("ltp_rate", ltp_rate, 0, 1)
+      .finite_non_negative("da_ltd_suppression", da_ltd_suppression)
+      .in_range("ltd_floor", ltd_floor, 0, 1)
+      .finite_non_negative("da_ltp_gain", da_ltp_gain)
+      .non_negative("ltp_calcium_max", ltp_calcium_max);
+  check.finite_non_negative("p_apical_weight", p_apical_weight)
+      .finite_non_negative("p_calcium_weight", p_calcium_weight)
+      .finite_non_negative("p_activity_weight", p_activity_weight)
+      .positive("p_max", p_max)
+      .finite("p_max", p_max)
+      .in_range("rebound_decay", rebound_decay, 0, 1)
+      .finite_non_negative("rebound_gain", rebound_gain)
+      .finite("dcn_tonic", dcn_tonic)
+      .finite_non_negative("dcn_inhibition", dcn_inhibition)
+      .finite("dcn_min", dcn_min)
+      .finite("dcn_max", dcn_max)
+      .not_above("dcn_min", dcn_min, "dcn_max", dcn_max);
+  check.at_least("ramp_steps", ramp_steps, 0).finite_non_negative("mix_end", mix_end);
 }
 
 }  // namespace flocke

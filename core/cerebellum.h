@@ -82,6 +82,9 @@ struct CerebellumConfig {
   // Correction.
   int ramp_steps = 2000;  // corrections fade in over the cerebellum's first steps
   float mix_end = 1.0f;   // scale at full ramp; <= 0.4 also halves the clip to +-0.5
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 class Cerebellum {

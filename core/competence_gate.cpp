@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 
 void CompetenceGate::update(float upright, bool fallen) {
@@ -35,6 +37,19 @@ void blend_motor_command(BlendMode mode, float cpg_weight, const JointArray& cpg
     // A servo never gets NaN: a non-finite sum (a broken input upstream) commands stand.
     command.u[j] = std::isfinite(u) ? std::clamp(u, -1.0f, 1.0f) : 0.0f;
   }
+}
+
+void CompetenceGateConfig::validate() const {
+  ConfigCheck("gate")
+      .at_least("ramp_steps", ramp_steps, 1)
+      .in_range("tracking_rate", tracking_rate, 0, 1)
+      .non_negative("upright_threshold", upright_threshold)
+      .at_least("streak_loss_per_fall", streak_loss_per_fall, 0)
+      .in_range("competence_loss_per_fall", competence_loss_per_fall, 0, 1)
+      .in_range("cpg_weight_start", cpg_weight_start, 0, 1)
+      .finite_non_negative("cpg_weight_slope", cpg_weight_slope)
+      .in_range("cpg_weight_floor", cpg_weight_floor, 0, 1)
+      .not_above("cpg_weight_floor", cpg_weight_floor, "cpg_weight_start", cpg_weight_start);
 }
 
 }  // namespace flocke

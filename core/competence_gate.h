@@ -19,6 +19,9 @@ struct CompetenceGateConfig {
   float cpg_weight_start = 0.90f;
   float cpg_weight_slope = 0.50f;
   float cpg_weight_floor = 0.40f;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct CompetenceGateState {

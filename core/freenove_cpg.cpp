@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 namespace {
 constexpr float kTwoPi = 6.28318531f;
@@ -54,6 +56,20 @@ void FreenoveCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
       out[joint_index(leg, kind)] = std::clamp(offsets[kind] / c.units.of(kind), -1.0f, 1.0f);
     }
   }
+}
+
+void FreenoveCpgConfig::validate() const {
+  ConfigCheck("freenove_cpg")
+      .finite_non_negative("frequency_hz", frequency_hz)
+      .finite_non_negative("speed", speed)
+      .finite_non_negative("stride_mm", stride_mm)
+      .finite_non_negative("lift_mm", lift_mm)
+      .finite("initial_phase_rad", initial_phase_rad)
+      .in_range("max_steer", max_steer, 0, 1)
+      .positive("units.yaw_rad", units.yaw_rad)
+      .positive("units.pitch_rad", units.pitch_rad)
+      .positive("units.knee_rad", units.knee_rad);
+  ik.validate("freenove_cpg.ik");
 }
 
 }  // namespace flocke

@@ -24,6 +24,9 @@ struct FreenoveCpgConfig {
   // The neutral foot point (10, 99, +-10) mm is the IK's stand point.
   FreenoveIkConfig ik;
   JointUnits units;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 class FreenoveCpg {

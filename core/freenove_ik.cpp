@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 namespace {
 
@@ -96,6 +98,18 @@ void FreenoveIk::write_servo_frame(int leg, const FreenoveLegAngles& angles,
   for (int kind = 0; kind < kJointsPerLeg; ++kind) {
     frame[kFreenoveServoChannel[leg][kind]] = servo[kind];
   }
+}
+
+void FreenoveIkConfig::validate(std::string_view part) const {
+  ConfigCheck(part)
+      .finite_non_negative("l1_mm", l1_mm)
+      .positive("l2_mm", l2_mm)
+      .finite("l2_mm", l2_mm)
+      .positive("l3_mm", l3_mm)
+      .finite("l3_mm", l3_mm)
+      .finite("stand_left.x_mm", stand_left.x_mm)
+      .finite("stand_left.y_mm", stand_left.y_mm)
+      .finite("stand_left.z_mm", stand_left.z_mm);
 }
 
 }  // namespace flocke

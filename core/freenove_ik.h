@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <string_view>
 
 #include "core/body_conventions.h"
 
@@ -34,6 +35,9 @@ struct FreenoveIkConfig {
   // The kit rounds the asin/acos arguments to 0.01 and the angles to whole degrees
   // (half to even, as Python's round); off gives the exact continuous solution.
   bool round_like_kit = true;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate(std::string_view part = "freenove_cpg.ik") const;
 };
 
 inline constexpr int kPca9685ChannelCount = 16;

@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 
 namespace {
@@ -278,6 +280,74 @@ void InferiorOlive::reset_episode() {
   state_.angular_acceleration_ema = {};
   state_.climbing_fibre.fill(0.0f);
   state_.obstacle_cf = 0.0f;
+}
+
+void InferiorOliveConfig::validate() const {
+  ConfigCheck check("olive");
+  check.non_negative("cf_threshold", cf_threshold);
+  // A period of 0 switches its source off (update() fires only for a period > 0).
+  check.at_least("balance_period", balance_period, 0)
+      .at_least("velocity_period", velocity_period, 0)
+      .at_least("forward_model_period", forward_model_period, 0)
+      .at_least("forward_model_phase", forward_model_phase, 0);
+  if (forward_model_period > 0) {
+    check.below("forward_model_phase", forward_model_phase, "forward_model_period",
+                forward_model_period);
+  }
+  check.positive("roll_scale", roll_scale)
+      .finite_non_negative("roll_gain", roll_gain)
+      .positive("pitch_scale", pitch_scale)
+      .finite_non_negative("pitch_gain", pitch_gain)
+      .in_range("low_height_fraction", low_height_fraction, 0, 1)
+      .positive("height_scale_m", height_scale_m)
+      .finite_non_negative("height_gain", height_gain)
+      .positive("yaw_rate_scale", yaw_rate_scale)
+      .finite_non_negative("yaw_rate_gain", yaw_rate_gain)
+      .positive("lateral_scale", lateral_scale)
+      .finite_non_negative("lateral_gain", lateral_gain)
+      .in_range("vestibular_decay", vestibular_decay, 0, 1)
+      .positive("vestibular_scale", vestibular_scale)
+      .finite_non_negative("vestibular_roll_gain", vestibular_roll_gain)
+      .finite_non_negative("vestibular_pitch_gain", vestibular_pitch_gain);
+  check.positive("desired_velocity_min", desired_velocity_min)
+      .finite_non_negative("desired_velocity_per_ne", desired_velocity_per_ne)
+      .finite_non_negative("velocity_push_gain", velocity_push_gain)
+      .finite_non_negative("velocity_pull_gain", velocity_pull_gain);
+  check.finite("forward_gain_init", forward_gain_init)
+      .in_range("forward_gain_rate", forward_gain_rate, 0, 1)
+      .non_negative("forward_gain_min", forward_gain_min)
+      .finite("forward_gain_max", forward_gain_max)
+      .not_above("forward_gain_min", forward_gain_min, "forward_gain_max", forward_gain_max)
+      .not_above("forward_gain_min", forward_gain_min, "forward_gain_init", forward_gain_init)
+      .not_above("forward_gain_init", forward_gain_init, "forward_gain_max", forward_gain_max)
+      .positive("forward_error_scale", forward_error_scale)
+      .finite_non_negative("forward_cf_gain", forward_cf_gain);
+  check.finite("heading_gain_init", heading_gain_init)
+      .in_range("heading_gain_rate", heading_gain_rate, 0, 1)
+      .non_negative("heading_gain_min", heading_gain_min)
+      .finite("heading_gain_max", heading_gain_max)
+      .not_above("heading_gain_min", heading_gain_min, "heading_gain_max", heading_gain_max)
+      .not_above("heading_gain_min", heading_gain_min, "heading_gain_init", heading_gain_init)
+      .not_above("heading_gain_init", heading_gain_init, "heading_gain_max", heading_gain_max)
+      .non_negative("steer_min", steer_min)
+      .in_range("vor_decay", vor_decay, 0, 1)
+      .in_range("vor_rate", vor_rate, 0, 1)
+      .non_negative("vor_limit", vor_limit)
+      .finite("vor_limit", vor_limit);
+  // The zones are tested nearest first: collision <= danger <= warning.
+  check.non_negative("collision_m", collision_m)
+      .finite("danger_m", danger_m)
+      .finite("warning_m", warning_m)
+      .not_above("collision_m", collision_m, "danger_m", danger_m)
+      .not_above("danger_m", danger_m, "warning_m", warning_m)
+      .in_range("collision_push", collision_push, 0, 1)
+      .in_range("collision_pull", collision_pull, 0, 1)
+      .finite_non_negative("danger_gain", danger_gain)
+      .positive("danger_span_m", danger_span_m)
+      .in_range("danger_pull_ratio", danger_pull_ratio, 0, 1)
+      .finite_non_negative("warning_gain", warning_gain)
+      .positive("warning_span_m", warning_span_m)
+      .in_range("warning_pull_ratio", warning_pull_ratio, 0, 1);
 }
 
 }  // namespace flocke

@@ -76,6 +76,9 @@ struct InferiorOliveConfig {
   float warning_gain = 0.4f;
   float warning_span_m = 0.5f;
   float warning_pull_ratio = 0.1f;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 class InferiorOlive {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 namespace {
 
@@ -249,6 +251,71 @@ void MogliCpg::learn(float modulation) {
       s.coupling[i] = std::clamp(w, c.weight_min, c.weight_max);
     }
   }
+}
+
+void MogliCpgConfig::validate() const {
+  ConfigCheck check("mogli_cpg");
+  // The reset lies between the membrane floor and the spike peak, or a neuron fires on
+  // every substep.
+  check.positive("neuron.a", neuron.a)
+      .finite("neuron.a", neuron.a)
+      .finite("neuron.b", neuron.b)
+      .finite("neuron.c", neuron.c)
+      .finite("neuron.d", neuron.d)
+      .finite("spike_peak_mv", spike_peak_mv)
+      .positive("substep_ms", substep_ms)
+      .finite("substep_ms", substep_ms)
+      .at_least("max_substeps_per_step", max_substeps_per_step, 1)
+      .positive("max_input_current", max_input_current)
+      .finite("membrane_floor_mv", membrane_floor_mv)
+      .below("membrane_floor_mv", membrane_floor_mv, "neuron.c", neuron.c)
+      .below("neuron.c", neuron.c, "spike_peak_mv", spike_peak_mv);
+  check.finite_non_negative("drive_base", drive_base)
+      .finite_non_negative("drive_per_norepinephrine", drive_per_norepinephrine)
+      .in_range("autonomy_floor", autonomy_floor, 0, 1)
+      .non_negative("stop_below_amplitude", stop_below_amplitude)
+      .in_range("stop_drive_factor", stop_drive_factor, 0, 1)
+      .finite_non_negative("current_per_drive", current_per_drive);
+  check.finite_non_negative("inhibition_per_synapse", inhibition_per_synapse)
+      .positive("synapse_decay_ms", synapse_decay_ms)
+      .positive("synapse_rise_ms", synapse_rise_ms)
+      .finite_non_negative("adaptation_per_spike", adaptation_per_spike)
+      .positive("adaptation_decay_ms", adaptation_decay_ms)
+      .positive("rate_window_ms", rate_window_ms)
+      .in_range("rate_decay_per_window", rate_decay_per_window, 0, 1)
+      .in_range("output_decay_per_window", output_decay_per_window, 0, 1);
+  check.finite("contralateral_coupling", contralateral_coupling)
+      .finite("ipsilateral_coupling", ipsilateral_coupling)
+      .finite("diagonal_coupling", diagonal_coupling)
+      .finite("hip_abduction_coupling", hip_abduction_coupling)
+      .in_range("knee_pattern_fraction", knee_pattern_fraction, 0, 1)
+      .finite_non_negative("coupling_current", coupling_current)
+      .positive("knee_lead_decay_ms", knee_lead_decay_ms)
+      .finite_non_negative("knee_lead_current", knee_lead_current);
+  check.finite_non_negative("gain_start", gain_start)
+      .finite_non_negative("gain_mature", gain_mature)
+      .at_least("maturation_steps", maturation_steps, 0);
+  for (std::size_t kind = 0; kind < joint_factor.size(); ++kind) {
+    check.finite_non_negative("joint_factor[" + std::to_string(kind) + "]", joint_factor[kind]);
+  }
+  // Steer within +-1 and both steer factors within [0, 1] keep each side's drive and
+  // amplitude factor (1 -+ factor x steer) >= 0.
+  check.in_range("max_steer", max_steer, 0, 1)
+      .in_range("steer_drive", steer_drive, 0, 1)
+      .in_range("steer_amplitude", steer_amplitude, 0, 1);
+  check.in_range("eligibility_decay", eligibility_decay, 0, 1)
+      .in_range("learning_rate", learning_rate, 0, 1)
+      .non_negative("max_weight_change", max_weight_change)
+      .in_range("weight_retention", weight_retention, 0, 1)
+      .finite("weight_min", weight_min)
+      .finite("weight_max", weight_max)
+      .not_above("weight_min", weight_min, "weight_max", weight_max);
+  check.positive("initial_half_period_s", initial_half_period_s)
+      .finite("initial_half_period_s", initial_half_period_s)
+      .non_negative("phase_switch_threshold", phase_switch_threshold)
+      .non_negative("min_clock", min_clock)
+      .finite("max_clock", max_clock)
+      .not_above("min_clock", min_clock, "max_clock", max_clock);
 }
 
 }  // namespace flocke

@@ -104,6 +104,9 @@ struct MogliCpgConfig {
   // rhythm, through the drive): 0.5 / 1 / 2 give about 0.6 / 0.77 / 1.3 Hz.
   float min_clock = 0.25f;
   float max_clock = 4.0f;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 class MogliCpg {

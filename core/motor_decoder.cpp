@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "core/config_check.h"
+
 namespace flocke {
 
 void MotorDecoder::decode(const float* output_spikes, int substeps, JointArray& actor) {
@@ -14,6 +16,13 @@ void MotorDecoder::decode(const float* output_spikes, int substeps, JointArray& 
     baseline += config_.baseline_smoothing * (rate - baseline);
     actor[j] = std::clamp(config_.gain * (rate - baseline), -1.0f, 1.0f);
   }
+}
+
+void MotorDecoderConfig::validate() const {
+  ConfigCheck("decoder")
+      .in_range("rate_smoothing", rate_smoothing, 0, 1)
+      .in_range("baseline_smoothing", baseline_smoothing, 0, 1)
+      .finite_non_negative("gain", gain);
 }
 
 }  // namespace flocke

@@ -11,6 +11,9 @@ struct MotorDecoderConfig {
   float rate_smoothing = 0.2f;        // rate EMA weight of the new step
   float baseline_smoothing = 0.001f;  // slow per-neuron mean (about 1,000 steps)
   float gain = 2.0f;                  // actor = clip(gain * (rate - baseline), +-1)
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 // The actor is each output neuron's spike rate (spikes per substep, smoothed) minus its

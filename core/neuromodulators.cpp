@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 
 void Neuromodulators::update(float reward, float arousal_input) {
@@ -15,6 +17,13 @@ void Neuromodulators::update(float reward, float arousal_input) {
   s.serotonin = std::clamp(0.5f + 0.2f * v - 0.1f * a, 0.1f, 0.8f);
   s.norepinephrine = std::clamp(0.2f + 0.5f * a, 0.1f, 0.9f);
   s.acetylcholine = std::clamp(0.3f + 0.3f * a - 0.2f * v, 0.1f, 0.9f);
+}
+
+void NeuromodulatorConfig::validate() const {
+  ConfigCheck("neuromodulators")
+      .in_range("valence_smoothing", valence_smoothing, 0, 1)
+      .in_range("arousal_smoothing", arousal_smoothing, 0, 1)
+      .positive("reward_scale", reward_scale);
 }
 
 }  // namespace flocke

@@ -8,6 +8,9 @@ struct NeuromodulatorConfig {
   float valence_smoothing = 0.05f;  // EMA 0.95
   float arousal_smoothing = 0.08f;  // EMA 0.92
   float reward_scale = 5.0f;        // valence input = tanh(R / reward_scale)
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct NeuromodulatorState {

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "core/body_conventions.h"
+#include "core/config_check.h"
 
 namespace flocke {
 
@@ -29,6 +30,21 @@ ObstacleResponse ObstacleReflex::respond(float range_m) const {
     r.steer = c.turn_left ? turn : -turn;
   }
   return r;
+}
+
+void ObstacleReflexConfig::validate() const {
+  // The bands are tested nearest first: reverse <= stop <= slow.
+  ConfigCheck("obstacle")
+      .non_negative("range_max_m", range_max_m)
+      .non_negative("reverse_below_m", reverse_below_m)
+      .in_range("reverse_speed", reverse_speed, 0, 1)
+      .finite("stop_below_m", stop_below_m)
+      .positive("slow_below_m", slow_below_m)
+      .finite("slow_below_m", slow_below_m)
+      .not_above("reverse_below_m", reverse_below_m, "stop_below_m", stop_below_m)
+      .not_above("stop_below_m", stop_below_m, "slow_below_m", slow_below_m)
+      .in_range("min_amplitude", min_amplitude, 0, 1)
+      .finite_non_negative("turn_gain", turn_gain);
 }
 
 }  // namespace flocke

@@ -16,6 +16,9 @@ struct ObstacleReflexConfig {
   // The turn has a fixed direction (a range sensor gives no side). Right by default, as
   // the reference's SpinalCPG and the hardware bridge turn.
   bool turn_left = false;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 // What the reflex asks of the gait this step.

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/config_check.h"
+
 namespace flocke {
 namespace {
 
@@ -217,6 +219,51 @@ JointArray PostureReflexes::update(const Sensors& sensors) {
     out[j] = std::clamp(k_r * std::clamp(raw[j], -1.0f, 1.0f), -1.0f, 1.0f);
   }
   return out;
+}
+
+void PostureReflexConfig::validate() const {
+  ConfigCheck check("posture");
+  check.positive("reference_mass_kg", reference_mass_kg)
+      .finite("reference_mass_kg", reference_mass_kg)
+      .finite_non_negative("gain_base", gain_base)
+      .finite_non_negative("gain_span", gain_span)
+      .positive("gain_tilt_norm", gain_tilt_norm);
+  // Thresholds on R_zz in [-1, 1], tested lowest first.
+  check.in_range("supine_below", supine_below, -1, 1)
+      .in_range("prone_below", prone_below, -1, 1)
+      .in_range("crouch_below", crouch_below, -1, 1)
+      .in_range("standing_from", standing_from, -1, 1)
+      .not_above("supine_below", supine_below, "prone_below", prone_below)
+      .not_above("prone_below", prone_below, "crouch_below", crouch_below)
+      .not_above("crouch_below", crouch_below, "standing_from", standing_from)
+      .non_negative("walking_speed_m_s", walking_speed_m_s);
+  check.at_least("min_steps_per_state", min_steps_per_state, 0)
+      .at_least("rolling_steps", rolling_steps, 0)
+      .at_least("pushing_up_steps", pushing_up_steps, 0)
+      .at_least("rising_steps", rising_steps, 0)
+      .at_least("kick_onset_steps", kick_onset_steps, 0);
+  check.finite_non_negative("tlr_gain", tlr_gain)
+      .finite_non_negative("righting_gain", righting_gain)
+      .finite_non_negative("extensor_gain", extensor_gain)
+      .finite_non_negative("crossed_gain", crossed_gain)
+      .finite_non_negative("kick_frequency_hz", kick_frequency_hz)
+      .finite_non_negative("kick_amplitude", kick_amplitude);
+  check.finite_non_negative("vestibular_gain", vestibular_gain)
+      .non_negative("vestibular_dead_zone_rad", vestibular_dead_zone_rad)
+      .finite("vestibular_full_scale_rad", vestibular_full_scale_rad)
+      .not_above("vestibular_dead_zone_rad", vestibular_dead_zone_rad, "vestibular_full_scale_rad",
+                 vestibular_full_scale_rad)
+      .finite_non_negative("vestibular_standing", vestibular_standing)
+      .finite_non_negative("vestibular_righting", vestibular_righting)
+      .finite_non_negative("vestibular_destabilized", vestibular_destabilized);
+  check.non_negative("crossed_threshold_rad", crossed_threshold_rad)
+      .non_negative("crossed_ramp_rad", crossed_ramp_rad)
+      .finite_non_negative("crossed_amount", crossed_amount)
+      .finite_non_negative("crossed_walking", crossed_walking);
+  check.at_least("fade_start_steps", fade_start_steps, 0)
+      .at_least("fade_end_steps", fade_end_steps, 0)
+      .not_above("fade_start_steps", fade_start_steps, "fade_end_steps", fade_end_steps)
+      .in_range("fade_min", fade_min, 0, 1);
 }
 
 }  // namespace flocke

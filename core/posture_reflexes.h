@@ -73,6 +73,9 @@ struct PostureReflexConfig {
   int fade_start_steps = 50000;
   int fade_end_steps = 500000;
   float fade_min = 0.1f;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct PostureReflexState {

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "core/config_check.h"
+
 namespace flocke {
 
 float obstacle_reward(float range_m) {
@@ -32,6 +34,20 @@ float RewardFunction::compute(const Sensors& sensors) {
   }
   if (config_.obstacle_penalty) reward += obstacle_reward(sensors.range_m);
   return reward;
+}
+
+void RewardConfig::validate() const {
+  ConfigCheck("reward")
+      .finite_non_negative("progress_gain", progress_gain)
+      .finite_non_negative("backward_extra_gain", backward_extra_gain)
+      .finite_non_negative("upright_gain", upright_gain)
+      .in_range("stable_bonus_above", stable_bonus_above, 0, 1)
+      .finite_non_negative("stable_bonus_gain", stable_bonus_gain)
+      .in_range("unstable_penalty_below", unstable_penalty_below, 0, 1)
+      .not_above("unstable_penalty_below", unstable_penalty_below, "stable_bonus_above",
+                 stable_bonus_above)
+      .finite_non_negative("unstable_penalty_gain", unstable_penalty_gain)
+      .finite_non_negative("recovery_gain", recovery_gain);
 }
 
 }  // namespace flocke

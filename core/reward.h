@@ -16,6 +16,9 @@ struct RewardConfig {
   float unstable_penalty_gain = 5.0f;
   float recovery_gain = 30.0f;   // fallen: 30 max(0, d upright)
   bool obstacle_penalty = true;  // the wall task's range shaping
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct RewardState {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 
 float rstdp_modulation(float reward, float prediction_error, const RStdpConfig& config) {
@@ -66,6 +68,19 @@ RStdpResult apply_rstdp(SpikingNetwork& network, float reward, float prediction_
   }
   eligibility *= config.eligibility_keep;
   return result;
+}
+
+void RStdpConfig::validate() const {
+  ConfigCheck("rstdp")
+      .in_range("base_rate", base_rate, 0, 1)
+      .non_negative("error_threshold", error_threshold)
+      .in_range("reward_share", reward_share, 0, 1)
+      .in_range("error_share", error_share, 0, 1)
+      .in_range("max_weight_step", max_weight_step, 0, 1)
+      .non_negative("eligibility_clip", eligibility_clip)
+      .in_range("eligibility_keep", eligibility_keep, 0, 1)
+      .non_negative("min_reward", min_reward)
+      .non_negative("min_error", min_error);
 }
 
 }  // namespace flocke

@@ -16,6 +16,9 @@ struct RStdpConfig {
   float eligibility_keep = 0.3f;  // e *= keep after each update
   float min_reward = 1e-6f;       // below both minima the update is skipped
   float min_error = 0.01f;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 // M = 0.1 R + 0.9 (-PE) if |PE| > 0.05, else R.

@@ -5,6 +5,8 @@
 #include <climits>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 
 void RunAndTumble::enter(TumblePhase phase) {
@@ -59,6 +61,24 @@ float RunAndTumble::update(float brightness, float heading) {
     }
   }
   return 0.0f;
+}
+
+void RunAndTumbleConfig::validate() const {
+  ConfigCheck("run_and_tumble")
+      .at_least("run_steps", run_steps, 1)
+      .not_below("run_growth", run_growth, 1)
+      .at_least("max_run_steps", max_run_steps, 1)
+      .not_above("run_steps", run_steps, "max_run_steps", max_run_steps)
+      // A grown run length is converted to int before it is capped.
+      .require(run_growth * static_cast<double>(max_run_steps) <= INT_MAX, "run_growth", run_growth,
+               "keep run_growth x max_run_steps within an int")
+      .non_negative("rise_threshold", rise_threshold)
+      .at_least("sniff_steps", sniff_steps, 1)
+      .at_least("tumble_steps", tumble_steps, 1)
+      .finite_non_negative("tumble_gain", tumble_gain)
+      .non_negative("tumble_min_brightness", tumble_min_brightness)
+      .non_negative("tumble_min_offset", tumble_min_offset)
+      .non_negative("offset_dead_zone", offset_dead_zone);
 }
 
 }  // namespace flocke

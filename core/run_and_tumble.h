@@ -19,6 +19,9 @@ struct RunAndTumbleConfig {
   float tumble_min_brightness = 0.10f;  // tumble only with light this bright ...
   float tumble_min_offset = 0.15f;      // ... and this far off to one side (|o|)
   float offset_dead_zone = 0.05f;       // o = clip(heading) * brightness, 0 below this
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct RunAndTumbleState {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 namespace {
 constexpr float kPi = 3.14159265f;
@@ -41,6 +43,13 @@ void apply_vision_boost(float task_error, const SensorEncoderConfig& config,
   if (task_error <= config.vision_boost_threshold) return;
   const float gain = 1.0f + config.vision_boost_gain * task_error;
   for (int c = kFirstEnvironmentChannel; c < kEnvironmentChannelEnd; ++c) channels[c] *= gain;
+}
+
+void SensorEncoderConfig::validate() const {
+  ConfigCheck("encoder")
+      .finite_non_negative("current_per_unit", current_per_unit)
+      .non_negative("vision_boost_threshold", vision_boost_threshold)
+      .finite_non_negative("vision_boost_gain", vision_boost_gain);
 }
 
 }  // namespace flocke

@@ -36,6 +36,9 @@ struct SensorEncoderConfig {
   float current_per_unit = 2.0f;  // I = 2 v (monotonic, so a silent channel is silent)
   float vision_boost_threshold = 0.05f;
   float vision_boost_gain = 1.0f;  // environment channels x (1 + gain * TPE)
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 // Fills the channel values from the sensors and the CPG phase.

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 namespace {
 
@@ -185,6 +187,17 @@ void SpikingNetwork::substep(float norepinephrine, Random& random) {
     count[i] += spiked[i];
   }
   ++s.substep_count;
+}
+
+void SpikingNetworkConfig::validate() const {
+  ConfigCheck("network")
+      .at_least("substeps_per_step", substeps_per_step, 1)
+      .in_range("trace_decay", trace_decay, 0, 1)
+      .in_range("eligibility_decay", eligibility_decay, 0, 1)
+      .finite_non_negative("noise_per_ne", noise_per_ne)
+      .non_negative("noise_min_ne", noise_min_ne)
+      .non_negative("flush_below", flush_below)
+      .finite("flush_below", flush_below);
 }
 
 }  // namespace flocke

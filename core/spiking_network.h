@@ -21,6 +21,9 @@ struct SpikingNetworkConfig {
   // Traces and eligibilities below this are set to 0: decaying values would otherwise
   // turn into denormal floats, which cost x86 cores about 100 cycles per operation.
   float flush_below = 1e-12f;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 // Everything of the network that changes while it runs (weights live in SynapseRows).

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 namespace {
 constexpr float kTwoPi = 6.28318531f;
@@ -58,6 +60,25 @@ void SpinalCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
         std::clamp(-c.knee_amplitude * a * std::abs(stride) * co, -1.0f, 1.0f);
   }
   if (state_.maturation_step < c.maturation_steps) ++state_.maturation_step;
+}
+
+void SpinalCpgConfig::validate() const {
+  ConfigCheck check("spinal_cpg");
+  check.finite_non_negative("frequency_hz", frequency_hz)
+      .finite_non_negative("hip_amplitude", hip_amplitude)
+      .finite_non_negative("knee_amplitude", knee_amplitude)
+      .finite_non_negative("abduction_amplitude", abduction_amplitude)
+      .finite_non_negative("amplitude_start", amplitude_start)
+      .finite_non_negative("amplitude_mature", amplitude_mature)
+      .at_least("maturation_steps", maturation_steps, 0)
+      .finite_non_negative("norepinephrine_base", norepinephrine_base)
+      .finite_non_negative("norepinephrine_gain", norepinephrine_gain)
+      .finite_non_negative("stance_gain", stance_gain)
+      .finite_non_negative("swing_gain", swing_gain)
+      .in_range("max_steer", max_steer, 0, 1);
+  for (std::size_t leg = 0; leg < phase_offset_cycles.size(); ++leg) {
+    check.finite("phase_offset_cycles[" + std::to_string(leg) + "]", phase_offset_cycles[leg]);
+  }
 }
 
 }  // namespace flocke

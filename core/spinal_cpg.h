@@ -33,6 +33,9 @@ struct SpinalCpgConfig {
   // against 3 m in 50,000 steps), which stays available as kWalkSequence.
   std::array<float, kLegCount> phase_offset_cycles{0.0f, 0.5f, 0.5f, 0.0f};
   static constexpr std::array<float, kLegCount> kWalkSequence{0.0f, 0.5f, 0.75f, 0.25f};
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 class SpinalCpg {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config_check.h"
+
 namespace flocke {
 namespace {
 constexpr float kRadPerDeg = std::numbers::pi_v<float> / 180.0f;
@@ -98,6 +100,37 @@ bool LightMemory::update(float yaw_rad, float heading, float brightness, float d
   }
   s.remembering = true;
   return true;
+}
+
+void VorSteeringConfig::validate() const {
+  ConfigCheck("vor")
+      .finite_non_negative("gain", gain)
+      .in_range("smoothing", smoothing, 0, 1)
+      .non_negative("max_output", max_output)
+      .non_negative("dead_zone", dead_zone)
+      .non_negative("min_upright", min_upright)
+      .finite_non_negative("damping", damping)
+      .positive("min_cpg_weight", min_cpg_weight);
+}
+
+void PhototaxisPidConfig::validate() const {
+  ConfigCheck("phototaxis")
+      .non_negative("min_brightness", min_brightness)
+      .finite_non_negative("setpoint_gain_deg", setpoint_gain_deg)
+      .non_negative("offset_dead_zone", offset_dead_zone)
+      .finite_non_negative("kp", kp)
+      .finite_non_negative("ki", ki)
+      .finite_non_negative("kd", kd)
+      .non_negative("integral_limit", integral_limit)
+      .non_negative("output_limit", output_limit)
+      .in_range("smoothing", smoothing, 0, 1);
+}
+
+void LightMemoryConfig::validate() const {
+  ConfigCheck("light_memory")
+      .non_negative("min_brightness", min_brightness)
+      .non_negative("hold_s", hold_s)
+      .finite_non_negative("bearing_per_heading_rad", bearing_per_heading_rad);
 }
 
 }  // namespace flocke

@@ -26,6 +26,9 @@ struct VorSteeringConfig {
   // heading closes (see the report: the reference's "- 0.5 dh" accelerated instead).
   float damping = 0.5f;
   float min_cpg_weight = 0.3f;  // raw / max(min_cpg_weight, w): the CPG carries the turn
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct VorSteeringState {
@@ -78,6 +81,9 @@ struct PhototaxisPidConfig {
   float integral_limit = 30.0f;    // degree seconds
   float output_limit = 0.6f;
   float smoothing = 0.7f;  // s <- smoothing s + (1 - smoothing) out
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct PhototaxisPidState {
@@ -123,6 +129,9 @@ struct LightMemoryConfig {
   // Remembered direction = yaw + bearing_per_heading * heading: pi is the light's bearing
   // by the heading convention (the reference kept yaw + 31 deg * heading).
   float bearing_per_heading_rad = std::numbers::pi_v<float>;
+
+  // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
+  void validate() const;
 };
 
 struct LightMemoryState {
