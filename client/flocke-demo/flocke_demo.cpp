@@ -65,6 +65,15 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  if (!save_path.empty()) {
+    try {
+      flocke::require_brain_file_folder(save_path);
+    } catch (const flocke::Error& e) {
+      fmt::print(stderr, "flocke-demo: {}\n", e.what());
+      return 2;
+    }
+  }
+
   std::optional<flocke::Brain> loaded;
   try {
     if (!load_path.empty()) {

@@ -187,6 +187,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
+    if (!save_path.empty()) flocke::require_brain_file_folder(save_path);
     const flocke::BodyDescription description = flocke::body_description_by_name(body_name);
     const flocke::SceneKind scene_kind = flocke::scene_from_name(scene);
     flocke::TrainingConfig config;

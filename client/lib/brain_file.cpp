@@ -50,6 +50,16 @@ proto::BrainState read_brain_file(const std::filesystem::path& path) {
   return state;
 }
 
+void require_brain_file_folder(const std::filesystem::path& path) {
+  const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+  std::error_code error;
+  if (!std::filesystem::is_directory(folder, error)) {
+    throw BrainFileError(
+        path.string() + ": cannot save a brain there: no folder " + folder.string(),
+        ErrorKind::kNotFound);
+  }
+}
+
 void sync_folder(const std::filesystem::path& folder) {
   const std::filesystem::path name = folder.empty() ? "." : folder;
   const int fd = ::open(name.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -77,7 +87,8 @@ void write_brain_file(const std::filesystem::path& path, const proto::BrainState
   std::string temporary = path.string() + ".tmp.XXXXXX";
   const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
   if (fd < 0)
-    throw BrainFileError(temporary + ": cannot create brain file: " + system_error_text());
+    throw BrainFileError(path.string() + ": cannot create brain file: " + system_error_text(),
+                         errno == ENOENT ? ErrorKind::kNotFound : ErrorKind::kIo);
   try {
     if (::fchmod(fd, 0644) != 0)
       throw BrainFileError(temporary + ": cannot set permissions: " + system_error_text());

@@ -28,6 +28,9 @@ void write_brain_file(const std::filesystem::path& path, const proto::BrainState
 // Reads a brain file and restores it into `config`; a file of another topology, or with
 // state a brain refuses, is a BrainFileError naming the file.
 Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& config);
+// BrainFileError(kNotFound) unless the folder a brain file is to be written in exists:
+// programs call it before a run, so a long run is not lost to a typo in --save.
+void require_brain_file_folder(const std::filesystem::path& path);
 // fsync of a folder, so a rename in it survives a power cut; BrainFileError(kIo) if the
 // folder cannot be opened or synced.
 void sync_folder(const std::filesystem::path& folder);

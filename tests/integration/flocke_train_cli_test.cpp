@@ -148,6 +148,17 @@ TEST_F(FlockeTrain, UnknownSceneBodyOrMechanismIsAOneLineError) {
   expect_one_line_error(run("--without cortex --steps 10"), "cortex");
 }
 
+// A --save into a folder that does not exist is refused before the run, not after it:
+// nothing ran, so no telemetry was written.
+TEST_F(FlockeTrain, ASaveIntoAMissingFolderIsRefusedBeforeTheRun) {
+  const auto brain = folder_ / "no-such-folder" / "brain.pb";
+  const auto telemetry = folder_ / "frames.bin";
+  const ProgramRun r = run("--steps 1000 --telemetry " + quoted(telemetry.string()) + " --save " +
+                           quoted(brain.string()));
+  expect_one_line_error(r, "no-such-folder");
+  EXPECT_FALSE(std::filesystem::exists(telemetry)) << "the run went ahead";
+}
+
 TEST_F(FlockeTrain, MissingOrMalformedDriftFileIsAOneLineErrorNamingIt) {
   const auto missing = folder_ / "no-such-drift.json";
   expect_one_line_error(run("--steps 10 --drift " + quoted(missing.string())), missing.string());
