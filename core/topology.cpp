@@ -203,7 +203,8 @@ Population Topology::population_of(int neuron) const {
   for (int p = 0; p < kPopulationCount; ++p) {
     if (ranges[p].contains(neuron)) return static_cast<Population>(p);
   }
-  throw std::out_of_range("neuron index outside the topology");
+  throw Error(ErrorKind::kInvalidArgument,
+              "neuron " + std::to_string(neuron) + " is outside the topology");
 }
 
 Topology layout_topology(const TopologyPreset& preset) {

@@ -46,7 +46,8 @@ TrainingRun train(const Setup& setup) {
   const BodyDescription d = setup.go2 ? go2_description() : freenove_description();
   MujocoBody body(
       World::load(models_directory() / d.file, models_directory() / scene_file(setup.scene)), d);
-  BrainConfig config = default_brain_config(d, {.preset = "", .seed = setup.seed, .cpg = setup.cpg});
+  BrainConfig config =
+      default_brain_config(d, {.preset = "", .seed = setup.seed, .cpg = setup.cpg});
   for (std::string_view mechanism : setup.without) disable_mechanism(config, mechanism);
   Brain brain(config);
   TrainingConfig training;
@@ -175,7 +176,8 @@ TEST(Training, AfterAFallTheRobotIsResetAndWalksOnWithoutFallingAgain) {
     MujocoBody body(
         World::load(models_directory() / d.file, models_directory() / scene_file(SceneKind::kFlat)),
         d);
-    const BrainConfig config = default_brain_config(d, {.preset = "", .seed = seed, .cpg = CpgKind::kSine});
+    const BrainConfig config =
+        default_brain_config(d, {.preset = "", .seed = seed, .cpg = CpgKind::kSine});
     Brain brain(config);
     TrainingConfig training;
     training.steps = 6000;  // the gait has matured and the gate handed over
