@@ -3,14 +3,15 @@
 # session's brain file to git (then `git gc --aggressive`), or keep a chain of
 # `zstd -19 --patch-from` deltas (each file against the one before). Prints the bytes of
 # each, next to flocke-dedup-bench's store figures for the same sessions.
-# Usage: tests/bench/dedup_anchors.sh [build-dir] [preset]   (needs git and zstd)
+# Usage: tests/bench/dedup_anchors.sh [build-dir] [preset] [seed]   (needs git and zstd)
 set -euo pipefail
 build=${1:-build}
 preset=${2:-freenove-560}
+seed=${3:-1}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-"$build/tests/bench/flocke-dedup-bench" --preset "$preset" --seed 1 --files "$work/files"
+"$build/tests/bench/flocke-dedup-bench" --preset "$preset" --seed "$seed" --files "$work/files"
 files=("$work/files/$preset"-session-*.pb)
 
 git init -q "$work/git"
@@ -30,6 +31,6 @@ for ((i = 1; i < ${#files[@]}; i++)); do
 done
 
 file_bytes=$(stat -c %s "${files[0]}")
-echo "$preset: ${#files[@]} session files of ~$file_bytes bytes"
+echo "$preset, seed $seed: ${#files[@]} session files of ~$file_bytes bytes"
 echo "  git objects after gc --aggressive: $git_bytes bytes"
 echo "  zstd -19 --patch-from chain:       $chain_bytes bytes"
