@@ -247,26 +247,16 @@ const sqlite3_io_methods Hooks::kMethods = {
     nullptr,
     nullptr};
 
-const sqlite3_io_methods Hooks::kMethodsWithoutSharedMemory = {
-    1,  // version 1: no shared memory, so no WAL
-    Hooks::close,
-    Hooks::read,
-    Hooks::write,
-    Hooks::truncate,
-    Hooks::sync,
-    Hooks::file_size,
-    Hooks::lock,
-    Hooks::unlock,
-    Hooks::check_reserved,
-    Hooks::file_control,
-    Hooks::sector_size,
-    Hooks::device_characteristics,
-    nullptr,
-    nullptr,
-    nullptr,
-    nullptr,
-    nullptr,
-    nullptr};
+// Version 1: the same file methods without shared memory, so no WAL.
+const sqlite3_io_methods Hooks::kMethodsWithoutSharedMemory = [] {
+  sqlite3_io_methods methods = Hooks::kMethods;
+  methods.iVersion = 1;
+  methods.xShmMap = nullptr;
+  methods.xShmLock = nullptr;
+  methods.xShmBarrier = nullptr;
+  methods.xShmUnmap = nullptr;
+  return methods;
+}();
 
 PowerLossVfs::PowerLossVfs(std::string name, std::uint64_t seed, bool shared_memory)
     : name_(std::move(name)), shared_memory_(shared_memory), rng_(seed) {
