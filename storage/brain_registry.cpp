@@ -457,23 +457,24 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
     tx.commit();
     return result;
   }
-  if (!created) {
-    // A retry of a push that landed: the ref it moved then already names it.
+  const auto head = impl_->ref_target(id, "head");
+  const std::string why =
+      options.message.empty() ? std::string("push") : "push: " + options.message;
+  // A retry of a push that landed (the ref log names its move) is acknowledged again,
+  // unless head is back at the parent (a rollback or undo since): then it moves again.
+  std::optional<std::string> landed_on;
+  if (!created && head.value_or("") != options.parent) {
     auto q = impl_->db.prepare(
         "SELECT ref FROM ref_log WHERE brain_id = ? AND new_version = ? AND ref IN ('head', ?) "
         "ORDER BY id DESC LIMIT 1");
     q.bind(1, id).bind(2, info.id).bind(3, options.branch_on_conflict);
-    if (q.step()) {
-      result.ref = q.column_text(0);
-      tx.commit();
-      return result;
-    }
+    if (q.step()) landed_on = q.column_text(0);
   }
-  const auto head = impl_->ref_target(id, "head");
-  const std::string why =
-      options.message.empty() ? std::string("push") : "push: " + options.message;
   if (head.value_or("") == options.parent) {
     impl_->move_ref_locked(id, brain, "head", options.parent, info.id, options.author.name, why);
+  } else if (landed_on) {
+    // The ref it landed on, while it still names it; empty once that ref has moved on.
+    result.ref = impl_->ref_target(id, *landed_on) == info.id ? *landed_on : std::string();
   } else if (!options.branch_on_conflict.empty()) {
     const auto branch = impl_->ref_target(id, options.branch_on_conflict);
     impl_->move_ref_locked(id, brain, options.branch_on_conflict, branch.value_or(""), info.id,

@@ -82,8 +82,9 @@ struct PushOptions {
 
 struct PushResult {
   VersionInfo version;
-  // "head", or the branch it was kept under; empty when nothing moved because the content
-  // is the parent's own (then `version` is the parent).
+  // "head", or the branch it was kept under; empty when nothing moved: the content is the
+  // parent's own (then `version` is the parent), or a retried push landed earlier and its
+  // ref has moved on since.
   std::string ref;
   bool new_version = true;  // false for a retried push (or the parent's content again)
 };

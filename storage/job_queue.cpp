@@ -41,9 +41,11 @@ JobInfo read_job(Statement& q) {
   return j;
 }
 
+// A lease is positive and at most a week, so now + lease cannot overflow.
 void require_lease(std::chrono::milliseconds lease) {
-  if (lease.count() <= 0) {
-    throw StorageError(StorageErrorKind::kInvalidArgument, "a job lease is a positive duration");
+  if (lease.count() <= 0 || lease > std::chrono::hours(24 * 7)) {
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       "a job lease is a positive duration of at most a week");
   }
 }
 

@@ -116,8 +116,8 @@ RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
   const auto use = impl_->db.use();
   Database& db = impl_->db;
   RetentionReport report;
-  const StoreSize before = size();
   WriteTransaction tx(db);
+  const StoreSize before = size();  // inside the transaction: no other writer in between
   db.exec("CREATE TEMP TABLE IF NOT EXISTS keep_versions (id TEXT PRIMARY KEY)");
   db.exec("CREATE TEMP TABLE IF NOT EXISTS keep_chunks (hash BLOB PRIMARY KEY)");
   db.exec("DELETE FROM keep_versions");
@@ -194,8 +194,8 @@ RetentionReport BrainRegistry::apply_retention(const RetentionPolicy& policy) {
       "UNION SELECT c.base FROM chunks c JOIN down ON c.hash = down.hash WHERE c.base IS NOT NULL) "
       "SELECT hash FROM down");
   db.exec("DELETE FROM chunks WHERE hash NOT IN (SELECT hash FROM keep_chunks)");
-  tx.commit();
   const StoreSize after = size();
+  tx.commit();
   report.chunks_removed = before.chunks - after.chunks;
   report.bytes_freed = before.chunk_payload_bytes - after.chunk_payload_bytes;
   return report;

@@ -21,7 +21,8 @@ class RegistryPool {
   RegistryPool(const RegistryPool&) = delete;
   RegistryPool& operator=(const RegistryPool&) = delete;
 
-  // A registry this thread has to itself until the lease is destroyed.
+  // A registry this thread has to itself until the lease is destroyed. The pool must
+  // outlive its leases.
   class Lease {
    public:
     Lease(RegistryPool& pool, std::unique_ptr<BrainRegistry> registry)

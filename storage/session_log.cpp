@@ -106,6 +106,11 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
       throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) +
                     " has a time that is not a finite number");
     }
+    // Reads by time pick batches by their first and last frame's times.
+    if (i > 0 && batch.frames(i).time_s() < batch.frames(i - 1).time_s()) {
+      throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) +
+                    " is earlier than the frame before it");
+    }
     if (batch.frames(i).sequence() != first + static_cast<std::uint64_t>(i)) {
       throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) +
                     " has sequence " + std::to_string(batch.frames(i).sequence()) + ", not " +

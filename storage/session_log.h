@@ -64,9 +64,9 @@ class SessionLog {
   std::int64_t start(std::string_view brain, std::string_view robot, SessionKind kind,
                      std::string_view start_version);
   // Stores a batch (frames with consecutive sequence numbers from batch.first_sequence,
-  // each at most kMaxFrameSequence, each with a finite time). A batch already stored is a
-  // no-op and returns false; one that overlaps stored frames with other content is
-  // StorageError(kConflict); a session that is not live, kInvalidArgument.
+  // each at most kMaxFrameSequence, with finite times that never go back). A batch already
+  // stored is a no-op and returns false; one that overlaps stored frames with other
+  // content is StorageError(kConflict); a session that is not live, kInvalidArgument.
   bool append(std::int64_t session, const proto::FrameBatch& batch);
   // Ends a live session (ended or aborted), with the version its brain was pushed as
   // (may be empty) and summary metrics as a JSON object.

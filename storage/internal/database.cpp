@@ -119,15 +119,16 @@ Database::Database(const std::filesystem::path& path, bool create, const std::st
                                                     ": WAL mode did not take (the journal is in " +
                                                     mode.column_text(0) + " mode)");
     }
+    // FULL in WAL mode syncs the log at every commit: an acknowledged write is on disk,
+    // so it survives a power cut, not only a crash of the process (NORMAL's promise).
+    exec("PRAGMA synchronous=FULL");
+    exec("PRAGMA foreign_keys=ON");
   } catch (...) {
+    // A constructor that throws runs no destructor: close the connection here.
     sqlite3_close(db_);
     db_ = nullptr;
     throw;
   }
-  // FULL in WAL mode syncs the log at every commit: an acknowledged write is on disk, so
-  // it survives a power cut, not only a crash of the process (NORMAL's promise).
-  exec("PRAGMA synchronous=FULL");
-  exec("PRAGMA foreign_keys=ON");
 }
 
 Database::ThreadUse::ThreadUse(Database& db) : db_(db) {

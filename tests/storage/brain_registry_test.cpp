@@ -91,6 +91,21 @@ TEST_F(Registry, ARetriedPushIsTheSameVersionAndStoresNothing) {
   EXPECT_EQ(reg().ref("rex", "head"), v3);
 }
 
+// Undo took the push back; pushing it again puts it on head again (it is not mistaken for a
+// retry that has already landed).
+TEST_F(Registry, APushAgainAfterItsUndoMovesHeadAgain) {
+  const std::string v1 = push(state_, "");
+  const std::string v2 = push(changed(1), v1);
+  reg().undo("rex", "head", "ana");
+  ASSERT_EQ(reg().ref("rex", "head"), v1);
+  const PushResult again =
+      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", {}, {}});
+  EXPECT_EQ(again.version.id, v2);
+  EXPECT_FALSE(again.new_version);
+  EXPECT_EQ(again.ref, "head");
+  EXPECT_EQ(reg().ref("rex", "head"), v2);
+}
+
 TEST_F(Registry, APushOfTheParentsOwnContentReturnsTheParent) {
   const std::string v1 = push(state_, "");
   const PushResult again =

@@ -99,6 +99,7 @@ TEST_F(Jobs, MalformedSpecsProgressAndLeasesAreRefused) {
   EXPECT_TRUE(q().list().empty());
   const auto id = q().submit("rex", R"({"scene": "wall", "steps": 20000})", base_);
   EXPECT_THROW(q().claim("worker-1", std::chrono::milliseconds(0)), StorageError);
+  EXPECT_THROW(q().claim("worker-1", std::chrono::milliseconds::max()), StorageError);
   ASSERT_TRUE(q().claim("worker-1", kLease));
   EXPECT_THROW(q().heartbeat(id, "worker-1", std::nan(""), kLease), StorageError);
   EXPECT_EQ(q().info(id).progress, 0.0);

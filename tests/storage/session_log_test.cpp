@@ -178,6 +178,13 @@ TEST_F(Sessions, SequencesThatWouldWrapAndTimesThatAreNotNumbersAreRefused) {
   proto::FrameBatch no_time = batch_at(0, 3);
   no_time.mutable_frames(1)->set_time_s(std::numeric_limits<double>::quiet_NaN());
   expect_invalid([&] { log().append(id, no_time); }, "a NaN time");
+  // Reads by time pick a batch by its first and last frame: a time that goes back would
+  // hide frames from them.
+  proto::FrameBatch backwards = batch_at(0, 3);
+  backwards.mutable_frames(0)->set_time_s(5.0);
+  backwards.mutable_frames(1)->set_time_s(1.0);
+  backwards.mutable_frames(2)->set_time_s(3.0);
+  expect_invalid([&] { log().append(id, backwards); }, "times that go back");
   EXPECT_EQ(log().info(id).frame_count, 0);
   // The last sequence number itself is fine, and reads back.
   EXPECT_TRUE(log().append(id, batch_at(kMaxFrameSequence, 1)));
