@@ -10,8 +10,9 @@
 namespace flocke {
 namespace {
 
+// The topology needs only the preset (an unknown one is refused here as validate() would
+// refuse it); the constructor validates the whole configuration once, before any part.
 std::pair<Topology, Random> fresh_topology(const BrainConfig& config) {
-  config.validate();  // before a topology is built from it
   Random random(config.seed);
   Topology topology = build_topology(preset_by_name(config.preset), random);
   return {std::move(topology), random};
