@@ -25,6 +25,16 @@ ChunkHash token_hash(std::string_view token) {
   return sha256({reinterpret_cast<const std::uint8_t*>(token.data()), token.size()});
 }
 
+Principal read_principal(Statement& q) {
+  return Principal{q.column_text(0),
+                   q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
+                   role_from_name(q.column_text(2)), q.column_int(3)};
+}
+StorageError no_principal(std::string_view name) {
+  return StorageError(StorageErrorKind::kNotFound,
+                      "no robot or user named '" + std::string(name) + "'");
+}
+
 }  // namespace
 
 std::string_view role_name(Role role) {
@@ -95,21 +105,73 @@ std::optional<Principal> Accounts::authenticate(std::string_view token) {
   auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals WHERE token_hash = ?");
   q.bind_blob(1, token_hash(token));
   if (!q.step()) return std::nullopt;
-  return Principal{q.column_text(0),
-                   q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
-                   role_from_name(q.column_text(2)), q.column_int(3)};
+  return read_principal(q);
+}
+
+std::optional<Principal> Accounts::find(std::string_view name) {
+  const auto use = db_.use();
+  auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals WHERE name = ?");
+  q.bind(1, name);
+  if (!q.step()) return std::nullopt;
+  return read_principal(q);
+}
+
+void Accounts::grant(std::string_view name, std::string_view brain) {
+  const auto use = db_.use();
+  require_name("robot or user", name);
+  require_name("brain", brain);
+  WriteTransaction tx(db_);
+  auto exists = db_.prepare("SELECT 1 FROM principals WHERE name = ?");
+  exists.bind(1, name);
+  if (!exists.step()) throw no_principal(name);
+  const std::int64_t brain_id = brain_id_by_name(db_, brain);
+  auto q = db_.prepare(
+      "INSERT OR IGNORE INTO grants (principal, brain_id, created_ms) VALUES (?, ?, ?)");
+  q.bind(1, name).bind(2, brain_id).bind(3, now_()).run();
+  tx.commit();
+}
+
+void Accounts::revoke(std::string_view name, std::string_view brain) {
+  const auto use = db_.use();
+  require_name("robot or user", name);
+  require_name("brain", brain);
+  WriteTransaction tx(db_);
+  const std::int64_t brain_id = brain_id_by_name(db_, brain);
+  auto q = db_.prepare("DELETE FROM grants WHERE principal = ? AND brain_id = ?");
+  q.bind(1, name).bind(2, brain_id).run();
+  if (db_.changes() != 1) {
+    throw StorageError(
+        StorageErrorKind::kNotFound,
+        "'" + std::string(name) + "' has no grant on brain '" + std::string(brain) + "'");
+  }
+  tx.commit();
+}
+
+bool Accounts::is_granted(std::string_view name, std::string_view brain) {
+  const auto use = db_.use();
+  auto q = db_.cached(
+      "SELECT 1 FROM grants g JOIN brains b ON b.id = g.brain_id WHERE g.principal = ? AND "
+      "b.name = ?");
+  q->bind(1, name).bind(2, brain);
+  return q->step();
+}
+
+std::vector<std::string> Accounts::grants(std::string_view name) {
+  const auto use = db_.use();
+  auto q = db_.prepare(
+      "SELECT b.name FROM grants g JOIN brains b ON b.id = g.brain_id WHERE g.principal = ? "
+      "ORDER BY b.name");
+  q.bind(1, name);
+  std::vector<std::string> out;
+  while (q.step()) out.push_back(q.column_text(0));
+  return out;
 }
 
 std::vector<Principal> Accounts::list() {
   const auto use = db_.use();
   auto q = db_.prepare("SELECT name, kind, role, created_ms FROM principals ORDER BY name");
   std::vector<Principal> out;
-  while (q.step()) {
-    out.push_back(
-        Principal{q.column_text(0),
-                  q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
-                  role_from_name(q.column_text(2)), q.column_int(3)});
-  }
+  while (q.step()) out.push_back(read_principal(q));
   return out;
 }
 

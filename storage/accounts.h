@@ -40,6 +40,14 @@ class Accounts {
   // Who holds this token, if anyone.
   std::optional<Principal> authenticate(std::string_view token);
   std::vector<Principal> list();
+  std::optional<Principal> find(std::string_view name);
+
+  // A robot reaches only the brains it is granted (admins and viewers reach all).
+  // Granting twice is a no-op; revoking what was not granted is kNotFound.
+  void grant(std::string_view name, std::string_view brain);
+  void revoke(std::string_view name, std::string_view brain);
+  bool is_granted(std::string_view name, std::string_view brain);
+  std::vector<std::string> grants(std::string_view name);  // brain names, sorted
 
  private:
   Database& db_;

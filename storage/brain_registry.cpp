@@ -141,7 +141,8 @@ std::string BrainRegistry::Impl::first_parent(std::string_view id) {
 
 VersionInfo BrainRegistry::Impl::version_info(std::string_view id) {
   auto q = db.prepare(
-      "SELECT v.id, b.name, v.author_kind, v.author_name, v.session_id, v.message, v.total_steps, "
+      "SELECT v.id, coalesce(b.name_in_ids, b.name), v.author_kind, v.author_name, v.session_id, "
+      "v.message, v.total_steps, "
       "v.session_count, v.created_ms, coalesce(v.content_hash, '') FROM versions v JOIN brains b "
       "ON b.id = v.brain_id WHERE v.id = ?");
   q.bind(1, id);
@@ -425,10 +426,37 @@ BrainInfo BrainRegistry::brain(std::string_view name) {
 
 std::vector<BrainInfo> BrainRegistry::brains() {
   const auto use = impl_->db.use();
-  auto q = impl_->db.prepare(std::string(kBrainColumns) + "ORDER BY name");
+  auto q = impl_->db.prepare(std::string(kBrainColumns) + "WHERE deleted_ms IS NULL ORDER BY name");
   std::vector<BrainInfo> out;
   while (q.step()) out.push_back(read_brain(q));
   return out;
+}
+
+void BrainRegistry::delete_brain(std::string_view name) {
+  Database& db = impl_->db;
+  const auto use = db.use();
+  require_name("brain", name);
+  WriteTransaction tx(db);
+  const std::int64_t id = brain_id_by_name(db, name);
+  auto busy = db.prepare(
+      "SELECT (SELECT count(*) FROM sessions WHERE brain_id = ?1 AND status = 'live'), "
+      "(SELECT count(*) FROM jobs WHERE brain_id = ?1 AND status IN ('queued', 'running'))");
+  busy.bind(1, id);
+  busy.step();
+  if (busy.column_int(0) > 0 || busy.column_int(1) > 0) {
+    throw StorageError(StorageErrorKind::kConflict,
+                       "brain " + in_quotes(name) + " has " + std::to_string(busy.column_int(0)) +
+                           " live sessions and " + std::to_string(busy.column_int(1)) +
+                           " queued or running jobs: end or cancel them first");
+  }
+  // '~' is not allowed in names, so the new name can never be looked up or taken.
+  auto q = db.prepare(
+      "UPDATE brains SET name_in_ids = name, name = name || '~deleted-' || id, deleted_ms = ? "
+      "WHERE id = ?");
+  q.bind(1, impl_->now()).bind(2, id).run();
+  auto g = db.prepare("DELETE FROM grants WHERE brain_id = ?");
+  g.bind(1, id).run();
+  tx.commit();
 }
 
 VersionInfo BrainRegistry::commit(std::string_view brain, const proto::BrainState& state,

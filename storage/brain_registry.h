@@ -145,6 +145,10 @@ class BrainRegistry {
                          std::string_view topology_preset, std::uint64_t topology_fingerprint);
   BrainInfo brain(std::string_view name);
   std::vector<BrainInfo> brains();
+  // Deletes a brain: its name is free again and nothing finds it by name; its versions,
+  // sessions and frames stay in the file (history only grows). Refused (kConflict) while
+  // it has a live session or a queued or running job.
+  void delete_brain(std::string_view name);
 
   // Stores the state as a version of the brain (no ref moves). The same content, parents,
   // author, session and message are the same version (a retry stores nothing new); the

@@ -43,6 +43,7 @@ std::string_view session_status_name(SessionStatus status) {
     case SessionStatus::kLive: return "live";
     case SessionStatus::kEnded: return "ended";
     case SessionStatus::kAborted: return "aborted";
+    case SessionStatus::kInterrupted: return "interrupted";
   }
   return "?";
 }
@@ -89,6 +90,49 @@ std::int64_t SessionLog::start(std::string_view brain, std::string_view robot, S
 
 bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
   const auto use = db_.use();
+  WriteTransaction tx(db_);
+  const bool stored = append_locked(session, batch);
+  if (stored) tx.commit();
+  return stored;
+}
+
+void SessionLog::append_all(std::vector<BatchAppend>& batches) {
+  const auto use = db_.use();
+  WriteTransaction tx(db_);
+  for (BatchAppend& b : batches) {
+    try {
+      b.stored = append_locked(b.session, *b.batch);
+    } catch (const Error& e) {
+      b.error = e;  // nothing of this batch was written; the others go on
+    }
+  }
+  try {
+    tx.commit();
+  } catch (const Error& e) {
+    for (BatchAppend& b : batches) {
+      b.stored = false;
+      b.error = e;
+    }
+  }
+}
+
+void SessionLog::require_takes_frames(std::int64_t session) {
+  auto s = db_.cached("SELECT status, interrupted_ms IS NOT NULL FROM sessions WHERE id = ?");
+  s->bind(1, session);
+  if (!s->step())
+    throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  const std::string status = s->column_text(0);
+  if (status != "live") {
+    throw invalid("session " + std::to_string(session) + " has " + status +
+                  ": it takes no more frames");
+  }
+  if (s->column_int(1) != 0) {
+    throw invalid("session " + std::to_string(session) +
+                  " was interrupted by a server shutdown: resume it before sending frames");
+  }
+}
+
+bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& batch) {
   const int n = batch.frames_size();
   if (n == 0 || n > kMaxFramesPerBatch) {
     throw invalid("a frame batch holds 1 to " + std::to_string(kMaxFramesPerBatch) +
@@ -124,11 +168,7 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
   const auto* bytes = reinterpret_cast<const std::uint8_t*>(c.serialized.data());
   const ChunkHash hash = sha256({bytes, c.serialized.size()});
 
-  WriteTransaction tx(db_);
-  if (const std::string status = status_of(session); status != "live") {
-    throw invalid("session " + std::to_string(session) + " has " + status +
-                  ": it takes no more frames");
-  }
+  require_takes_frames(session);
   {
     // The stored batch that starts at or before this one, and any that starts inside it.
     auto before = db_.cached(
@@ -140,7 +180,7 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
       const auto stored = before->column_blob_view(2);
       if (static_cast<std::uint64_t>(before->column_int(0)) == first &&
           stored.size() == hash.size() && std::equal(stored.begin(), stored.end(), hash.begin())) {
-        return false;  // a resend: already stored (the transaction rolls back, nothing changed)
+        return false;  // a resend: already stored, nothing written
       }
       throw StorageError(StorageErrorKind::kConflict,
                          "session " + std::to_string(session) + ": frames " +
@@ -167,7 +207,6 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
       .bind(6, batch.frames(n - 1).time_s());
   insert->bind_blob(7, hash).bind_blob(8, {c.compressed.data(), size});
   insert->run();
-  tx.commit();
   return true;
 }
 
@@ -187,7 +226,8 @@ void SessionLog::end(std::int64_t session, SessionStatus status, std::string_vie
     throw invalid("session " + std::to_string(session) + " has already " + s.column_text(0));
   if (!end_version.empty()) require_version_of(db_, s.column_int(1), s.column_text(2), end_version);
   auto u = db_.prepare(
-      "UPDATE sessions SET status = ?, end_version = ?, ended_ms = ?, summary = ? WHERE id = ?");
+      "UPDATE sessions SET status = ?, end_version = ?, ended_ms = ?, summary = ?, "
+      "interrupted_ms = NULL WHERE id = ?");
   u.bind(1, session_status_name(status));
   if (end_version.empty()) {
     u.bind_null(2);
@@ -211,7 +251,7 @@ SessionInfo SessionLog::info(std::int64_t session) {
   auto q = db_.prepare(
       "SELECT s.id, b.name, s.robot, s.kind, s.status, coalesce(s.start_version, ''), "
       "coalesce(s.end_version, ''), "
-      "s.started_ms, coalesce(s.ended_ms, 0), s.summary, "
+      "s.started_ms, coalesce(s.ended_ms, 0), s.summary, s.interrupted_ms IS NOT NULL, "
       "(SELECT coalesce(sum(frame_count), 0) FROM frame_batches f WHERE f.session_id = s.id), "
       "(SELECT coalesce(sum(length(payload)), 0) FROM frame_batches f WHERE f.session_id = s.id) "
       "FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE s.id = ?");
@@ -229,8 +269,10 @@ SessionInfo SessionLog::info(std::int64_t session) {
   i.started_unix_ms = q.column_int(7);
   i.ended_unix_ms = q.column_int(8);
   i.summary_json = q.column_text(9);
-  i.frame_count = q.column_int(10);
-  i.stored_bytes = q.column_int(11);
+  if (i.status == SessionStatus::kLive && q.column_int(10) != 0)
+    i.status = SessionStatus::kInterrupted;
+  i.frame_count = q.column_int(11);
+  i.stored_bytes = q.column_int(12);
   return i;
 }
 
@@ -245,6 +287,44 @@ std::vector<SessionInfo> SessionLog::of_brain(std::string_view brain) {
   std::vector<SessionInfo> out;
   for (std::int64_t id : ids) out.push_back(info(id));
   return out;
+}
+
+std::vector<SessionInfo> SessionLog::list(const SessionFilter& filter) {
+  const auto use = db_.use();
+  auto q = db_.prepare(
+      "SELECT s.id FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE (?1 = '' OR b.name = "
+      "?1) AND (?2 = '' OR s.robot = ?2) AND (?3 = 0 OR s.status = 'live') ORDER BY s.id DESC "
+      "LIMIT ?4");
+  q.bind(1, filter.brain).bind(2, filter.robot);
+  q.bind(3, std::int64_t{filter.live_only ? 1 : 0}).bind(4, std::int64_t{filter.limit});
+  std::vector<std::int64_t> ids;
+  while (q.step()) ids.push_back(q.column_int(0));
+  std::vector<SessionInfo> out;
+  for (std::int64_t id : ids) out.push_back(info(id));
+  return out;
+}
+
+int SessionLog::interrupt_live() {
+  const auto use = db_.use();
+  WriteTransaction tx(db_);
+  auto q = db_.prepare(
+      "UPDATE sessions SET interrupted_ms = ? WHERE status = 'live' AND interrupted_ms IS NULL");
+  q.bind(1, now_()).run();
+  const int n = db_.changes();
+  tx.commit();
+  return n;
+}
+
+void SessionLog::resume(std::int64_t session) {
+  const auto use = db_.use();
+  WriteTransaction tx(db_);
+  if (const std::string status = status_of(session); status != "live") {
+    throw invalid("session " + std::to_string(session) + " has " + status +
+                  ": it cannot be resumed");
+  }
+  auto q = db_.prepare("UPDATE sessions SET interrupted_ms = NULL WHERE id = ?");
+  q.bind(1, session).run();
+  tx.commit();
 }
 
 std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRange& range) {

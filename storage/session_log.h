@@ -20,7 +20,9 @@ namespace flocke::storage {
 class Database;
 
 enum class SessionKind { kSim, kHardware };
-enum class SessionStatus { kLive, kEnded, kAborted };
+// kInterrupted: live when the server shut down; its frames are kept and its robot may
+// resume() it.
+enum class SessionStatus { kLive, kEnded, kAborted, kInterrupted };
 std::string_view session_kind_name(SessionKind kind);
 std::string_view session_status_name(SessionStatus status);
 
@@ -52,6 +54,22 @@ inline constexpr int kMaxFramesPerBatch = 10000;
 // Sequence numbers run from 0 to this (stored as SQLite's signed 64-bit integers).
 inline constexpr std::uint64_t kMaxFrameSequence = (1ull << 62);
 
+// Which sessions list() returns (newest first): all fields are optional filters.
+struct SessionFilter {
+  std::string brain;
+  std::string robot;
+  bool live_only = false;  // live or interrupted
+  int limit = 1000;
+};
+
+// One batch of append_all(): what it returned (stored, or a resend) or the error it threw.
+struct BatchAppend {
+  std::int64_t session = 0;
+  const proto::FrameBatch* batch = nullptr;
+  bool stored = false;
+  std::optional<Error> error;
+};
+
 class SessionLog {
  public:
   // Made by BrainRegistry, on its connection, clock and limits (sessions()).
@@ -68,14 +86,25 @@ class SessionLog {
   // stored is a no-op and returns false; one that overlaps stored frames with other
   // content is StorageError(kConflict); a session that is not live, kInvalidArgument.
   bool append(std::int64_t session, const proto::FrameBatch& batch);
+  // append() of many batches (of any sessions) in one transaction, so one fsync covers
+  // them all (the server's group commit). Each batch gets its own result or error; if
+  // the commit itself fails, every batch has that error and none is stored.
+  void append_all(std::vector<BatchAppend>& batches);
   // Ends a live session (ended or aborted), with the version its brain was pushed as
   // (may be empty) and summary metrics as a JSON object.
   void end(std::int64_t session, SessionStatus status, std::string_view end_version,
            std::string_view summary_json);
 
+  // A server shutting down marks every live session interrupted; returns how many.
+  int interrupt_live();
+  // An interrupted session goes on as live (its robot came back); a live one is a no-op;
+  // an ended or aborted one is kInvalidArgument.
+  void resume(std::int64_t session);
+
   SessionInfo info(std::int64_t session);
   // Sessions of a brain, newest first.
   std::vector<SessionInfo> of_brain(std::string_view brain);
+  std::vector<SessionInfo> list(const SessionFilter& filter);
   std::vector<proto::Frame> frames(std::int64_t session, const FrameRange& range = {});
   // One header line, then one line per frame.
   void export_csv(std::int64_t session, std::ostream& out, const FrameRange& range = {});
@@ -83,6 +112,10 @@ class SessionLog {
  private:
   // The session's status name; StorageError(kNotFound) for an unknown session.
   std::string status_of(std::int64_t session);
+  // append() inside the caller's write transaction; throws before writing anything.
+  bool append_locked(std::int64_t session, const proto::FrameBatch& batch);
+  // Throws unless the session takes frames (live, not interrupted).
+  void require_takes_frames(std::int64_t session);
 
   struct Codec;
   Database& db_;

@@ -126,6 +126,21 @@ INSERT INTO chunks_by_rowid (hash, base, depth, plain_size, payload)
 DROP TABLE chunks;
 ALTER TABLE chunks_by_rowid RENAME TO chunks;
 )sql",
+    // 3 -> 4: what the server needs: brains a robot is granted, a session a server
+    // shutdown interrupted (still resumable by its robot, so it stays 'live' underneath),
+    // and deleted brains (kept under a name no lookup matches; name_in_ids keeps the name
+    // their version ids were made with).
+    R"sql(
+CREATE TABLE grants (
+  principal TEXT NOT NULL REFERENCES principals(name) ON DELETE CASCADE,
+  brain_id INTEGER NOT NULL REFERENCES brains(id),
+  created_ms INTEGER NOT NULL,
+  PRIMARY KEY (principal, brain_id)) WITHOUT ROWID;
+ALTER TABLE sessions ADD COLUMN interrupted_ms INTEGER;
+ALTER TABLE brains ADD COLUMN deleted_ms INTEGER;
+ALTER TABLE brains ADD COLUMN name_in_ids TEXT;
+CREATE INDEX sessions_by_status ON sessions(status, id);
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 

@@ -81,3 +81,33 @@ TEST_F(AccountsTest, BadInputGivesTypedErrors) {
 
 }  // namespace
 }  // namespace flocke::storage
+
+namespace flocke::storage {
+namespace {
+
+TEST_F(AccountsTest, ARobotIsGrantedBrainsOneByOneAndLosesThemWhenRevokedOrRemoved) {
+  BrainRegistry reg(store_path());
+  const auto state = testing::fresh_state();
+  reg.create_brain("rex", "freenove", "freenove-560", state.topology_fingerprint());
+  reg.create_brain("max", "freenove", "freenove-560", state.topology_fingerprint());
+  reg.accounts().add("dog-1", PrincipalKind::kRobot, Role::kRobot);
+  EXPECT_FALSE(reg.accounts().is_granted("dog-1", "rex"));
+  reg.accounts().grant("dog-1", "rex");
+  reg.accounts().grant("dog-1", "rex");  // twice: a no-op
+  EXPECT_TRUE(reg.accounts().is_granted("dog-1", "rex"));
+  EXPECT_FALSE(reg.accounts().is_granted("dog-1", "max"));
+  EXPECT_EQ(reg.accounts().grants("dog-1"), std::vector<std::string>{"rex"});
+  reg.accounts().revoke("dog-1", "rex");
+  EXPECT_FALSE(reg.accounts().is_granted("dog-1", "rex"));
+  EXPECT_THROW(reg.accounts().revoke("dog-1", "rex"), StorageError);
+  EXPECT_THROW(reg.accounts().grant("nobody", "rex"), StorageError);
+  EXPECT_THROW(reg.accounts().grant("dog-1", "nothing"), StorageError);
+  reg.accounts().grant("dog-1", "max");
+  reg.accounts().remove("dog-1");
+  reg.accounts().add("dog-1", PrincipalKind::kRobot, Role::kRobot);
+  EXPECT_TRUE(reg.accounts().grants("dog-1").empty())
+      << "a new robot of an old name inherited grants";
+}
+
+}  // namespace
+}  // namespace flocke::storage

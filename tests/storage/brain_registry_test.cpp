@@ -306,3 +306,35 @@ TEST_F(Registry, ReopeningTheStoreKeepsEverything) {
 
 }  // namespace
 }  // namespace flocke::storage
+
+namespace flocke::storage {
+namespace {
+
+TEST_F(Registry, ADeletedBrainIsGoneByNameItsNameIsFreeAndItsVersionsStay) {
+  const std::string v1 = push(state_, "");
+  reg().accounts().add("dog-1", PrincipalKind::kRobot, Role::kRobot);
+  reg().accounts().grant("dog-1", "rex");
+  reg().delete_brain("rex");
+  expect_kind(StorageErrorKind::kNotFound, [&] { reg().brain("rex"); });
+  expect_kind(StorageErrorKind::kNotFound, [&] { reg().delete_brain("rex"); });
+  EXPECT_TRUE(reg().brains().empty());
+  EXPECT_TRUE(reg().accounts().grants("dog-1").empty());
+  EXPECT_EQ(reg().checkout(v1).SerializeAsString(), state_.SerializeAsString());
+  reg().create_brain("rex", "freenove", "freenove-560", state_.topology_fingerprint());
+  EXPECT_FALSE(reg().ref("rex", "head")) << "the new rex inherited the deleted one's head";
+  EXPECT_FALSE(reg().accounts().is_granted("dog-1", "rex"));
+}
+
+TEST_F(Registry, ABrainWithALiveSessionOrAQueuedJobIsNotDeleted) {
+  const std::string v1 = push(state_, "");
+  const auto session = reg().sessions().start("rex", "dog-1", SessionKind::kSim, v1);
+  expect_kind(StorageErrorKind::kConflict, [&] { reg().delete_brain("rex"); });
+  reg().sessions().end(session, SessionStatus::kEnded, "", "{}");
+  const auto job = reg().jobs().submit("rex", "{}", "");
+  expect_kind(StorageErrorKind::kConflict, [&] { reg().delete_brain("rex"); });
+  reg().jobs().cancel(job);
+  reg().delete_brain("rex");
+}
+
+}  // namespace
+}  // namespace flocke::storage

@@ -195,3 +195,87 @@ TEST_F(Sessions, SequencesThatWouldWrapAndTimesThatAreNotNumbersAreRefused) {
 
 }  // namespace
 }  // namespace flocke::storage
+
+namespace flocke::storage {
+namespace {
+
+TEST_F(Sessions, ManyBatchesOfManySessionsCommitTogetherEachWithItsOwnResult) {
+  const auto a = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  const auto b = log().start("rex", "dog-2", SessionKind::kSim, start_);
+  ASSERT_TRUE(log().append(a, batches_[0]));
+  proto::FrameBatch clash = batches_[1];
+  clash.mutable_frames(0)->set_reward(42.0f);
+  ASSERT_TRUE(log().append(b, clash));
+  std::vector<BatchAppend> group(5);
+  const std::pair<std::int64_t, const proto::FrameBatch*> sent[] = {
+      {a, &batches_[0]},  // a resend
+      {a, &batches_[1]},
+      {b, &batches_[1]},  // other content at stored frames
+      {b, &batches_[2]},
+      {9999, &batches_[0]}};
+  for (std::size_t i = 0; i < group.size(); ++i) {
+    group[i].session = sent[i].first;
+    group[i].batch = sent[i].second;
+  }
+  log().append_all(group);
+  EXPECT_FALSE(group[0].stored);
+  EXPECT_FALSE(group[0].error);
+  EXPECT_TRUE(group[1].stored);
+  ASSERT_TRUE(group[2].error);
+  EXPECT_EQ(group[2].error->kind(), ErrorKind::kConflict);
+  EXPECT_TRUE(group[3].stored);
+  ASSERT_TRUE(group[4].error);
+  EXPECT_EQ(group[4].error->kind(), ErrorKind::kNotFound);
+  EXPECT_EQ(log().info(a).frame_count, 100);
+  EXPECT_EQ(log().info(b).frame_count, 100);
+}
+
+TEST_F(Sessions, AnInterruptedSessionKeepsItsFramesTakesNoneUntilResumedThenGoesOn) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kHardware, start_);
+  ASSERT_TRUE(log().append(id, batches_[0]));
+  EXPECT_EQ(log().interrupt_live(), 1);
+  EXPECT_EQ(log().info(id).status, SessionStatus::kInterrupted);
+  EXPECT_EQ(log().info(id).frame_count, 50);
+  try {
+    log().append(id, batches_[1]);
+    FAIL() << "an interrupted session took frames";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("resume"), std::string::npos) << e.what();
+  }
+  log().resume(id);
+  EXPECT_EQ(log().info(id).status, SessionStatus::kLive);
+  EXPECT_TRUE(log().append(id, batches_[1]));
+  log().end(id, SessionStatus::kEnded, "", "{}");
+  EXPECT_THROW(log().resume(id), StorageError);
+  EXPECT_EQ(log().interrupt_live(), 0);
+}
+
+TEST_F(Sessions, ListFiltersByBrainRobotAndLiveness) {
+  reg_->create_brain("max", "freenove", "freenove-560", state_.topology_fingerprint());
+  const auto a = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  const auto b = log().start("rex", "dog-2", SessionKind::kSim, start_);
+  const auto c = log().start("max", "dog-1", SessionKind::kSim, "");
+  log().end(a, SessionStatus::kEnded, "", "{}");
+  const auto ids = [](const std::vector<SessionInfo>& v) {
+    std::vector<std::int64_t> out;
+    for (const auto& s : v) out.push_back(s.id);
+    return out;
+  };
+  EXPECT_EQ(ids(log().list({})), (std::vector<std::int64_t>{c, b, a}));
+  SessionFilter of_rex;
+  of_rex.brain = "rex";
+  EXPECT_EQ(ids(log().list(of_rex)), (std::vector<std::int64_t>{b, a}));
+  SessionFilter of_dog;
+  of_dog.robot = "dog-1";
+  EXPECT_EQ(ids(log().list(of_dog)), (std::vector<std::int64_t>{c, a}));
+  SessionFilter live;
+  live.live_only = true;
+  EXPECT_EQ(ids(log().list(live)), (std::vector<std::int64_t>{c, b}));
+  SessionFilter one;
+  one.limit = 1;
+  EXPECT_EQ(ids(log().list(one)), (std::vector<std::int64_t>{c}));
+}
+
+}  // namespace
+}  // namespace flocke::storage
