@@ -13,6 +13,9 @@ std::string_view error_kind_name(ErrorKind kind) {
     case ErrorKind::kSchema: return "schema";
     case ErrorKind::kIo: return "io";
     case ErrorKind::kUnavailable: return "unavailable";
+    case ErrorKind::kUnauthenticated: return "unauthenticated";
+    case ErrorKind::kPermissionDenied: return "permission denied";
+    case ErrorKind::kProtocol: return "protocol";
   }
   return "?";
 }

@@ -11,14 +11,17 @@
 namespace flocke {
 
 enum class ErrorKind {
-  kInvalidArgument,  // bad input: a name, a value out of range, a state that cannot be a brain
-  kNotFound,         // no such brain, version, ref, session, job, file or tensor
-  kConflict,         // a compare-and-swap lost, or content that clashes with what is stored
-  kCorrupt,          // stored or received bytes that do not verify or do not parse
-  kTooLarge,         // over a size limit (a state, a frame, a name)
-  kSchema,           // written by a newer flocke (store schema, brain format)
-  kIo,               // the file system or SQLite could not read or write
-  kUnavailable,      // busy for now (a locked store): the same call may succeed later
+  kInvalidArgument,   // bad input: a name, a value out of range, a state that cannot be a brain
+  kNotFound,          // no such brain, version, ref, session, job, file or tensor
+  kConflict,          // a compare-and-swap lost, or content that clashes with what is stored
+  kCorrupt,           // stored or received bytes that do not verify or do not parse
+  kTooLarge,          // over a size limit (a state, a frame, a name)
+  kSchema,            // written by a newer flocke (store schema, brain format)
+  kIo,                // the file system or SQLite could not read or write
+  kUnavailable,       // busy for now (a locked store): the same call may succeed later
+  kUnauthenticated,   // no token, or a token nobody holds
+  kPermissionDenied,  // the caller's role or grants do not allow this
+  kProtocol,          // a peer that does not speak our wire (a bad frame, another version)
 };
 
 // "invalid argument", "not found", ...

@@ -180,6 +180,17 @@ void JobQueue::fail(std::int64_t job, std::string_view worker, std::string_view 
   tx.commit();
 }
 
+void JobQueue::release(std::int64_t job, std::string_view worker) {
+  const auto use = db_.use();
+  WriteTransaction tx(db_);
+  require_holder(job, worker);
+  auto q = db_.prepare(
+      "UPDATE jobs SET status = 'queued', worker = '', progress = 0, lease_expires_ms = 0, "
+      "updated_ms = ? WHERE id = ?");
+  q.bind(1, now_()).bind(2, job).run();
+  tx.commit();
+}
+
 void JobQueue::cancel(std::int64_t job) {
   const auto use = db_.use();
   WriteTransaction tx(db_);

@@ -49,6 +49,9 @@ class JobQueue {
                  std::chrono::milliseconds lease);
   void succeed(std::int64_t job, std::string_view worker, std::string_view result_version);
   void fail(std::int64_t job, std::string_view worker, std::string_view error);
+  // The holder gives the job back (a server shutting down): queued again, its progress
+  // reset, to be claimed again at once rather than when the lease runs out.
+  void release(std::int64_t job, std::string_view worker);
   // A queued or running job stops being handed out; its worker's next heartbeat fails.
   void cancel(std::int64_t job);
 

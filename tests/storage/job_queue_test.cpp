@@ -109,3 +109,23 @@ TEST_F(Jobs, MalformedSpecsProgressAndLeasesAreRefused) {
 
 }  // namespace
 }  // namespace flocke::storage
+
+namespace flocke::storage {
+namespace {
+
+TEST_F(Jobs, AReleasedJobIsClaimedAgainAtOnceAndItsOldHolderLosesIt) {
+  const auto id = q().submit("rex", "{}", base_);
+  ASSERT_TRUE(q().claim("worker-1", kLease));
+  q().heartbeat(id, "worker-1", 0.5, kLease);
+  EXPECT_THROW(q().release(id, "worker-2"), StorageError);
+  q().release(id, "worker-1");
+  EXPECT_EQ(q().info(id).status, JobStatus::kQueued);
+  EXPECT_EQ(q().info(id).progress, 0.0);
+  const auto again = q().claim("worker-2", kLease);  // no wait for the lease
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->id, id);
+  EXPECT_THROW(q().heartbeat(id, "worker-1", 0.6, kLease), StorageError);
+}
+
+}  // namespace
+}  // namespace flocke::storage
