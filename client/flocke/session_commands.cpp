@@ -1,0 +1,191 @@
+// flocke session ...: list, show, export (CSV), watch a live one, stop one remotely, and
+// upload a telemetry file (flocke-train --telemetry) as a session.
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <deque>
+#include <fstream>
+
+#include "client/flocke/cli_context.h"
+#include "client/lib/frame_file.h"
+
+namespace flocke::cli {
+namespace {
+
+std::vector<std::string> session_row(const proto::Session& s) {
+  return {std::to_string(s.id()),
+          s.brain(),
+          s.robot(),
+          s.kind(),
+          s.status(),
+          std::to_string(s.frame_count()),
+          short_id(s.start_version()),
+          short_id(s.end_version()),
+          local_time(s.started_unix_ms())};
+}
+const std::vector<std::string> kSessionHeader = {"SESSION", "BRAIN", "ROBOT", "KIND",   "STATUS",
+                                                 "FRAMES",  "START", "END",   "STARTED"};
+
+void print_session(const CliContext& ctx, const proto::Session& s) {
+  if (ctx.print_json(s)) return;
+  print_table(kSessionHeader, {session_row(s)});
+  if (s.summary_json() != "{}" && !s.summary_json().empty())
+    fmt::print("summary {}\n", s.summary_json());
+}
+
+}  // namespace
+
+void add_session_commands(CLI::App& app, CliContext& ctx) {
+  auto* session =
+      app.add_subcommand("session", "sessions: list, show, export, watch, stop, upload");
+  session->require_subcommand(1);
+  {
+    auto* c = session->add_subcommand("list", "sessions, newest first");
+    auto brain = std::make_shared<std::string>();
+    auto robot = std::make_shared<std::string>();
+    auto live = std::make_shared<bool>(false);
+    auto limit = std::make_shared<unsigned>(100);
+    c->add_option("--brain", *brain);
+    c->add_option("--robot", *robot);
+    c->add_flag("--live", *live, "live (and interrupted) sessions only");
+    c->add_option("--limit", *limit)->capture_default_str();
+    c->callback([&ctx, brain, robot, live, limit] {
+      proto::Request r;
+      auto* m = r.mutable_list_sessions();
+      m->set_brain(*brain);
+      m->set_robot(*robot);
+      m->set_live_only(*live);
+      m->set_limit(*limit);
+      const auto reply = ctx.call(r);
+      if (ctx.print_json(reply.sessions())) return;
+      std::vector<std::vector<std::string>> rows;
+      for (const auto& s : reply.sessions().sessions()) rows.push_back(session_row(s));
+      print_table(kSessionHeader, rows);
+    });
+  }
+  {
+    auto* c = session->add_subcommand("show", "one session");
+    auto id = std::make_shared<std::int64_t>(0);
+    c->add_option("id", *id)->required();
+    c->callback([&ctx, id] {
+      proto::Request r;
+      r.mutable_show_session()->set_session_id(*id);
+      print_session(ctx, ctx.call(r).session());
+    });
+  }
+  {
+    auto* c = session->add_subcommand("export", "a session's frames as CSV (one line per frame)");
+    auto id = std::make_shared<std::int64_t>(0);
+    auto file = std::make_shared<std::string>();
+    c->add_option("id", *id)->required();
+    c->add_option("-o,--output", *file, "CSV file (default: standard output)");
+    c->callback([&ctx, id, file] {
+      proto::Request r;
+      r.mutable_export_session()->set_session_id(*id);
+      const auto reply = ctx.call(r);
+      if (file->empty()) {
+        std::fwrite(reply.csv().csv().data(), 1, reply.csv().csv().size(), stdout);
+        return;
+      }
+      std::ofstream out(*file, std::ios::binary);
+      out << reply.csv().csv();
+      if (!out.flush()) throw Error(ErrorKind::kIo, "cannot write " + *file);
+      fmt::print(stderr, "wrote {} bytes to {}\n", reply.csv().csv().size(), *file);
+    });
+  }
+  {
+    auto* c = session->add_subcommand(
+        "stop", "ask a live robot session to end (the robot pushes its brain)");
+    auto id = std::make_shared<std::int64_t>(0);
+    auto reason = std::make_shared<std::string>();
+    c->add_option("id", *id)->required();
+    c->add_option("--reason", *reason);
+    c->callback([&ctx, id, reason] {
+      proto::Request r;
+      r.mutable_stop_session()->set_session_id(*id);
+      r.mutable_stop_session()->set_reason(*reason);
+      const auto reply = ctx.call(r);
+      if (!ctx.print_json(reply.session()))
+        fmt::print("asked session {} ({}) to stop\n", *id, reply.session().robot());
+    });
+  }
+  {
+    auto* c = session->add_subcommand("watch", "a live session's frames as they are stored");
+    auto id = std::make_shared<std::int64_t>(0);
+    auto count = std::make_shared<long>(0);
+    c->add_option("id", *id)->required();
+    c->add_option("--frames", *count, "stop after this many frames (0 = until the session ends)");
+    c->callback([&ctx, id, count] {
+      proto::Request r;
+      r.mutable_watch_session()->set_session_id(*id);
+      std::promise<std::string> ended;
+      auto done = ended.get_future();
+      long seen = 0;
+      bool finished = false;
+      auto answer = ctx.connect().send_watch(r, [&](const proto::Event& e) {
+        if (finished) return;
+        if (e.has_frames()) {
+          for (const auto& f : e.frames().frames()) {
+            if (ctx.json) {
+              fmt::print("{}\n", json_of(f));
+            } else {
+              fmt::print(
+                  "{:>8} {:8.2f} s  roll {:+.3f} pitch {:+.3f}  competence {:.3f}  DA {:.3f}\n",
+                  f.sequence(), f.time_s(), f.roll_rad(), f.pitch_rad(), f.competence(),
+                  f.dopamine());
+            }
+            if (*count > 0 && ++seen >= *count) {
+              finished = true;
+              ended.set_value("enough frames");
+              return;
+            }
+          }
+          std::fflush(stdout);
+        } else if (e.has_skipped_frames()) {
+          fmt::print(stderr, "(skipped {} frames: this terminal is slower than the robot)\n",
+                     e.skipped_frames());
+        } else if (e.has_watch_ended()) {
+          finished = true;
+          ended.set_value(e.watch_ended().reason());
+        }
+      });
+      answer.get();  // the session exists and is live, else this throws
+      fmt::print(stderr, "watch ended: {}\n", done.get());
+    });
+  }
+  {
+    auto* c = session->add_subcommand("upload", "store a telemetry file as a session of a brain");
+    auto brain = std::make_shared<std::string>();
+    auto file = std::make_shared<std::string>();
+    auto kind = std::make_shared<std::string>("sim");
+    c->add_option("brain", *brain)->required();
+    c->add_option("file", *file, "FrameBatch records (flocke-train --telemetry)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    c->add_option("--kind", *kind, "sim or hardware")->capture_default_str();
+    c->callback([&ctx, brain, file, kind] {
+      const auto batches = read_frame_file(*file);
+      proto::Request start;
+      start.mutable_start_session()->set_brain(*brain);
+      start.mutable_start_session()->set_kind(*kind);
+      const auto started = ctx.call(start).session_started().session();
+      std::deque<std::future<proto::Response>> acks;
+      for (const auto& b : batches) {
+        proto::Request append;
+        append.mutable_append_frames()->set_session_id(started.id());
+        *append.mutable_append_frames()->mutable_batch() = b;
+        acks.push_back(ctx.connect().send(append));
+        while (acks.size() > 16) {
+          acks.front().get();
+          acks.pop_front();
+        }
+      }
+      for (auto& a : acks) a.get();
+      proto::Request end;
+      end.mutable_end_session()->set_session_id(started.id());
+      print_session(ctx, ctx.call(end).session());
+    });
+  }
+}
+
+}  // namespace flocke::cli

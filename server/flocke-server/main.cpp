@@ -1,0 +1,55 @@
+// flocke-server: the brain service. Flags override the --config file; see --help.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "proto/error.h"
+#include "server/server.h"
+
+int main(int argc, char** argv) {
+  using namespace flocke::server;
+  CLI::App app{
+      "flocke-server: keeps brains, their versions, sessions and telemetry; runs "
+      "MuJoCo training jobs"};
+  std::string config_file, data, listen, http, tls_cert, tls_key, log_level = "info";
+  int workers = -1;
+  app.add_option("--config", config_file, "TOML file of settings (flags override it)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--data", data, "folder of the store and admin.token [./flocke-data]");
+  app.add_option("--listen", listen, "address of the wire, HOST:PORT [127.0.0.1:7433]");
+  app.add_option("--http", http,
+                 "address of /healthz and /metrics, HOST:PORT or off [127.0.0.1:7434]");
+  app.add_option("--tls-cert", tls_cert, "PEM certificate chain: the wire is TLS only");
+  app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert");
+  app.add_option("--workers", workers, "threads running training jobs [1]")
+      ->check(CLI::Range(0, 64));
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    spdlog::set_level(spdlog::level::from_str(log_level));
+    ServerConfig config;
+    if (!config_file.empty()) apply_config_file(config_file, config);
+    if (!data.empty()) config.data_dir = data;
+    if (!listen.empty()) config.listen = parse_endpoint(listen);
+    if (http == "off")
+      config.http.reset();
+    else if (!http.empty())
+      config.http = parse_endpoint(http);
+    if (!tls_cert.empty()) config.tls_cert = tls_cert;
+    if (!tls_key.empty()) config.tls_key = tls_key;
+    if (workers >= 0) config.workers = workers;
+    Server server(config);
+    server.run(true);
+    return 0;
+  } catch (const flocke::Error& e) {
+    std::fprintf(stderr, "flocke-server: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flocke-server: %s\n", e.what());
+    return 1;
+  }
+}

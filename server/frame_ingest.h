@@ -1,0 +1,57 @@
+// Group commit of telemetry: every connection hands its frame batches here, and one
+// thread writes all that are waiting in one transaction (one fsync), then acknowledges
+// each. Many robots at 50 Hz cost a few fsyncs a second instead of one per batch.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "proto/error.h"
+#include "proto/frame.pb.h"
+#include "storage/registry_pool.h"
+
+namespace flocke::server {
+
+class Metrics;
+class WatchHub;
+
+class FrameIngest {
+ public:
+  // Called on the ingest thread once the batch is durable (stored: false for a resend)
+  // or refused (error).
+  using Done = std::function<void(bool stored, const std::optional<Error>& error)>;
+
+  FrameIngest(storage::RegistryPool& pool, Metrics& metrics, WatchHub& hub);
+  ~FrameIngest();  // stop()
+  FrameIngest(const FrameIngest&) = delete;
+  FrameIngest& operator=(const FrameIngest&) = delete;
+
+  void submit(std::int64_t session, std::shared_ptr<const proto::FrameBatch> batch, Done done);
+  // Writes what is waiting, then ends the thread; later submits fail as unavailable.
+  void stop();
+
+ private:
+  struct Pending {
+    std::int64_t session;
+    std::shared_ptr<const proto::FrameBatch> batch;
+    Done done;
+  };
+  void run();
+
+  storage::RegistryPool& pool_;
+  Metrics& metrics_;
+  WatchHub& hub_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Pending> queue_;
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
+}  // namespace flocke::server

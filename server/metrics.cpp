@@ -1,0 +1,59 @@
+// Prometheus text exposition (version 0.0.4) of the server's metrics.
+#include "server/metrics.h"
+
+#include <fmt/core.h>
+
+namespace flocke::server {
+
+void Metrics::observe_ack_latency(double seconds) {
+  std::size_t bucket = 0;
+  while (bucket < kAckBucketsS.size() && seconds > kAckBucketsS[bucket]) ++bucket;
+  ack_buckets_[bucket].fetch_add(1, std::memory_order_relaxed);
+  ack_count_.fetch_add(1, std::memory_order_relaxed);
+  ack_sum_us_.fetch_add(static_cast<std::uint64_t>(seconds * 1e6), std::memory_order_relaxed);
+}
+
+std::string Metrics::prometheus_text(const Gauges& g) const {
+  std::string out;
+  const auto metric = [&](const char* name, const char* type, const char* help, auto value) {
+    out += fmt::format("# HELP {} {}\n# TYPE {} {}\n{} {}\n", name, help, name, type, name, value);
+  };
+  const auto load = [](const auto& a) { return a.load(std::memory_order_relaxed); };
+  metric("flocke_connections", "gauge", "Open client connections.", load(connections));
+  metric("flocke_connections_total", "counter", "Connections accepted.", load(connections_total));
+  metric("flocke_live_sessions", "gauge", "Sessions that are live.", g.live_sessions);
+  metric("flocke_frames_received_total", "counter", "Telemetry frames stored.", load(frames_in));
+  metric("flocke_frame_batches_total", "counter", "Frame batches stored.", load(batches_in));
+  metric("flocke_frame_batches_resent_total", "counter",
+         "Frame batches received again and stored once.", load(batches_resent));
+  metric("flocke_pushes_total", "counter", "Brain pushes.", load(pushes));
+  metric("flocke_pulls_total", "counter", "Brain pulls.", load(pulls));
+  metric("flocke_requests_total", "counter", "Requests answered.", load(requests));
+  metric("flocke_request_errors_total", "counter", "Requests answered with an error.",
+         load(request_errors));
+  metric("flocke_bad_frames_total", "counter", "Frames that were not a valid Envelope.",
+         load(bad_frames));
+  metric("flocke_events_skipped_total", "counter", "Events a slow viewer skipped.",
+         load(events_skipped));
+  metric("flocke_jobs_queued", "gauge", "Training jobs waiting.", g.queued_jobs);
+  metric("flocke_jobs_running", "gauge", "Training jobs running.", g.running_jobs);
+  metric("flocke_store_bytes", "gauge", "Size of the store's files.", g.store_bytes);
+  metric("flocke_uptime_seconds", "gauge", "Seconds since the server started.", g.uptime_s);
+
+  out +=
+      "# HELP flocke_batch_ack_seconds From a frame batch received to its ack sent.\n"
+      "# TYPE flocke_batch_ack_seconds histogram\n";
+  std::uint64_t cumulative = 0;
+  for (std::size_t i = 0; i < kAckBucketsS.size(); ++i) {
+    cumulative += load(ack_buckets_[i]);
+    out += fmt::format("flocke_batch_ack_seconds_bucket{{le=\"{}\"}} {}\n", kAckBucketsS[i],
+                       cumulative);
+  }
+  cumulative += load(ack_buckets_[kAckBucketsS.size()]);
+  out += fmt::format("flocke_batch_ack_seconds_bucket{{le=\"+Inf\"}} {}\n", cumulative);
+  out += fmt::format("flocke_batch_ack_seconds_sum {}\n", load(ack_sum_us_) / 1e6);
+  out += fmt::format("flocke_batch_ack_seconds_count {}\n", load(ack_count_));
+  return out;
+}
+
+}  // namespace flocke::server

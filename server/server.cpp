@@ -1,0 +1,284 @@
+// Wiring: io threads, storage threads, acceptor, connections, HTTP, jobs, shutdown.
+#include "server/server.h"
+
+#include <fcntl.h>
+#include <spdlog/spdlog.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <utility>  // before Boost 1.74 Asio, whose awaitable.hpp uses std::exchange
+
+#include <boost/asio.hpp>
+#include <boost/asio/ssl.hpp>
+
+#include <atomic>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "proto/error.h"
+#include "server/connection.h"
+#include "server/http_endpoint.h"
+#include "server/job_runner.h"
+#include "server/server_context.h"
+
+namespace flocke::server {
+
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+
+namespace {
+
+constexpr auto kDrainTimeout = std::chrono::seconds(10);
+
+// Writes the token readable by the owner only (0600), durably, replacing any old file.
+void write_token_file(const std::filesystem::path& path, const std::string& token) {
+  const std::string temp = path.string() + ".tmp";
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) throw Error(ErrorKind::kIo, "cannot write " + temp + ": " + std::strerror(errno));
+  const std::string line = token + "\n";
+  const bool ok = ::fchmod(fd, 0600) == 0 &&
+                  ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size()) &&
+                  ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || std::rename(temp.c_str(), path.c_str()) != 0) {
+    throw Error(ErrorKind::kIo, "cannot write " + path.string() + ": " + std::strerror(errno));
+  }
+}
+
+tcp::endpoint resolve_endpoint(const Endpoint& where, const char* flag) {
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(where.host, ec);
+  if (ec) {
+    throw Error(ErrorKind::kInvalidArgument, std::string(flag) + ": '" + where.host +
+                                                 "' is not an IP address (such as 127.0.0.1)");
+  }
+  return tcp::endpoint(address, where.port);
+}
+
+}  // namespace
+
+struct Server::Impl {
+  explicit Impl(ServerConfig config)
+      : context((prepare_data_dir(config), config), server_store_options()),
+        storage_threads(static_cast<std::size_t>(config.storage_threads)),
+        acceptor(io) {}
+
+  static void prepare_data_dir(const ServerConfig& config) {
+    config.validate();
+    std::error_code ec;
+    std::filesystem::create_directories(config.data_dir, ec);
+    if (ec) {
+      throw Error(ErrorKind::kIo, "cannot create the data folder " + config.data_dir.string() +
+                                      ": " + ec.message());
+    }
+  }
+
+  void accept() {
+    acceptor.async_accept(
+        asio::make_strand(io), [this](boost::system::error_code ec, tcp::socket socket) {
+          if (ec) return;  // closed for shutdown
+          boost::system::error_code peer_ec;
+          const auto remote = socket.remote_endpoint(peer_ec);
+          const std::string peer =
+              peer_ec ? std::string("a client")
+                      : remote.address().to_string() + ":" + std::to_string(remote.port());
+          std::shared_ptr<ClientConnection> connection;
+          if (tls) {
+            auto c = std::make_shared<TlsConnection>(
+                context, storage_threads, asio::ssl::stream<tcp::socket>(std::move(socket), *tls),
+                peer);
+            c->start();
+            connection = c;
+          } else {
+            auto c = std::make_shared<PlainConnection>(context, storage_threads, std::move(socket),
+                                                       peer);
+            c->start();
+            connection = c;
+          }
+          {
+            std::lock_guard lock(connections_mutex);
+            std::erase_if(connections, [](const auto& w) { return w.expired(); });
+            connections.push_back(connection);
+          }
+          accept();
+        });
+  }
+
+  Metrics::Gauges gauges() {
+    Metrics::Gauges g;
+    g.live_sessions = static_cast<std::int64_t>(context.hub.attached_robots());
+    g.uptime_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - context.started).count();
+    try {
+      auto reg = context.pool.acquire();
+      for (const auto& j : reg->jobs().list()) {
+        g.queued_jobs += j.status == storage::JobStatus::kQueued;
+        g.running_jobs += j.status == storage::JobStatus::kRunning;
+      }
+    } catch (const std::exception& e) {
+      spdlog::warn("metrics: jobs unreadable: {}", e.what());
+    }
+    std::error_code ec;
+    for (const char* suffix : {"", "-wal"}) {
+      const auto size = std::filesystem::file_size(context.store_path.string() + suffix, ec);
+      if (!ec) g.store_bytes += static_cast<std::int64_t>(size);
+    }
+    return g;
+  }
+
+  void shutdown() {
+    spdlog::info("shutting down: finishing requests in flight");
+    asio::post(io, [this] {
+      boost::system::error_code ec;
+      acceptor.close(ec);
+      if (http) http->close();
+    });
+    std::vector<std::shared_ptr<ClientConnection>> open;
+    {
+      std::lock_guard lock(connections_mutex);
+      for (auto& w : connections) {
+        if (auto c = w.lock()) open.push_back(std::move(c));
+      }
+      connections.clear();
+    }
+    for (auto& c : open) c->drain();
+    open.clear();
+    const auto deadline = std::chrono::steady_clock::now() + kDrainTimeout;
+    while (context.metrics.connections.load() > 0 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (context.metrics.connections.load() > 0)
+      spdlog::warn("{} connections did not finish within {} s; closing them",
+                   context.metrics.connections.load(), kDrainTimeout.count());
+    if (jobs) jobs->stop();
+    context.ingest.stop();
+    storage_threads.join();
+    try {
+      auto reg = context.pool.acquire();
+      const int interrupted = reg->sessions().interrupt_live();
+      if (interrupted > 0)
+        spdlog::info("{} live sessions marked interrupted (their frames are kept)", interrupted);
+    } catch (const std::exception& e) {
+      spdlog::error("could not mark live sessions interrupted: {}", e.what());
+    }
+    io.stop();
+  }
+
+  asio::io_context io;
+  ServerContext context;
+  asio::thread_pool storage_threads;
+  tcp::acceptor acceptor;
+  std::optional<asio::ssl::context> tls;
+  std::unique_ptr<HttpEndpoint> http;
+  std::unique_ptr<JobRunner> jobs;
+  std::mutex connections_mutex;
+  std::vector<std::weak_ptr<ClientConnection>> connections;
+  std::atomic<bool> stop_requested{false};
+  std::thread shutdown_thread;
+  bool created_admin = false;
+};
+
+Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {
+  Impl& s = *impl_;
+  const ServerConfig& c = s.context.config;
+  {
+    auto reg = s.context.pool.acquire();
+    if (reg->accounts().list().empty()) {
+      const std::string token =
+          reg->accounts().add("admin", storage::PrincipalKind::kUser, storage::Role::kAdmin);
+      write_token_file(admin_token_file(), token);
+      s.created_admin = true;
+      spdlog::info("first start: created user 'admin'; its token is in {} (mode 0600)",
+                   admin_token_file().string());
+    }
+  }
+  if (c.tls()) {
+    s.tls.emplace(asio::ssl::context::tls_server);
+    s.tls->set_options(asio::ssl::context::default_workarounds | asio::ssl::context::no_sslv2 |
+                       asio::ssl::context::no_sslv3 | asio::ssl::context::no_tlsv1 |
+                       asio::ssl::context::no_tlsv1_1);
+    try {
+      s.tls->use_certificate_chain_file(c.tls_cert.string());
+      s.tls->use_private_key_file(c.tls_key.string(), asio::ssl::context::pem);
+    } catch (const boost::system::system_error& e) {
+      throw Error(ErrorKind::kInvalidArgument, "TLS: cannot use --tls-cert " + c.tls_cert.string() +
+                                                   " with --tls-key " + c.tls_key.string() + ": " +
+                                                   e.what());
+    }
+  }
+  const tcp::endpoint endpoint = resolve_endpoint(c.listen, "--listen");
+  boost::system::error_code ec;
+  s.acceptor.open(endpoint.protocol());
+  s.acceptor.set_option(tcp::acceptor::reuse_address(true));
+  s.acceptor.bind(endpoint, ec);
+  if (ec) {
+    throw Error(ErrorKind::kUnavailable,
+                "cannot listen on " + c.listen.text() + ": " + ec.message() +
+                    " (another flocke-server running? pick another --listen)");
+  }
+  s.acceptor.listen(asio::socket_base::max_listen_connections);
+  if (c.http) {
+    s.http = std::make_unique<HttpEndpoint>(
+        s.io, *c.http, [&s] { return s.context.metrics.prometheus_text(s.gauges()); },
+        [&s] {
+          auto reg = s.context.pool.acquire();
+          reg->brains();  // the store answers
+          return std::string("ok\n");
+        });
+  }
+  s.jobs = std::make_unique<JobRunner>(s.context, c.workers);
+  s.context.jobs = s.jobs.get();
+  s.accept();
+}
+
+Server::~Server() {
+  if (impl_->shutdown_thread.joinable()) impl_->shutdown_thread.join();
+  if (impl_->jobs) impl_->jobs->stop();
+  impl_->context.jobs = nullptr;
+}
+
+std::uint16_t Server::port() const { return impl_->acceptor.local_endpoint().port(); }
+
+std::optional<std::uint16_t> Server::http_port() const {
+  if (!impl_->http) return std::nullopt;
+  return impl_->http->port();
+}
+
+std::filesystem::path Server::admin_token_file() const {
+  return impl_->context.config.data_dir / "admin.token";
+}
+
+bool Server::created_admin() const { return impl_->created_admin; }
+
+void Server::run(bool handle_signals) {
+  Impl& s = *impl_;
+  std::optional<asio::signal_set> signals;
+  if (handle_signals) {
+    signals.emplace(s.io, SIGTERM, SIGINT);
+    signals->async_wait([this](const boost::system::error_code& ec, int signal) {
+      if (ec) return;
+      spdlog::info("{} received", signal == SIGTERM ? "SIGTERM" : "SIGINT");
+      stop();
+    });
+  }
+  spdlog::info(
+      "flocke-server {} listening on {}:{}{}{}, data in {}", FLOCKE_VERSION,
+      s.context.config.listen.host, port(), s.tls ? " (TLS)" : "",
+      s.http ? ", HTTP on " + s.context.config.http->host + ":" + std::to_string(s.http->port())
+             : std::string(),
+      s.context.config.data_dir.string());
+  auto guard = asio::make_work_guard(s.io);
+  std::vector<std::thread> threads;
+  for (int i = 1; i < s.context.config.io_threads; ++i) threads.emplace_back([&s] { s.io.run(); });
+  s.io.run();
+  for (auto& t : threads) t.join();
+  if (s.shutdown_thread.joinable()) s.shutdown_thread.join();
+  spdlog::info("flocke-server stopped");
+}
+
+void Server::stop() {
+  if (impl_->stop_requested.exchange(true)) return;
+  impl_->shutdown_thread = std::thread([this] { impl_->shutdown(); });
+}
+
+}  // namespace flocke::server

@@ -1,0 +1,108 @@
+// ServerConfig from TOML and its checks.
+#include "server/server_config.h"
+
+#include <toml++/toml.h>
+#include <charconv>
+
+#include "proto/error.h"
+
+namespace flocke::server {
+namespace {
+
+Error invalid(const std::string& message) { return Error(ErrorKind::kInvalidArgument, message); }
+
+}  // namespace
+
+Endpoint parse_endpoint(std::string_view text) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string_view::npos || colon == 0 || colon + 1 == text.size()) {
+    throw invalid("'" + std::string(text) + "' is not HOST:PORT (such as 127.0.0.1:7433)");
+  }
+  unsigned port = 0;
+  const std::string_view digits = text.substr(colon + 1);
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), port);
+  if (ec != std::errc() || end != digits.data() + digits.size() || port > 65535) {
+    throw invalid("'" + std::string(digits) + "' in '" + std::string(text) +
+                  "' is not a port (0-65535)");
+  }
+  return Endpoint{std::string(text.substr(0, colon)), static_cast<std::uint16_t>(port)};
+}
+
+void ServerConfig::validate() const {
+  if (data_dir.empty()) throw invalid("--data must name a folder");
+  if (tls_cert.empty() != tls_key.empty()) throw invalid("TLS needs both --tls-cert and --tls-key");
+  if (workers < 0 || workers > 64) throw invalid("--workers must be 0-64");
+  if (io_threads < 1 || io_threads > 64) throw invalid("io_threads must be 1-64");
+  if (storage_threads < 1 || storage_threads > 64) throw invalid("storage_threads must be 1-64");
+  if (idle_timeout.count() <= 0 || request_timeout.count() <= 0 || heartbeat.count() <= 0)
+    throw invalid("timeouts must be positive");
+  if (heartbeat >= idle_timeout)
+    throw invalid("the heartbeat must be shorter than the idle timeout");
+  if (max_frame_bytes < 1024) throw invalid("max_frame_bytes must be at least 1024");
+  if (frame_window < 1 || frame_window > 4096) throw invalid("frame_window must be 1-4096");
+  if (job_lease.count() < 1000) throw invalid("job_lease_s must be at least 1");
+}
+
+void apply_config_file(const std::filesystem::path& path, ServerConfig& config) {
+  toml::table table;
+  try {
+    table = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw Error(
+        e.source().begin.line == 0 ? ErrorKind::kNotFound : ErrorKind::kInvalidArgument,
+        path.string() + ": " + std::string(e.description()) +
+            (e.source().begin.line ? " (line " + std::to_string(e.source().begin.line) + ")" : ""));
+  }
+  const auto text = [&](std::string_view key) -> std::string {
+    const auto v = table[key].value<std::string>();
+    if (!v) throw invalid(path.string() + ": " + std::string(key) + " must be a string");
+    return *v;
+  };
+  const auto number = [&](std::string_view key) -> std::int64_t {
+    const auto v = table[key].value<std::int64_t>();
+    if (!v) throw invalid(path.string() + ": " + std::string(key) + " must be an integer");
+    return *v;
+  };
+  const auto ms = [&](std::string_view key) {
+    return std::chrono::milliseconds(1000 * number(key));
+  };
+  for (const auto& [key_node, value] : table) {
+    const std::string key(key_node.str());
+    if (key == "data")
+      config.data_dir = text(key);
+    else if (key == "listen")
+      config.listen = parse_endpoint(text(key));
+    else if (key == "http") {
+      const std::string h = text(key);
+      if (h == "off")
+        config.http.reset();
+      else
+        config.http = parse_endpoint(h);
+    } else if (key == "tls_cert")
+      config.tls_cert = text(key);
+    else if (key == "tls_key")
+      config.tls_key = text(key);
+    else if (key == "workers")
+      config.workers = static_cast<int>(number(key));
+    else if (key == "io_threads")
+      config.io_threads = static_cast<int>(number(key));
+    else if (key == "storage_threads")
+      config.storage_threads = static_cast<int>(number(key));
+    else if (key == "idle_timeout_s")
+      config.idle_timeout = ms(key);
+    else if (key == "request_timeout_s")
+      config.request_timeout = ms(key);
+    else if (key == "heartbeat_s")
+      config.heartbeat = ms(key);
+    else if (key == "max_frame_bytes")
+      config.max_frame_bytes = static_cast<std::uint32_t>(number(key));
+    else if (key == "frame_window")
+      config.frame_window = static_cast<int>(number(key));
+    else if (key == "job_lease_s")
+      config.job_lease = ms(key);
+    else
+      throw invalid(path.string() + ": unknown setting '" + key + "'");
+  }
+}
+
+}  // namespace flocke::server

@@ -1,0 +1,41 @@
+// What every part of a running server shares: its settings, the store (a pool of
+// registries), the watch hub, the metrics, the ingest thread and the job runner.
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+
+#include "server/frame_ingest.h"
+#include "server/metrics.h"
+#include "server/server_config.h"
+#include "server/watch_hub.h"
+#include "storage/registry_pool.h"
+
+namespace flocke::server {
+
+// What the request handlers need of the job runner.
+class JobControl {
+ public:
+  virtual ~JobControl() = default;
+  virtual void job_submitted() = 0;
+  virtual void job_cancelled(std::int64_t job) = 0;
+};
+
+struct ServerContext {
+  ServerContext(ServerConfig settings, storage::RegistryOptions store_options);
+
+  ServerConfig config;
+  std::filesystem::path store_path;
+  storage::RegistryPool pool;
+  WatchHub hub;
+  Metrics metrics;
+  FrameIngest ingest;
+  JobControl* jobs = nullptr;  // set once the runner exists
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+};
+
+// The registry options the server opens its store with: core's check_brain_state on
+// every pushed state, so nothing a brain cannot restore is stored.
+storage::RegistryOptions server_store_options();
+
+}  // namespace flocke::server

@@ -1,0 +1,98 @@
+// Fan-out of events to watchers.
+#include "server/watch_hub.h"
+
+#include <algorithm>
+
+namespace flocke::server {
+
+void WatchHub::send_all(std::vector<Watcher>& watchers, const proto::Event& event, bool droppable) {
+  std::erase_if(watchers, [](const Watcher& w) { return w.sink.expired(); });
+  for (const Watcher& w : watchers) {
+    if (auto sink = w.sink.lock()) sink->deliver(w.request_id, event, droppable);
+  }
+}
+
+void WatchHub::watch_job(std::int64_t job, Watcher watcher) {
+  std::lock_guard lock(mutex_);
+  jobs_[job].push_back(std::move(watcher));
+}
+
+void WatchHub::watch_session(std::int64_t session, Watcher watcher) {
+  std::lock_guard lock(mutex_);
+  sessions_[session].push_back(std::move(watcher));
+}
+
+void WatchHub::publish_job(std::int64_t job, const proto::Event& event, bool final) {
+  std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(job);
+  if (it == jobs_.end()) return;
+  send_all(it->second, event, !final);
+  if (final) jobs_.erase(it);
+}
+
+void WatchHub::publish_frames(std::int64_t session, const proto::FrameBatch& batch) {
+  std::lock_guard lock(mutex_);
+  const auto it = sessions_.find(session);
+  if (it == sessions_.end()) return;
+  proto::Event event;
+  *event.mutable_frames() = batch;
+  send_all(it->second, event, true);
+  if (it->second.empty()) sessions_.erase(it);
+}
+
+void WatchHub::end_session_watch(std::int64_t session, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  const auto it = sessions_.find(session);
+  if (it != sessions_.end()) {
+    proto::Event event;
+    event.mutable_watch_ended()->set_reason(reason);
+    send_all(it->second, event, false);
+    sessions_.erase(it);
+  }
+  robots_.erase(session);
+  pending_stops_.erase(session);
+}
+
+void WatchHub::attach_robot(std::int64_t session, Watcher robot) {
+  std::lock_guard lock(mutex_);
+  robots_[session] = robot;
+  if (const auto stop = pending_stops_.find(session); stop != pending_stops_.end()) {
+    if (auto sink = robot.sink.lock()) {
+      proto::Event event;
+      *event.mutable_stop() = stop->second;
+      sink->deliver(robot.request_id, event, false);
+    }
+  }
+}
+
+void WatchHub::detach_robot(std::int64_t session) {
+  std::lock_guard lock(mutex_);
+  robots_.erase(session);
+}
+
+bool WatchHub::request_stop(std::int64_t session, const proto::StopRequested& stop) {
+  std::lock_guard lock(mutex_);
+  pending_stops_[session] = stop;
+  const auto it = robots_.find(session);
+  if (it == robots_.end()) return false;
+  auto sink = it->second.sink.lock();
+  if (!sink) return false;
+  proto::Event event;
+  *event.mutable_stop() = stop;
+  sink->deliver(it->second.request_id, event, false);
+  return true;
+}
+
+std::size_t WatchHub::attached_robots() {
+  std::lock_guard lock(mutex_);
+  return static_cast<std::size_t>(std::count_if(
+      robots_.begin(), robots_.end(), [](const auto& r) { return !r.second.sink.expired(); }));
+}
+
+std::size_t WatchHub::session_watchers(std::int64_t session) {
+  std::lock_guard lock(mutex_);
+  const auto it = sessions_.find(session);
+  return it == sessions_.end() ? 0 : it->second.size();
+}
+
+}  // namespace flocke::server

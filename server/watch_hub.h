@@ -1,0 +1,49 @@
+// Who is watching what, and which connection holds a live session: job progress and a
+// session's frames fan out to every watcher; a stop request reaches the robot. Watchers
+// are held weakly, so a closed connection simply drops out.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "server/event_sink.h"
+
+namespace flocke::server {
+
+class WatchHub {
+ public:
+  struct Watcher {
+    std::weak_ptr<EventSink> sink;
+    std::uint64_t request_id = 0;
+  };
+
+  void watch_job(std::int64_t job, Watcher watcher);
+  void watch_session(std::int64_t session, Watcher watcher);
+  // Progress is droppable (a later one says more); the end is not, and ends the watch.
+  void publish_job(std::int64_t job, const proto::Event& event, bool final);
+  void publish_frames(std::int64_t session, const proto::FrameBatch& batch);
+  void end_session_watch(std::int64_t session, const std::string& reason);
+
+  // The connection that started or resumed a live session; a stop goes there.
+  void attach_robot(std::int64_t session, Watcher robot);
+  void detach_robot(std::int64_t session);
+  // Sends the stop to the robot if it is connected, and keeps it for when it resumes;
+  // returns whether a robot was reached now.
+  bool request_stop(std::int64_t session, const proto::StopRequested& stop);
+  std::size_t attached_robots();
+  std::size_t session_watchers(std::int64_t session);
+
+ private:
+  static void send_all(std::vector<Watcher>& watchers, const proto::Event& event, bool droppable);
+  std::mutex mutex_;
+  std::map<std::int64_t, std::vector<Watcher>> jobs_;
+  std::map<std::int64_t, std::vector<Watcher>> sessions_;
+  std::map<std::int64_t, Watcher> robots_;
+  std::map<std::int64_t, proto::StopRequested> pending_stops_;
+};
+
+}  // namespace flocke::server
