@@ -20,6 +20,8 @@ packages=(
   libzstd-dev
   libssl-dev
   libfftw3-dev
+  clang libclang-rt-14-dev  # libFuzzer targets (tests/fuzz)
+  python3-protobuf          # the wire spoken from Python (tests/proto)
 )
 
 missing=()

@@ -222,7 +222,7 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     auto yes = std::make_shared<bool>(false);
     c->add_option("name", *name)->required();
     c->add_flag("--yes", *yes, "really delete")->required();
-    c->callback([&ctx, name] {
+    c->callback([&ctx, name, yes] {
       proto::Request r;
       r.mutable_delete_brain()->set_name(*name);
       const auto reply = ctx.call(r);

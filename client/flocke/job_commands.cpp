@@ -27,15 +27,20 @@ void print_job(const CliContext& ctx, const proto::Job& j) {
 proto::Job watch(CliContext& ctx, std::int64_t id) {
   proto::Request r;
   r.mutable_watch_job()->set_job_id(id);
-  std::promise<void> ended;
-  auto done = ended.get_future();
-  bool finished = false;
+  // Shared with the handler, which the connection may call until it is closed.
+  struct Watch {
+    std::promise<void> ended;
+    bool finished = false;
+  };
+  auto w = std::make_shared<Watch>();
+  auto done = w->ended.get_future();
   const bool bar = !ctx.json && ::isatty(STDERR_FILENO);
-  auto answer = ctx.connect().send_watch(r, [&](const proto::Event& e) {
-    if (finished) return;
+  const bool json = ctx.json;
+  auto answer = ctx.connect().send_watch(r, [w, bar, json](const proto::Event& e) {
+    if (w->finished) return;
     if (e.has_job_progress()) {
       const auto& p = e.job_progress();
-      if (ctx.json) {
+      if (json) {
         fmt::print("{}\n", json_of(p));
         std::fflush(stdout);
       } else if (bar) {
@@ -50,8 +55,8 @@ proto::Job watch(CliContext& ctx, std::int64_t id) {
         std::fflush(stderr);
       }
     } else if (e.has_watch_ended()) {
-      finished = true;
-      ended.set_value();
+      w->finished = true;
+      w->ended.set_value();
     }
   });
   answer.get();

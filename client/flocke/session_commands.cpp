@@ -118,15 +118,21 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     c->callback([&ctx, id, count] {
       proto::Request r;
       r.mutable_watch_session()->set_session_id(*id);
-      std::promise<std::string> ended;
-      auto done = ended.get_future();
-      long seen = 0;
-      bool finished = false;
-      auto answer = ctx.connect().send_watch(r, [&](const proto::Event& e) {
-        if (finished) return;
+      // Shared with the handler, which the connection may call until it is closed.
+      struct Watch {
+        std::promise<std::string> ended;
+        long seen = 0;
+        bool finished = false;
+      };
+      auto w = std::make_shared<Watch>();
+      auto done = w->ended.get_future();
+      const bool json = ctx.json;
+      const long limit = *count;
+      auto answer = ctx.connect().send_watch(r, [w, json, limit](const proto::Event& e) {
+        if (w->finished) return;
         if (e.has_frames()) {
           for (const auto& f : e.frames().frames()) {
-            if (ctx.json) {
+            if (json) {
               fmt::print("{}\n", json_of(f));
             } else {
               fmt::print(
@@ -134,10 +140,10 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
                   f.sequence(), f.time_s(), f.roll_rad(), f.pitch_rad(), f.competence(),
                   f.dopamine());
             }
-            if (*count > 0 && ++seen >= *count) {
-              finished = true;
-              ended.set_value("enough frames");
-              return;
+            if (limit > 0 && ++w->seen >= limit) {
+              w->finished = true;
+              w->ended.set_value("enough frames");
+              break;
             }
           }
           std::fflush(stdout);
@@ -145,8 +151,8 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
           fmt::print(stderr, "(skipped {} frames: this terminal is slower than the robot)\n",
                      e.skipped_frames());
         } else if (e.has_watch_ended()) {
-          finished = true;
-          ended.set_value(e.watch_ended().reason());
+          w->finished = true;
+          w->ended.set_value(e.watch_ended().reason());
         }
       });
       answer.get();  // the session exists and is live, else this throws

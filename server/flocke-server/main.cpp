@@ -8,12 +8,27 @@
 #include "proto/error.h"
 #include "server/server.h"
 
+namespace {
+
+// Written whole (a rename), so a reader never sees half a line.
+void write_ready_file(const std::string& path, const flocke::server::Server& server) {
+  const std::string temp = path + ".tmp";
+  std::FILE* f = std::fopen(temp.c_str(), "w");
+  if (!f || std::fprintf(f, "%u %u\n", server.port(), server.http_port().value_or(0)) < 0 ||
+      std::fclose(f) != 0 || std::rename(temp.c_str(), path.c_str()) != 0) {
+    throw flocke::Error(flocke::ErrorKind::kIo, "cannot write --ready-file " + path);
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace flocke::server;
   CLI::App app{
       "flocke-server: keeps brains, their versions, sessions and telemetry; runs "
       "MuJoCo training jobs"};
   std::string config_file, data, listen, http, tls_cert, tls_key, log_level = "info";
+  std::string ready_file;
   int workers = -1;
   app.add_option("--config", config_file, "TOML file of settings (flags override it)")
       ->check(CLI::ExistingFile);
@@ -25,6 +40,8 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert");
   app.add_option("--workers", workers, "threads running training jobs [1]")
       ->check(CLI::Range(0, 64));
+  app.add_option("--ready-file", ready_file,
+                 "once listening, write \"PORT HTTP_PORT\" here (for scripts using port 0)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -43,6 +60,7 @@ int main(int argc, char** argv) {
     if (!tls_key.empty()) config.tls_key = tls_key;
     if (workers >= 0) config.workers = workers;
     Server server(config);
+    if (!ready_file.empty()) write_ready_file(ready_file, server);
     server.run(true);
     return 0;
   } catch (const flocke::Error& e) {

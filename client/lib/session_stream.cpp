@@ -1,0 +1,494 @@
+// The session's sender thread and its spool folder:
+//   meta         brain, session id and start version (written once, at the start)
+//   frames.log   every batch, framed as in telemetry files, fsync'd before it is sent
+//   acked        the first sequence not yet acknowledged (a hint: resends are harmless)
+//   end.brain    the learnt brain, and end.meta its summary: written by finish()
+// The folder is removed once the server has the session's end.
+#include "client/lib/session_stream.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <future>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "client/lib/brain_file.h"
+#include "proto/framing.h"
+
+namespace flocke::client {
+namespace {
+
+constexpr auto kAckPoll = std::chrono::milliseconds(20);
+
+Error io_error(const std::string& message) { return Error(ErrorKind::kIo, message); }
+
+void write_small_file(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path temp = path.string() + ".tmp";
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) throw io_error("cannot write " + temp.string());
+  }
+  const int fd = ::open(temp.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  std::filesystem::rename(temp, path);
+  sync_folder(path.parent_path());
+}
+
+std::string read_small_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorKind::kNotFound, "no " + path.string());
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+struct SessionStream::Sender {
+  struct Item {
+    std::shared_ptr<const proto::FrameBatch> batch;
+    bool sent_before = false;
+  };
+  struct End {
+    proto::BrainState state;
+    std::string summary_json;
+    bool aborted = false;
+  };
+
+  Sender(const SessionOptions& o, std::int64_t session, std::string start,
+         std::filesystem::path dir, std::atomic<bool>& stop)
+      : options(o),
+        id(session),
+        start_version(std::move(start)),
+        folder(std::move(dir)),
+        stop_requested(stop) {
+    const std::string log_path = (folder / "frames.log").string();
+    log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (log_fd < 0)
+      throw io_error("cannot open the spool " + log_path + ": " + std::strerror(errno));
+  }
+
+  ~Sender() {
+    {
+      std::lock_guard lock(mutex);
+      stopping = true;
+    }
+    wake.notify_all();
+    if (thread.joinable()) thread.join();
+    if (connection) connection->close();
+    if (log_fd >= 0) ::close(log_fd);
+  }
+
+  void run() {
+    thread = std::thread([this] { loop(); });
+  }
+
+  void loop() {
+    auto backoff = options.connect.backoff_initial;
+    bool connected_once = connection != nullptr;
+    for (;;) {
+      std::deque<std::shared_ptr<const proto::FrameBatch>> fresh;
+      {
+        std::unique_lock lock(mutex);
+        if (stopping) return;
+        fresh.swap(incoming);
+      }
+      try {
+        for (auto& batch : fresh) spool(batch);
+      } catch (const Error& e) {
+        record_error(e);  // the disk is full or gone: keep streaming what we have
+      }
+      for (auto& batch : fresh) unacked.push_back(Item{batch, false});
+
+      if (!connection || !connection->alive()) {
+        inflight.clear();
+        connection.reset();
+        set_link(false);
+        if (unacked.empty() && !end_pending()) {
+          idle_wait();
+          continue;
+        }
+        if (!reconnect()) {
+          std::unique_lock lock(mutex);
+          wake.wait_for(lock, backoff, [&] { return stopping; });
+          backoff = std::min(options.connect.backoff_max, backoff * 2);
+          continue;
+        }
+        backoff = options.connect.backoff_initial;
+        if (connected_once) {
+          std::lock_guard lock(mutex);
+          ++stats.reconnects;
+        }
+        connected_once = true;
+      }
+
+      while (static_cast<int>(inflight.size()) < options.window &&
+             inflight.size() < unacked.size()) {
+        Item& item = unacked[inflight.size()];
+        proto::Request request;
+        request.mutable_append_frames()->set_session_id(id);
+        *request.mutable_append_frames()->mutable_batch() = *item.batch;
+        if (item.sent_before) {
+          std::lock_guard lock(mutex);
+          ++stats.batches_resent;
+        }
+        item.sent_before = true;
+        inflight.push_back(connection->send(request));
+      }
+
+      if (!inflight.empty()) {
+        if (inflight.front().wait_for(kAckPoll) != std::future_status::ready) continue;
+        try {
+          inflight.front().get();
+          acknowledge_front();
+        } catch (const Error& e) {
+          if (e.kind() == ErrorKind::kUnavailable) {
+            connection.reset();  // the link is gone: reconnect and resend from the front
+            continue;
+          }
+          record_error(e);  // refused for good (not live, other content): never storable
+          acknowledge_front();
+        }
+        continue;
+      }
+      if (end_pending()) {
+        send_end();
+        continue;
+      }
+      idle_wait();
+    }
+  }
+
+  bool end_pending() {
+    std::lock_guard lock(mutex);
+    return end.has_value() && !result && unacked.empty() && incoming.empty();
+  }
+
+  void idle_wait() {
+    std::unique_lock lock(mutex);
+    wake.wait_for(lock, std::chrono::milliseconds(50),
+                  [&] { return stopping || !incoming.empty() || (end && !result); });
+  }
+
+  bool reconnect() {
+    try {
+      ConnectOptions once = options.connect;
+      once.attempts = 1;
+      auto fresh = ServerConnection::open(once);
+      fresh->on_stop([this](const proto::Event&) { stop_requested = true; });
+      proto::Request resume;
+      resume.mutable_resume_session()->set_session_id(id);
+      fresh->call(resume);
+      connection = std::move(fresh);
+      set_link(true);
+      return true;
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::kUnavailable) record_error(e);
+      return false;
+    }
+  }
+
+  void set_link(bool up) {
+    std::lock_guard lock(mutex);
+    stats.link_up = up;
+  }
+
+  void spool(const std::shared_ptr<const proto::FrameBatch>& batch) {
+    std::string record;
+    framing::append_record(*batch, record);
+    const char* p = record.data();
+    std::size_t left = record.size();
+    while (left > 0) {
+      const ssize_t n = ::write(log_fd, p, left);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throw io_error("cannot write the spool in " + folder.string() + ": " +
+                       std::strerror(errno));
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    if (::fsync(log_fd) != 0)
+      throw io_error("cannot sync the spool in " + folder.string() + ": " + std::strerror(errno));
+    std::lock_guard lock(mutex);
+    ++stats.batches_spooled;
+  }
+
+  void acknowledge_front() {
+    const auto& batch = *unacked.front().batch;
+    const std::uint64_t next =
+        batch.first_sequence() + static_cast<std::uint64_t>(batch.frames_size());
+    unacked.pop_front();
+    inflight.pop_front();
+    {
+      std::lock_guard lock(mutex);
+      ++stats.batches_acked;
+    }
+    // A hint for recover(); not synced: a lost update only means a harmless resend.
+    std::ofstream(folder / "acked", std::ios::trunc) << next << "\n";
+    wake.notify_all();
+  }
+
+  void send_end() {
+    End e;
+    {
+      std::lock_guard lock(mutex);
+      e = *end;
+    }
+    try {
+      proto::Request push;
+      auto* p = push.mutable_push();
+      p->set_brain(options.brain);
+      *p->mutable_state() = e.state;
+      p->set_parent(start_version);
+      p->set_message("session " + std::to_string(id));
+      p->set_session_id(id);
+      p->set_branch_on_conflict("session-" + std::to_string(id));
+      const proto::Pushed pushed = connection->call(push).pushed();
+
+      proto::Request finish;
+      auto* f = finish.mutable_end_session();
+      f->set_session_id(id);
+      f->set_aborted(e.aborted);
+      f->set_end_version(pushed.version().id());
+      f->set_summary_json(e.summary_json);
+      proto::Session session;
+      try {
+        session = connection->call(finish).session();
+      } catch (const Error& err) {
+        // Our earlier EndSession landed but its answer was lost: the session has ended.
+        if (err.kind() != ErrorKind::kInvalidArgument) throw;
+        proto::Request show;
+        show.mutable_show_session()->set_session_id(id);
+        session = connection->call(show).session();
+        if (session.status() == "live" || session.status() == "interrupted") throw;
+      }
+      SessionEnd done{pushed.version().id(), pushed.ref(), session.frame_count()};
+      std::error_code ec;
+      std::filesystem::remove_all(folder, ec);  // the server has it all
+      std::lock_guard lock(mutex);
+      result = done;
+      wake.notify_all();
+    } catch (const Error& err) {
+      if (err.kind() == ErrorKind::kUnavailable) {
+        connection.reset();
+        return;
+      }
+      std::lock_guard lock(mutex);
+      end_error = err;
+      result = SessionEnd{};
+      wake.notify_all();
+    }
+  }
+
+  void record_error(const Error& e) {
+    std::lock_guard lock(mutex);
+    last_error = e;
+  }
+
+  SessionOptions options;
+  std::int64_t id;
+  std::string start_version;
+  std::filesystem::path folder;
+  std::atomic<bool>& stop_requested;
+  int log_fd = -1;
+  std::unique_ptr<ServerConnection> connection;
+
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::deque<std::shared_ptr<const proto::FrameBatch>> incoming;
+  bool stopping = false;
+  std::optional<End> end;
+  std::optional<SessionEnd> result;
+  std::optional<Error> end_error;
+  std::optional<Error> last_error;
+  SessionStats stats;
+
+  // Sender thread only.
+  std::deque<Item> unacked;
+  std::deque<std::future<proto::Response>> inflight;  // for the first inflight.size() of unacked
+  std::thread thread;
+};
+
+SessionStream::SessionStream(const SessionOptions& options, std::int64_t id,
+                             std::string start_version, std::filesystem::path folder)
+    : options_(options),
+      id_(id),
+      start_version_(std::move(start_version)),
+      folder_(std::move(folder)) {
+  if (options_.frames_per_batch < 1 || options_.frames_per_batch > 10000)
+    throw Error(ErrorKind::kInvalidArgument, "frames_per_batch must be 1-10000");
+  if (options_.window < 1)
+    throw Error(ErrorKind::kInvalidArgument, "the window must be at least 1");
+  sender_ = std::make_unique<Sender>(options_, id_, start_version_, folder_, stop_requested_);
+}
+
+SessionStream::~SessionStream() = default;
+
+std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& options,
+                                                    proto::BrainState* start_state,
+                                                    const std::string& start_spec) {
+  if (options.spool_dir.empty())
+    throw Error(ErrorKind::kInvalidArgument, "a session needs a spool folder");
+  std::filesystem::create_directories(options.spool_dir);
+  auto connection = ServerConnection::open(options.connect);
+  proto::Request request;
+  auto* r = request.mutable_start_session();
+  r->set_brain(options.brain);
+  r->set_kind(options.kind);
+  r->set_spec(start_spec);
+  r->set_with_state(start_state != nullptr);
+  const proto::SessionStarted started = connection->call(request).session_started();
+  if (start_state) *start_state = started.state();
+  const std::int64_t id = started.session().id();
+  const std::filesystem::path folder = options.spool_dir / ("session-" + std::to_string(id));
+  std::filesystem::create_directories(folder);
+  write_small_file(folder / "meta", options.brain + "\n" + std::to_string(id) + "\n" +
+                                        started.session().start_version() + "\n");
+  std::unique_ptr<SessionStream> stream(
+      new SessionStream(options, id, started.session().start_version(), folder));
+  connection->on_stop([s = stream.get()](const proto::Event&) { s->stop_requested_ = true; });
+  stream->sender_->connection = std::move(connection);
+  stream->sender_->set_link(true);
+  stream->sender_->run();
+  return stream;
+}
+
+std::vector<std::filesystem::path> SessionStream::unfinished(
+    const std::filesystem::path& spool_dir) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(spool_dir, ec)) {
+    if (entry.is_directory() && std::filesystem::exists(entry.path() / "meta"))
+      out.push_back(entry.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::unique_ptr<SessionStream> SessionStream::recover(const SessionOptions& options,
+                                                      const std::filesystem::path& session_dir) {
+  std::istringstream meta(read_small_file(session_dir / "meta"));
+  std::string brain, id_text, start_version;
+  std::getline(meta, brain);
+  std::getline(meta, id_text);
+  std::getline(meta, start_version);
+  if (brain.empty() || id_text.empty())
+    throw Error(ErrorKind::kCorrupt, session_dir.string() + "/meta is not a session's spool");
+  SessionOptions o = options;
+  o.brain = brain;
+  std::unique_ptr<SessionStream> stream(
+      new SessionStream(o, std::stoll(id_text), start_version, session_dir));
+
+  std::uint64_t acked = 0;
+  std::ifstream(session_dir / "acked") >> acked;
+  // Every whole batch after the last recorded ack goes again; a torn last record (the
+  // robot died while writing it) was never sent and is dropped.
+  framing::RecordReader reader;
+  const std::string log = read_small_file(session_dir / "frames.log");
+  reader.feed({reinterpret_cast<const std::uint8_t*>(log.data()), log.size()});
+  proto::FrameBatch batch;
+  std::uint64_t next = 0;
+  while (reader.next(batch)) {
+    const std::uint64_t end =
+        batch.first_sequence() + static_cast<std::uint64_t>(batch.frames_size());
+    next = std::max(next, end);
+    if (end > acked) {
+      stream->sender_->unacked.push_back(
+          Sender::Item{std::make_shared<proto::FrameBatch>(batch), true});
+    }
+  }
+  stream->next_sequence_ = next;
+  if (std::filesystem::exists(session_dir / "end.meta")) {
+    std::istringstream end_meta(read_small_file(session_dir / "end.meta"));
+    std::string aborted, summary;
+    std::getline(end_meta, aborted);
+    std::getline(end_meta, summary);
+    stream->sender_->end =
+        Sender::End{read_brain_file(session_dir / "end.brain"), summary, aborted == "1"};
+  }
+  stream->sender_->run();
+  return stream;
+}
+
+void SessionStream::add(const proto::Frame& frame) {
+  if (frame.sequence() != next_sequence_) {
+    throw Error(ErrorKind::kInvalidArgument, "frame " + std::to_string(frame.sequence()) +
+                                                 " out of order: the session expects " +
+                                                 std::to_string(next_sequence_));
+  }
+  if (pending_.frames_size() == 0) pending_.set_first_sequence(frame.sequence());
+  *pending_.add_frames() = frame;
+  ++next_sequence_;
+  {
+    std::lock_guard lock(sender_->mutex);
+    ++sender_->stats.frames_added;
+  }
+  if (pending_.frames_size() >= options_.frames_per_batch) {
+    auto batch = std::make_shared<proto::FrameBatch>(std::move(pending_));
+    pending_ = proto::FrameBatch();
+    std::lock_guard lock(sender_->mutex);
+    sender_->incoming.push_back(std::move(batch));
+    sender_->wake.notify_all();
+  }
+}
+
+SessionEnd SessionStream::finish(const proto::BrainState& learned, const std::string& summary_json,
+                                 std::chrono::milliseconds deadline, bool aborted) {
+  if (pending_.frames_size() > 0) {
+    auto batch = std::make_shared<proto::FrameBatch>(std::move(pending_));
+    pending_ = proto::FrameBatch();
+    std::lock_guard lock(sender_->mutex);
+    sender_->incoming.push_back(std::move(batch));
+  }
+  // The end goes to the spool first, so a restart before the server is back keeps it.
+  write_brain_file(folder_ / "end.brain", learned);
+  const std::string summary = summary_json.empty() ? "{}" : summary_json;
+  write_small_file(folder_ / "end.meta", std::string(aborted ? "1" : "0") + "\n" + summary + "\n");
+  {
+    std::lock_guard lock(sender_->mutex);
+    sender_->end = Sender::End{learned, summary, aborted};
+    sender_->wake.notify_all();
+  }
+  return wait_for_end(deadline);
+}
+
+bool SessionStream::has_spooled_end() const {
+  std::lock_guard lock(sender_->mutex);
+  return sender_->end.has_value();
+}
+
+SessionEnd SessionStream::finish_spooled(std::chrono::milliseconds deadline) {
+  if (!has_spooled_end())
+    throw Error(ErrorKind::kInvalidArgument,
+                "session " + std::to_string(id_) + " has no spooled end");
+  return wait_for_end(deadline);
+}
+
+SessionEnd SessionStream::wait_for_end(std::chrono::milliseconds deadline) {
+  std::unique_lock lock(sender_->mutex);
+  if (!sender_->wake.wait_for(lock, deadline, [&] { return sender_->result.has_value(); })) {
+    throw Error(ErrorKind::kUnavailable,
+                "session " + std::to_string(id_) + " could not reach the server within " +
+                    std::to_string(deadline.count() / 1000) + " s; its frames and brain wait in " +
+                    folder_.string() + " (recover() sends them)");
+  }
+  if (sender_->end_error) throw *sender_->end_error;
+  return *sender_->result;
+}
+
+SessionStats SessionStream::stats() const {
+  std::lock_guard lock(sender_->mutex);
+  return sender_->stats;
+}
+
+}  // namespace flocke::client

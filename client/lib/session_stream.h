@@ -1,0 +1,108 @@
+// A robot's session on the server with an on-disk spool: frames are batched, written to
+// the spool (fsync) and streamed with a bounded window of unacknowledged batches; a lost
+// link is reconnected with backoff, the session resumed and every unacknowledged batch
+// sent again (the server stores a resent batch once). The end of the session (the learnt
+// brain and the summary) is spooled too, so a robot restarted before the server came
+// back finishes it with recover(). Nothing acknowledged is sent again after a restart
+// except the batches after the last recorded ack, which the server recognises.
+//
+// Threads: add() and the getters from the control loop; one sender thread does the disk
+// and the network, so add() never waits for either.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "client/lib/server_connection.h"
+#include "proto/brain_state.pb.h"
+#include "proto/frame.pb.h"
+
+namespace flocke::client {
+
+struct SessionOptions {
+  ConnectOptions
+      connect;  // attempts is per reconnection round; rounds go on until finish's deadline
+  std::string brain;
+  std::string kind = "sim";         // sim | hardware
+  std::filesystem::path spool_dir;  // required; one folder per session is made inside
+  int frames_per_batch = 50;
+  int window = 16;  // unacknowledged batches in flight
+};
+
+struct SessionStats {
+  std::uint64_t frames_added = 0;
+  std::uint64_t batches_spooled = 0;
+  std::uint64_t batches_acked = 0;
+  std::uint64_t batches_resent = 0;  // sent again after a reconnect
+  std::uint64_t reconnects = 0;
+  bool link_up = false;
+};
+
+struct SessionEnd {
+  std::string version;  // the version the learnt brain was pushed as
+  std::string ref;      // "head", a branch ("session-<id>") if head moved on, or ""
+  std::int64_t frames_stored = 0;
+};
+
+class SessionStream {
+ public:
+  // Starts a session of options.brain at `start_spec` ("" = head); needs the server now.
+  // The start version's state is returned through `start_state` if given.
+  static std::unique_ptr<SessionStream> start(const SessionOptions& options,
+                                              proto::BrainState* start_state = nullptr,
+                                              const std::string& start_spec = "");
+  // The sessions a previous run left unfinished in options.spool_dir.
+  static std::vector<std::filesystem::path> unfinished(const std::filesystem::path& spool_dir);
+  // Picks one of them up: sends what was not acknowledged and, if its end was spooled,
+  // finishes it (wait with finish_spooled()).
+  static std::unique_ptr<SessionStream> recover(const SessionOptions& options,
+                                                const std::filesystem::path& session_dir);
+
+  // Stops the sender; what is not sent stays in the spool for recover().
+  ~SessionStream();
+  SessionStream(const SessionStream&) = delete;
+  SessionStream& operator=(const SessionStream&) = delete;
+
+  std::int64_t id() const { return id_; }
+  const std::string& start_version() const { return start_version_; }
+  std::filesystem::path folder() const { return folder_; }
+
+  // One control step's frame; its sequence must be the next (from 0). Never blocks.
+  void add(const proto::Frame& frame);
+  // Spools the end, waits until every frame is acknowledged, pushes `learned` on the start
+  // version and ends the session. Error(kUnavailable) if the server is not back by the
+  // deadline: the spool keeps everything and recover() finishes it later.
+  SessionEnd finish(const proto::BrainState& learned, const std::string& summary_json,
+                    std::chrono::milliseconds deadline, bool aborted = false);
+  // For a recovered session whose end was spooled before the restart.
+  SessionEnd finish_spooled(std::chrono::milliseconds deadline);
+  bool has_spooled_end() const;
+
+  // An admin asked this session to stop (flocke session stop): end it soon.
+  bool stop_requested() const { return stop_requested_; }
+  SessionStats stats() const;
+
+  struct Sender;
+
+ private:
+  SessionStream(const SessionOptions& options, std::int64_t id, std::string start_version,
+                std::filesystem::path folder);
+  SessionEnd wait_for_end(std::chrono::milliseconds deadline);
+
+  SessionOptions options_;
+  std::int64_t id_;
+  std::string start_version_;
+  std::filesystem::path folder_;
+  proto::FrameBatch pending_;
+  std::uint64_t next_sequence_ = 0;
+  std::atomic<bool> stop_requested_{false};
+  std::unique_ptr<Sender> sender_;
+};
+
+}  // namespace flocke::client
