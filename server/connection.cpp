@@ -201,7 +201,10 @@ template <class Stream>
 void Connection<Stream>::run_on_storage(std::uint64_t id, proto::Request request) {
   busy_ = true;
   context_.metrics.requests.fetch_add(1, std::memory_order_relaxed);
-  asio::post(storage_threads_, [self = this->shared_from_this(), id, caller = *caller_,
+  const auto kind = request.kind_case();
+  // A watch's events wait until its answer is on the wire, so the answer comes first.
+  if (kind == proto::Request::kWatchJob || kind == proto::Request::kWatchSession) held_events_[id];
+  asio::post(storage_threads_, [self = this->shared_from_this(), id, kind, caller = *caller_,
                                 request = std::move(request)] {
     std::optional<proto::Response> response;
     std::optional<Error> error;
@@ -216,23 +219,31 @@ void Connection<Stream>::run_on_storage(std::uint64_t id, proto::Request request
       spdlog::error("{}: request failed inside the server: {}", self->peer_, e.what());
       error = Error(ErrorKind::kIo, std::string("inside the server: ") + e.what());
     }
-    asio::post(self->stream_.get_executor(),
-               [self, id, response = std::move(response), error = std::move(error)]() mutable {
-                 self->busy_ = false;
-                 if (error) {
-                   self->answer_error(id, *error);
-                 } else {
-                   if (response->has_session_started())
-                     self->sessions_.insert(response->session_started().session().id());
-                   if (response->has_session() && response->session().status() == "live")
-                     self->sessions_.insert(response->session().id());  // resumed here
-                   proto::Envelope reply;
-                   reply.set_request_id(id);
-                   *reply.mutable_response() = std::move(*response);
-                   self->send(reply);
-                 }
-                 self->maybe_continue();
-               });
+    asio::post(self->stream_.get_executor(), [self, id, kind, response = std::move(response),
+                                              error = std::move(error)]() mutable {
+      self->busy_ = false;
+      if (error) {
+        self->answer_error(id, *error);
+      } else {
+        // Frames may go only to the sessions this connection started or resumed.
+        if (response->has_session_started())
+          self->sessions_.insert(response->session_started().session().id());
+        if (kind == proto::Request::kResumeSession)
+          self->sessions_.insert(response->session().id());
+        proto::Envelope reply;
+        reply.set_request_id(id);
+        *reply.mutable_response() = std::move(*response);
+        self->send(reply);
+      }
+      if (const auto held = self->held_events_.find(id); held != self->held_events_.end()) {
+        std::vector<proto::Envelope> events = std::move(held->second);
+        self->held_events_.erase(held);
+        if (!error) {
+          for (const auto& e : events) self->send(e);
+        }
+      }
+      self->maybe_continue();
+    });
   });
 }
 
@@ -374,13 +385,17 @@ void Connection<Stream>::write_next() {
 template <class Stream>
 void Connection<Stream>::deliver(std::uint64_t request_id, const proto::Event& event,
                                  bool droppable) {
-  asio::post(stream_.get_executor(),
-             [self = this->shared_from_this(), request_id, event, droppable] {
-               proto::Envelope envelope;
-               envelope.set_request_id(request_id);
-               *envelope.mutable_event() = event;
-               self->send(envelope, droppable);
-             });
+  asio::post(stream_.get_executor(), [self = this->shared_from_this(), request_id, event,
+                                      droppable] {
+    proto::Envelope envelope;
+    envelope.set_request_id(request_id);
+    *envelope.mutable_event() = event;
+    if (const auto held = self->held_events_.find(request_id); held != self->held_events_.end()) {
+      held->second.push_back(std::move(envelope));
+      return;
+    }
+    self->send(envelope, droppable);
+  });
 }
 
 template <class Stream>

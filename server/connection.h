@@ -14,10 +14,12 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "server/event_sink.h"
 #include "server/request_dispatcher.h"
@@ -80,6 +82,7 @@ class Connection : public ClientConnection,
 
   std::optional<Caller> caller_;
   std::set<std::int64_t> sessions_;  // started or resumed here: frames may go to these
+  std::map<std::uint64_t, std::vector<proto::Envelope>> held_events_;  // of unanswered watches
 
   std::deque<std::string> writes_;
   std::size_t queued_bytes_ = 0;

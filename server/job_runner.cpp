@@ -165,9 +165,24 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
     config.scene = scene;
     config.steps = spec.steps;
     config.seed = spec.seed;
+    // Every 100 steps: a cancel is seen, the lease renewed and watchers told, however
+    // long the run (the loop's own progress reports come every 1 % of it).
+    TrainingSummary latest;
+    const auto tick = [&](long step) {
+      if (cancelled(id)) throw JobStopped{false};
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_heartbeat < kHeartbeatEvery) return;
+      // Fails (kConflict) once the job was cancelled elsewhere or its lease taken over.
+      reg->jobs().heartbeat(id, worker, static_cast<double>(step) / spec.steps,
+                            context_.config.job_lease);
+      last_heartbeat = now;
+      context_.hub.publish_job(
+          id, progress_event(id, "running", step, spec.steps, &latest, &*brain), false);
+    };
     config.observer = [&](long step, const Sensors& s, const MotorCommand& command, const Brain& b,
                           const MujocoBody& m) {
       if (stopping_) throw JobStopped{true};
+      if (step % 100 == 0) tick(step);
       if (batch.frames_size() == 0) batch.set_first_sequence(static_cast<std::uint64_t>(step));
       proto::Frame* frame = batch.add_frames();
       fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(), *frame);
@@ -178,14 +193,7 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
     brain->begin_session();
     const TrainingSummary summary = run_training(
         *brain, body, config, [&](long step, long steps, const TrainingSummary& so_far) {
-          if (cancelled(id)) throw JobStopped{false};
-          const auto now = std::chrono::steady_clock::now();
-          if (now - last_heartbeat >= kHeartbeatEvery) {
-            // Fails (kConflict) once the job was cancelled or its lease taken over.
-            reg->jobs().heartbeat(id, worker, static_cast<double>(step) / steps,
-                                  context_.config.job_lease);
-            last_heartbeat = now;
-          }
+          latest = so_far;
           context_.hub.publish_job(id, progress_event(id, "running", step, steps, &so_far, &*brain),
                                    false);
         });

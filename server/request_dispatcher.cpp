@@ -535,7 +535,9 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     case R::kPing:
     case R::kAppendFrames:
       throw Error(ErrorKind::kProtocol, "ping and frames are answered by the connection");
-    case R::KIND_NOT_SET: throw invalid("an empty request (no kind set)");
+    case R::KIND_NOT_SET:
+      throw Error(ErrorKind::kProtocol,
+                  "a request of no kind this server knows (empty, or from a newer client)");
   }
   return response;
 }

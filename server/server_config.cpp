@@ -2,6 +2,7 @@
 #include "server/server_config.h"
 
 #include <toml++/toml.h>
+#include <algorithm>
 #include <charconv>
 
 #include "proto/error.h"
@@ -38,7 +39,8 @@ void ServerConfig::validate() const {
     throw invalid("timeouts must be positive");
   if (heartbeat >= idle_timeout)
     throw invalid("the heartbeat must be shorter than the idle timeout");
-  if (max_frame_bytes < 1024) throw invalid("max_frame_bytes must be at least 1024");
+  if (max_frame_bytes < 1024 || max_frame_bytes > (1u << 30))
+    throw invalid("max_frame_bytes must be 1024 to 1 GiB");
   if (frame_window < 1 || frame_window > 4096) throw invalid("frame_window must be 1-4096");
   if (job_lease.count() < 1000) throw invalid("job_lease_s must be at least 1");
 }
@@ -95,7 +97,8 @@ void apply_config_file(const std::filesystem::path& path, ServerConfig& config) 
     else if (key == "heartbeat_s")
       config.heartbeat = ms(key);
     else if (key == "max_frame_bytes")
-      config.max_frame_bytes = static_cast<std::uint32_t>(number(key));
+      config.max_frame_bytes =
+          static_cast<std::uint32_t>(std::clamp<std::int64_t>(number(key), 0, 1ll << 31));
     else if (key == "frame_window")
       config.frame_window = static_cast<int>(number(key));
     else if (key == "job_lease_s")
