@@ -103,6 +103,8 @@ void apply_config_file(const std::filesystem::path& path, ServerConfig& config) 
       config.frame_window = static_cast<int>(number(key));
     else if (key == "job_lease_s")
       config.job_lease = ms(key);
+    else if (key == "viewer_queue_bytes")
+      config.viewer_queue_bytes = static_cast<std::size_t>(std::max<std::int64_t>(0, number(key)));
     else
       throw invalid(path.string() + ": unknown setting '" + key + "'");
   }

@@ -49,7 +49,7 @@ struct ServerConfig {
 
 // Settings from a TOML file (keys as the flags: data, listen, http, tls_cert, tls_key,
 // workers, io_threads, storage_threads, idle_timeout_s, request_timeout_s, heartbeat_s,
-// max_frame_bytes, frame_window, job_lease_s); unknown keys are an error.
+// max_frame_bytes, frame_window, job_lease_s, viewer_queue_bytes); unknown keys are an error.
 void apply_config_file(const std::filesystem::path& path, ServerConfig& config);
 
 }  // namespace flocke::server

@@ -20,8 +20,12 @@ namespace flocke::testing {
 
 class RawClient {
  public:
-  explicit RawClient(unsigned port) {
+  // receive_buffer_bytes > 0 shrinks the socket's receive buffer (before connecting, so
+  // the TCP window stays small): a peer that stops reading is then felt at once.
+  explicit RawClient(unsigned port, int receive_buffer_bytes = 0) {
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    if (receive_buffer_bytes > 0)
+      ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer_bytes, sizeof receive_buffer_bytes);
     sockaddr_in address{};
     address.sin_family = AF_INET;
     address.sin_port = htons(static_cast<std::uint16_t>(port));
