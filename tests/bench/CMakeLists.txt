@@ -9,3 +9,7 @@ target_link_libraries(flocke-registry-bench PRIVATE flocke_storage flocke_core b
 # flocke-dedup-bench: store bytes per version over real learning sessions (storage/).
 add_executable(flocke-dedup-bench session_dedup_bench.cpp)
 target_link_libraries(flocke-dedup-bench PRIVATE flocke_storage flocke_core CLI11::CLI11 fmt::fmt)
+
+# flocke-wire-bench: pull and push of a brain over loopback against a real server.
+add_executable(flocke-wire-bench wire_bench.cpp)
+target_link_libraries(flocke-wire-bench PRIVATE flocke_server flocke_client CLI11::CLI11 fmt::fmt)
