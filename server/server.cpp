@@ -181,17 +181,6 @@ struct Server::Impl {
 Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {
   Impl& s = *impl_;
   const ServerConfig& c = s.context.config;
-  {
-    auto reg = s.context.pool.acquire();
-    if (reg->accounts().list().empty()) {
-      const std::string token =
-          reg->accounts().add("admin", storage::PrincipalKind::kUser, storage::Role::kAdmin);
-      write_token_file(admin_token_file(), token);
-      s.created_admin = true;
-      spdlog::info("first start: created user 'admin'; its token is in {} (mode 0600)",
-                   admin_token_file().string());
-    }
-  }
   if (c.tls()) {
     s.tls.emplace(asio::ssl::context::tls_server);
     s.tls->set_options(asio::ssl::context::default_workarounds | asio::ssl::context::no_sslv2 |
@@ -225,6 +214,17 @@ Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(con
           reg->brains();  // the store answers
           return std::string("ok\n");
         });
+  }
+  {  // the first admin, once the addresses are known to be good
+    auto reg = s.context.pool.acquire();
+    if (reg->accounts().list().empty()) {
+      const std::string token =
+          reg->accounts().add("admin", storage::PrincipalKind::kUser, storage::Role::kAdmin);
+      write_token_file(admin_token_file(), token);
+      s.created_admin = true;
+      spdlog::info("first start: created user 'admin'; its token is in {} (mode 0600)",
+                   admin_token_file().string());
+    }
   }
   s.jobs = std::make_unique<JobRunner>(s.context, c.workers);
   s.context.jobs = s.jobs.get();

@@ -135,7 +135,9 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
       for (const auto& g : d.synapse_groups()) print_change(g);
       fmt::print("by target population:\n");
       for (const auto& p : d.populations()) print_change(p);
+      fmt::print("cerebellum:\n");
       print_change(d.parallel_fibres());
+      fmt::print("counters and gate:\n");
       for (const auto& s : d.scalars())
         fmt::print("  {:<28} {} -> {}\n", s.name(), s.from(), s.to());
     });

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   app.add_flag("--tls", ctx.tls, "the server speaks TLS");
   app.add_option("--tls-ca", ctx.tls_ca, "trust these certificates for --tls (PEM)");
   app.add_option("--timeout", ctx.timeout_s, "seconds to wait for an answer")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 86400.0));
   add_brain_commands(app, ctx);
   add_version_commands(app, ctx);
   add_session_commands(app, ctx);

@@ -151,8 +151,15 @@ struct SessionStream::Sender {
           inflight.front().get();
           acknowledge_front();
         } catch (const Error& e) {
-          if (e.kind() == ErrorKind::kUnavailable) {
-            connection.reset();  // the link is gone: reconnect and resend from the front
+          if (e.kind() == ErrorKind::kUnavailable || e.kind() == ErrorKind::kIo) {
+            // The link is gone, or the server could not write (a full disk): keep the
+            // batch, reconnect after a pause and resend from the front.
+            if (e.kind() == ErrorKind::kIo) {
+              record_error(e);
+              std::unique_lock lock(mutex);
+              wake.wait_for(lock, options.connect.backoff_max, [&] { return stopping; });
+            }
+            connection.reset();
             continue;
           }
           record_error(e);  // refused for good (not live, other content): never storable
@@ -293,6 +300,7 @@ struct SessionStream::Sender {
   void record_error(const Error& e) {
     std::lock_guard lock(mutex);
     last_error = e;
+    stats.last_error = e.what();
   }
 
   SessionOptions options;

@@ -42,6 +42,7 @@ struct SessionStats {
   std::uint64_t batches_resent = 0;  // sent again after a reconnect
   std::uint64_t reconnects = 0;
   bool link_up = false;
+  std::string last_error;  // the last refusal or failure, for the robot's log ("" = none)
 };
 
 struct SessionEnd {
