@@ -37,7 +37,13 @@ int main(int argc, char** argv) {
   app.add_option("--tls-ca", ctx.tls_ca, "trust these certificates for --tls (PEM)");
   app.add_option("--timeout", ctx.timeout_s, "seconds to wait for an answer")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 86400.0));
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            // Not CLI::Range: NaN passes its comparisons.
+            const double s = std::strtod(text.c_str(), nullptr);
+            return s >= 0.1 && s <= 86400.0 ? "" : "must be 0.1 to 86400 seconds";
+          },
+          "SECONDS"));
   add_brain_commands(app, ctx);
   add_version_commands(app, ctx);
   add_session_commands(app, ctx);
