@@ -183,7 +183,16 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
       storage::PushOptions push;
       push.author = author_of(caller);
       push.message = "created";
-      reg.push(r.name(), state, push);
+      try {
+        reg.push(r.name(), state, push);
+      } catch (const Error&) {
+        // No brain without its first version (a full disk between the two): take it back.
+        try {
+          reg.delete_brain(r.name());
+        } catch (const Error&) {
+        }
+        throw;
+      }
       *response.mutable_brain() = brain_detail(reg, reg.brain(r.name()));
       break;
     }
