@@ -36,6 +36,11 @@ void print_versions(const proto::VersionList& list) {
               rows);
 }
 
+// Where a ref points after a tag, rollback or undo.
+void print_ref(const CliContext& ctx, const proto::RefPosition& ref) {
+  if (!ctx.print_json(ref)) fmt::print("{} -> {}\n", ref.ref(), short_id(ref.version()));
+}
+
 void print_change(const proto::WeightChange& c) {
   fmt::print("  {:<28} {:>7} of {:>7} changed  mean |dw| {:.5f}  max {:.5f}\n", c.name(),
              c.changed(), c.weights(), c.mean_abs_delta(), c.max_abs_delta());
@@ -155,9 +160,7 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
       r.mutable_tag()->set_brain(*name);
       r.mutable_tag()->set_tag(*tag);
       r.mutable_tag()->set_target(*target);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.ref()))
-        fmt::print("{} -> {}\n", reply.ref().ref(), short_id(reply.ref().version()));
+      print_ref(ctx, ctx.call(r).ref());
     });
   }
   {
@@ -177,9 +180,7 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
       m->set_ref(*ref);
       m->set_target(*target);
       m->set_why(*why);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.ref()))
-        fmt::print("{} -> {}\n", reply.ref().ref(), short_id(reply.ref().version()));
+      print_ref(ctx, ctx.call(r).ref());
     });
   }
   {
@@ -192,9 +193,7 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
       proto::Request r;
       r.mutable_undo()->set_brain(*name);
       r.mutable_undo()->set_ref(*ref);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.ref()))
-        fmt::print("{} -> {}\n", reply.ref().ref(), short_id(reply.ref().version()));
+      print_ref(ctx, ctx.call(r).ref());
     });
   }
   {
