@@ -466,6 +466,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     case R::kWatchJob: {
       if (caller.role == Role::kRobot) throw denied(caller, "watch jobs");
       const std::int64_t id = request.watch_job().job_id();
+      reg.jobs().info(id);  // kNotFound before anything is subscribed
       context_.hub.watch_job(id, WatchHub::Watcher{origin.sink, origin.request_id});
       // Read after subscribing, so an end in between is either seen here or published.
       const auto info = reg.jobs().info(id);
