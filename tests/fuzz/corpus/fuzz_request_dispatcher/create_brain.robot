@@ -1,0 +1,2 @@
+R
+rex2freenove *freenove

@@ -1,0 +1,2 @@
+r
+rexheadhead

@@ -1,0 +1,3 @@
+
+P@aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa
+fuzz 0.1.0

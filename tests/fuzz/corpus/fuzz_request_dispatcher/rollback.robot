@@ -1,0 +1,2 @@
+‚
+rexhead"fuzz
