@@ -19,6 +19,7 @@ packages=(
   libtomlplusplus-dev
   libzstd-dev
   libssl-dev
+  openssl  # the command that makes the TLS tests' certificate (tests/server/security_test.cpp)
   libfftw3-dev
   clang libclang-rt-14-dev  # libFuzzer targets (tests/fuzz)
   python3-protobuf          # the wire spoken from Python (tests/proto)
