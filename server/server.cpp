@@ -62,7 +62,8 @@ struct Server::Impl {
   explicit Impl(ServerConfig config)
       : context((prepare_data_dir(config), config), server_store_options()),
         storage_threads(static_cast<std::size_t>(config.storage_threads)),
-        acceptor(io) {}
+        acceptor(io),
+        accept_retry(io) {}
 
   static void prepare_data_dir(const ServerConfig& config) {
     config.validate();
@@ -77,7 +78,17 @@ struct Server::Impl {
   void accept() {
     acceptor.async_accept(
         asio::make_strand(io), [this](boost::system::error_code ec, tcp::socket socket) {
-          if (ec) return;  // closed for shutdown
+          if (ec) {
+            if (ec == asio::error::operation_aborted || stop_requested) return;  // shutdown
+            // Out of descriptors (EMFILE) or another passing error: accepting must go on, or
+            // the port would queue connections nobody ever takes.
+            spdlog::warn("accept failed: {}; trying again in 100 ms", ec.message());
+            accept_retry.expires_after(std::chrono::milliseconds(100));
+            accept_retry.async_wait([this](const boost::system::error_code& e) {
+              if (!e && !stop_requested) accept();
+            });
+            return;
+          }
           boost::system::error_code peer_ec;
           const auto remote = socket.remote_endpoint(peer_ec);
           const std::string peer =
@@ -132,6 +143,7 @@ struct Server::Impl {
     asio::post(io, [this] {
       boost::system::error_code ec;
       acceptor.close(ec);
+      accept_retry.cancel();
       if (http) http->close();
     });
     std::vector<std::shared_ptr<ClientConnection>> open;
@@ -168,6 +180,7 @@ struct Server::Impl {
   ServerContext context;
   asio::thread_pool storage_threads;
   tcp::acceptor acceptor;
+  asio::steady_timer accept_retry;
   std::optional<asio::ssl::context> tls;
   std::unique_ptr<HttpEndpoint> http;
   std::unique_ptr<JobRunner> jobs;

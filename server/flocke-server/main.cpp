@@ -3,6 +3,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <sys/resource.h>
+
 #include <cstdio>
 
 #include "proto/error.h"
@@ -48,6 +50,12 @@ int main(int argc, char** argv) {
 
   try {
     spdlog::set_level(spdlog::level::from_str(log_level));
+    // One descriptor per robot: the soft limit (often 1,024) up to the hard one.
+    if (rlimit files{};
+        ::getrlimit(RLIMIT_NOFILE, &files) == 0 && files.rlim_cur < files.rlim_max) {
+      files.rlim_cur = files.rlim_max;
+      ::setrlimit(RLIMIT_NOFILE, &files);
+    }
     ServerConfig config;
     if (!config_file.empty()) apply_config_file(config_file, config);
     if (!data.empty()) config.data_dir = data;

@@ -222,7 +222,6 @@ struct Run {
   double self_cpu_at_t0 = 0, self_cpu_at_end = 0;
   double machine_at_t0 = 0, machine_at_end = 0;
   std::map<int, double> threads_at_t0, threads_at_end;
-  std::string frame_size_note;
   std::size_t frame_bytes = 0, batch_bytes = 0;
 
   explicit Run(Options o) : options(std::move(o)) {}
@@ -554,7 +553,6 @@ class Robot : public std::enable_shared_from_this<Robot> {
     const Options& o = run_.options;
     const auto total = static_cast<std::uint64_t>(std::llround(o.rate_hz * o.seconds));
     stats_.frames_planned = total;
-    const double batch_period_s = o.batch_frames / o.rate_hz;
     const Clock::time_point give_up = run_.t0 + seconds_d(o.spread_s + o.seconds + o.grace_s);
     proto::Envelope envelope;
     std::uint64_t first = 0;
@@ -599,7 +597,6 @@ class Robot : public std::enable_shared_from_this<Robot> {
       stats_.frames_sent += count;
       ++stats_.batches_sent;
       first += count;
-      (void)batch_period_s;
     }
     stats_.frames_unsent = total - first;
     // Every ack of what was sent, or the timeout.
@@ -1012,9 +1009,11 @@ int main(int argc, char** argv) {
                  latencies.size(), percentile(latencies, 0.5), percentile(latencies, 0.9),
                  percentile(latencies, 0.99), latencies.empty() ? 0.0 : latencies.back());
       fmt::print("rate:     offered {:.0f} frames/s, achieved {:.0f} frames/s acked (over {:.1f} s less the "
-                 "start spread); steady seconds min {} median {} max {}\n",
-                 o.robots * o.rate_hz, achieved, run_s, steady.empty() ? 0 : steady.front(),
-                 steady.empty() ? 0 : steady[steady.size() / 2], steady.empty() ? 0 : steady.back());
+                 "start spread); {}\n",
+                 o.robots * o.rate_hz, achieved, run_s,
+                 steady.empty() ? std::string("too short a run for steady seconds")
+                                : fmt::format("steady seconds min {} median {} max {}", steady.front(),
+                                              steady[steady.size() / 2], steady.back()));
       fmt::print("schedule: {} robots ended more than one batch late; worst lateness at the end "
                  "{:.1f} ms, at any batch {:.1f} ms\n",
                  late_robots, worst_end_late * 1000, worst_late * 1000);
