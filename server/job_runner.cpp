@@ -132,21 +132,19 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
     spec = job_spec_from_json(job.spec_json);
     const BodyDescription description = body_description_by_name(spec.body);
     const SceneKind scene = scene_from_name(spec.scene);
+    // The base version's topology (or the body's own for a fresh brain), the job's arms off.
+    std::optional<proto::BrainState> base;
+    if (!job.base_version.empty()) base = reg->checkout(job.base_version);
+    BrainChoice choice;
+    if (base) choice.preset = base->topology_preset();
+    choice.seed = spec.seed;
+    BrainConfig brain_config = default_brain_config(description, choice);
+    for (const auto& m : spec.without) disable_mechanism(brain_config, m);
     std::optional<Brain> brain;
-    if (job.base_version.empty()) {
-      BrainChoice choice;
-      choice.seed = spec.seed;
-      BrainConfig config = default_brain_config(description, choice);
-      for (const auto& m : spec.without) disable_mechanism(config, m);
-      brain.emplace(config);
+    if (base) {
+      brain.emplace(restore_brain(*base, brain_config));
     } else {
-      const proto::BrainState base = reg->checkout(job.base_version);
-      BrainChoice choice;
-      choice.preset = base.topology_preset();
-      choice.seed = spec.seed;
-      BrainConfig config = default_brain_config(description, choice);
-      for (const auto& m : spec.without) disable_mechanism(config, m);
-      brain.emplace(restore_brain(base, config));
+      brain.emplace(brain_config);
     }
     const auto models = models_directory();
     MujocoBody body(World::load(models / description.file, models / scene_file(scene)),

@@ -103,18 +103,6 @@ proto::BrainState fresh_brain_state(const proto::CreateBrain& request) {
 
 }  // namespace
 
-ServerContext::ServerContext(ServerConfig settings, storage::RegistryOptions store_options)
-    : config(std::move(settings)),
-      store_path(config.data_dir / "registry.db"),
-      pool(store_path, std::move(store_options)),
-      ingest(pool, metrics, hub) {}
-
-storage::RegistryOptions server_store_options() {
-  storage::RegistryOptions options;
-  options.check_state = [](const proto::BrainState& state) { check_brain_state(state); };
-  return options;
-}
-
 Caller RequestDispatcher::authenticate(const proto::Hello& hello) {
   if (hello.protocol_version() != proto::PROTOCOL_VERSION) {
     throw Error(ErrorKind::kProtocol,
@@ -142,29 +130,17 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     case R::kServerStatus: {
       auto* s = response.mutable_server_status();
       s->set_server("flocke-server " FLOCKE_VERSION);
-      s->set_uptime_s(
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - context_.started)
-              .count());
+      s->set_uptime_s(context_.uptime_s());
       s->set_connections(static_cast<std::uint32_t>(context_.metrics.connections.load()));
       storage::SessionFilter live;
       live.live_only = true;
       live.limit = 1'000'000;
       s->set_live_sessions(static_cast<std::uint32_t>(reg.sessions().list(live).size()));
-      std::uint32_t queued = 0, running = 0;
-      for (const auto& j : reg.jobs().list()) {
-        queued += j.status == storage::JobStatus::kQueued;
-        running += j.status == storage::JobStatus::kRunning;
-      }
-      s->set_queued_jobs(queued);
-      s->set_running_jobs(running);
+      const JobCounts jobs = count_jobs(reg);
+      s->set_queued_jobs(jobs.queued);
+      s->set_running_jobs(jobs.running);
       s->set_brains(reg.brains().size());
-      std::error_code ec;
-      std::uint64_t bytes = 0;
-      for (const char* suffix : {"", "-wal"}) {
-        const auto size = std::filesystem::file_size(context_.store_path.string() + suffix, ec);
-        if (!ec) bytes += size;
-      }
-      s->set_store_bytes(bytes);
+      s->set_store_bytes(context_.store_bytes());
       if (caller.role == Role::kAdmin) s->set_data_dir(context_.config.data_dir.string());
       break;
     }
@@ -289,11 +265,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
       push.parent = parent;
       push.author = storage::Author{storage::AuthorKind::kImport, caller.name};
       push.message = r.message().empty() ? "import" : r.message();
-      const auto pushed = reg.push(r.name(), r.state(), push);
-      auto* out = response.mutable_pushed();
-      *out->mutable_version() = to_wire(pushed.version);
-      out->set_ref(pushed.ref);
-      out->set_new_version(pushed.new_version);
+      *response.mutable_pushed() = to_wire(reg.push(r.name(), r.state(), push));
       break;
     }
     case R::kPull: {
@@ -318,11 +290,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
         push.session = r.session_id();
       }
       push.branch_on_conflict = r.branch_on_conflict();
-      const auto pushed = reg.push(r.brain(), r.state(), push);
-      auto* out = response.mutable_pushed();
-      *out->mutable_version() = to_wire(pushed.version);
-      out->set_ref(pushed.ref);
-      out->set_new_version(pushed.new_version);
+      *response.mutable_pushed() = to_wire(reg.push(r.brain(), r.state(), push));
       context_.metrics.pushes.fetch_add(1, std::memory_order_relaxed);
       break;
     }

@@ -119,22 +119,16 @@ struct Server::Impl {
   Metrics::Gauges gauges() {
     Metrics::Gauges g;
     g.live_sessions = static_cast<std::int64_t>(context.hub.attached_robots());
-    g.uptime_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - context.started).count();
+    g.uptime_s = context.uptime_s();
     try {
       auto reg = context.pool.acquire();
-      for (const auto& j : reg->jobs().list()) {
-        g.queued_jobs += j.status == storage::JobStatus::kQueued;
-        g.running_jobs += j.status == storage::JobStatus::kRunning;
-      }
+      const JobCounts jobs = count_jobs(*reg);
+      g.queued_jobs = jobs.queued;
+      g.running_jobs = jobs.running;
     } catch (const std::exception& e) {
       spdlog::warn("metrics: jobs unreadable: {}", e.what());
     }
-    std::error_code ec;
-    for (const char* suffix : {"", "-wal"}) {
-      const auto size = std::filesystem::file_size(context.store_path.string() + suffix, ec);
-      if (!ec) g.store_bytes += static_cast<std::int64_t>(size);
-    }
+    g.store_bytes = static_cast<std::int64_t>(context.store_bytes());
     return g;
   }
 

@@ -32,7 +32,17 @@ struct ServerContext {
   FrameIngest ingest;
   JobControl* jobs = nullptr;  // set once the runner exists
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+
+  double uptime_s() const;
+  // The store file and its WAL, as they stand on disk.
+  std::uint64_t store_bytes() const;
 };
+
+struct JobCounts {
+  std::uint32_t queued = 0;
+  std::uint32_t running = 0;
+};
+JobCounts count_jobs(storage::BrainRegistry& registry);
 
 // The registry options the server opens its store with: core's check_brain_state on
 // every pushed state, so nothing a brain cannot restore is stored.

@@ -39,6 +39,14 @@ proto::Version to_wire(const storage::VersionInfo& v) {
   return out;
 }
 
+proto::Pushed to_wire(const storage::PushResult& p) {
+  proto::Pushed out;
+  *out.mutable_version() = to_wire(p.version);
+  out.set_ref(p.ref);
+  out.set_new_version(p.new_version);
+  return out;
+}
+
 proto::Session to_wire(const storage::SessionInfo& s) {
   proto::Session out;
   out.set_id(s.id);

@@ -8,6 +8,7 @@
 namespace flocke::server {
 
 proto::Version to_wire(const storage::VersionInfo& v);
+proto::Pushed to_wire(const storage::PushResult& p);
 proto::Session to_wire(const storage::SessionInfo& s);
 proto::Job to_wire(const storage::JobInfo& j);
 proto::Principal to_wire(const storage::Principal& p, const std::vector<std::string>& grants);

@@ -270,17 +270,12 @@ namespace {
 
 using Done = std::function<void(const boost::system::error_code&)>;
 
-struct PlainLink : ServerConnection::Link {
-  explicit PlainLink(const ConnectOptions& o) : Link(o), stream(io) {}
-  void async_connect(const tcp::resolver::results_type& endpoints, Done done) override {
-    asio::async_connect(stream, endpoints,
-                        [done](const boost::system::error_code& ec, const tcp::endpoint&) {
-                          if (!ec)
-                            done(ec);
-                          else
-                            done(ec);
-                        });
-  }
+// Whole-buffer reads and writes on any Asio stream, plain or TLS.
+template <class Stream>
+struct StreamLink : ServerConnection::Link {
+  template <class... StreamArgs>
+  explicit StreamLink(const ConnectOptions& o, StreamArgs&&... args)
+      : Link(o), stream(io, std::forward<StreamArgs>(args)...) {}
   void async_read_exact(asio::mutable_buffer buffer, Done done) override {
     asio::async_read(stream, buffer,
                      [done](const boost::system::error_code& ec, std::size_t) { done(ec); });
@@ -289,26 +284,37 @@ struct PlainLink : ServerConnection::Link {
     asio::async_write(stream, buffer,
                       [done](const boost::system::error_code& ec, std::size_t) { done(ec); });
   }
-  tcp::socket& socket() override { return stream; }
-  tcp::socket stream;
+  Stream stream;
 };
 
-struct TlsLink : ServerConnection::Link {
-  explicit TlsLink(const ConnectOptions& o)
-      : Link(o), context(make_context(o)), stream(io, context) {}
-  static asio::ssl::context make_context(const ConnectOptions& o) {
-    asio::ssl::context c(asio::ssl::context::tls_client);
-    if (o.tls_verify) {
-      c.set_verify_mode(asio::ssl::verify_peer);
-      if (o.tls_ca.empty())
-        c.set_default_verify_paths();
-      else
-        c.load_verify_file(o.tls_ca.string());
-    } else {
-      c.set_verify_mode(asio::ssl::verify_none);
-    }
-    return c;
+struct PlainLink : StreamLink<tcp::socket> {
+  explicit PlainLink(const ConnectOptions& o) : StreamLink(o) {}
+  void async_connect(const tcp::resolver::results_type& endpoints, Done done) override {
+    asio::async_connect(
+        stream, endpoints,
+        [done](const boost::system::error_code& ec, const tcp::endpoint&) { done(ec); });
   }
+  tcp::socket& socket() override { return stream; }
+};
+
+// The TLS context must exist before the stream made on it: a base listed first.
+struct TlsContext {
+  explicit TlsContext(const ConnectOptions& o) : context(asio::ssl::context::tls_client) {
+    if (o.tls_verify) {
+      context.set_verify_mode(asio::ssl::verify_peer);
+      if (o.tls_ca.empty())
+        context.set_default_verify_paths();
+      else
+        context.load_verify_file(o.tls_ca.string());
+    } else {
+      context.set_verify_mode(asio::ssl::verify_none);
+    }
+  }
+  asio::ssl::context context;
+};
+
+struct TlsLink : TlsContext, StreamLink<asio::ssl::stream<tcp::socket>> {
+  explicit TlsLink(const ConnectOptions& o) : TlsContext(o), StreamLink(o, context) {}
   void async_connect(const tcp::resolver::results_type& endpoints, Done done) override {
     asio::async_connect(stream.lowest_layer(), endpoints,
                         [this, done](const boost::system::error_code& ec, const tcp::endpoint&) {
@@ -319,17 +325,7 @@ struct TlsLink : ServerConnection::Link {
                           stream.async_handshake(asio::ssl::stream_base::client, done);
                         });
   }
-  void async_read_exact(asio::mutable_buffer buffer, Done done) override {
-    asio::async_read(stream, buffer,
-                     [done](const boost::system::error_code& ec, std::size_t) { done(ec); });
-  }
-  void async_write_all(asio::const_buffer buffer, Done done) override {
-    asio::async_write(stream, buffer,
-                      [done](const boost::system::error_code& ec, std::size_t) { done(ec); });
-  }
   tcp::socket& socket() override { return stream.next_layer(); }
-  asio::ssl::context context;
-  asio::ssl::stream<tcp::socket> stream;
 };
 
 }  // namespace
