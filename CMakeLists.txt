@@ -12,6 +12,9 @@ endif()
 
 option(FLOCKE_NATIVE "Tune for this machine's CPU (-march=native); off for portable builds" OFF)
 option(FLOCKE_BUILD_TESTS "Build the test suites and benchmarks" ON)
+# Off: the robot's build (the Pi): proto, core, the body table and client/ (flocke-robot
+# with its hardware backend, the flocke CLI), without MuJoCo, SQLite, the server or tests.
+option(FLOCKE_WITH_MUJOCO "Build the simulator parts, storage, the server and the tests" ON)
 
 add_compile_options(-Wall -Wextra)
 if(FLOCKE_NATIVE)
@@ -46,10 +49,12 @@ endfunction()
 
 add_subdirectory(proto)
 add_subdirectory(core)
-add_subdirectory(storage)
 add_subdirectory(models)
 add_subdirectory(client)
-add_subdirectory(server)
-if(FLOCKE_BUILD_TESTS)
-  add_subdirectory(tests)
+if(FLOCKE_WITH_MUJOCO)
+  add_subdirectory(storage)
+  add_subdirectory(server)
+  if(FLOCKE_BUILD_TESTS)
+    add_subdirectory(tests)
+  endif()
 endif()

@@ -301,6 +301,13 @@ Brain::MotorOutput Brain::step_motor(const Sensors& s, const BrainstemOutput& br
   MotorOutput out{gate_.cpg_weight(), drive.inhibition};
   blend_motor_command(config_.blend, out.cpg_weight, cpg_output_, actor_, cerebellum_.correction(),
                       reflex_, command);
+  float actor_sum = 0.0f, command_sum = 0.0f;
+  for (int j = 0; j < kMotorCount; ++j) {
+    actor_sum += std::abs((1.0f - out.cpg_weight) * actor_[j]);
+    command_sum += std::abs(command.u[j]);
+  }
+  out.mean_abs_actor_part = actor_sum / kMotorCount;
+  out.mean_abs_command = command_sum / kMotorCount;
   return out;
 }
 
@@ -344,6 +351,8 @@ void Brain::write_report(const BrainstemOutput& brainstem, const MotorOutput& mo
   report_.steer = brainstem.steer;
   report_.avoidance_turn = brainstem.avoidance_turn;
   report_.gait_amplitude = motor.gait_amplitude;
+  report_.mean_abs_actor_part = motor.mean_abs_actor_part;
+  report_.mean_abs_command = motor.mean_abs_command;
   report_.synapses_changed = learning.synapses_changed;
 }
 

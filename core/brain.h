@@ -107,6 +107,10 @@ struct BrainStepReport {
   float steer = 0.0f;
   float avoidance_turn = 0.0f;  // learnt obstacle turn (magnitude), part of steer
   float gait_amplitude = 1.0f;  // obstacle and DCN inhibition of the CPG
+  // The actor's part of the command, mean over the joints of |(1 - w) * actor|, and the
+  // command's size, mean |u|: their ratio is the actor's share of the command.
+  float mean_abs_actor_part = 0.0f;
+  float mean_abs_command = 0.0f;
   int synapses_changed = 0;
 };
 
@@ -189,6 +193,8 @@ class Brain {
   struct MotorOutput {
     float cpg_weight = 0.0f;
     float gait_amplitude = 1.0f;
+    float mean_abs_actor_part = 0.0f;
+    float mean_abs_command = 0.0f;
   };
   struct LearningOutput {
     float reward = 0.0f;

@@ -12,6 +12,7 @@ namespace flocke {
 namespace {
 
 constexpr float kPi = 3.14159265f;
+using Clock = std::chrono::steady_clock;
 constexpr long kHeadingSettleSteps = 2000;  // before this, the light's heading error is not scored
 
 // Heading of a point from the body, (angle - yaw) / pi, > 0 = on the left.
@@ -217,113 +218,128 @@ std::string scene_file(SceneKind scene) {
   return "scenes/" + std::string(scene_name(scene)) + ".xml";
 }
 
-TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfig& config,
-                             const TrainingProgress& progress) {
-  TrainingSummary summary;
-  if (config.drift) body.set_drift(*config.drift, config.seed);
+struct SceneRunner::Tasks {
   std::optional<LightTask> light;
   std::optional<BallTask> ball;
   std::optional<WallTask> wall;
-  if (config.scene == SceneKind::kLight) light.emplace(body, config.light_first_bearing_rad);
-  if (config.scene == SceneKind::kWall) wall.emplace(body);
-  if (config.scene == SceneKind::kBall) ball.emplace(body);
+};
 
+SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
+    : body_(body), config_(config), tasks_(std::make_unique<Tasks>()) {
+  if (config.drift) body.set_drift(*config.drift, config.seed);
+  if (config.scene == SceneKind::kLight) tasks_->light.emplace(body, config.light_first_bearing_rad);
+  if (config.scene == SceneKind::kWall) tasks_->wall.emplace(body);
+  if (config.scene == SceneKind::kBall) tasks_->ball.emplace(body);
+}
+
+SceneRunner::~SceneRunner() = default;
+
+void SceneRunner::sense(long step, Sensors& sensors) {
+  const auto read_start = Clock::now();
+  body_.read(sensors);
+  physics_time_ += Clock::now() - read_start;
+  auto& light = tasks_->light;
+  if (light && light->update(sensors)) ++summary_.targets_reached;
+  if (light && step >= kHeadingSettleSteps) {
+    summary_.max_light_heading_error_deg =
+        std::max(summary_.max_light_heading_error_deg, 180.0 * std::abs(sensors.light_heading));
+  }
+  if (tasks_->ball) tasks_->ball->update(sensors, step, summary_);
+  if (tasks_->wall) tasks_->wall->hold_range(sensors);
+}
+
+void SceneRunner::actuate(const MotorCommand& command) {
+  const auto apply_start = Clock::now();
+  body_.apply(pause_steps_ > 0 ? stand_ : command);
+  body_.step();
+  physics_time_ += Clock::now() - apply_start;
+  if (pause_steps_ > 0) --pause_steps_;
+}
+
+bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepReport& report) {
+  da_sum_ += report.dopamine;
+  correction_sum_ += report.mean_abs_correction;
+  summary_.peak_firing_rate = std::max(summary_.peak_firing_rate, report.firing_fraction);
+  summary_.distance_m += sensors.forward_progress_m;
+
+  const bool fallen = body_.fallen();
+  if (fallen && !was_fallen_) ++summary_.falls;
+  was_fallen_ = fallen;
+  streak_ = fallen ? 0 : streak_ + 1;
+  summary_.upright_streak = std::max(summary_.upright_streak, streak_);
+  fallen_steps_ = fallen ? fallen_steps_ + 1 : 0;
+  const bool slow_and_tilted =
+      std::abs(sensors.forward_progress_m) < 0.005f * sensors.dt_s && sensors.upright < 0.7f;
+  stuck_steps_ = slow_and_tilted ? stuck_steps_ + 1 : 0;
+
+  bool reset =
+      fallen_steps_ >= config_.reset_after_fallen_steps || stuck_steps_ >= config_.stuck_steps;
+  if (auto& wall = tasks_->wall) {
+    const auto outcome = wall->update(sensors, step, config_.wall_grace_steps);
+    if (outcome == WallTrial::Outcome::kHit) {
+      ++summary_.wall_hits[std::min(3L, 4 * step / std::max(1L, config_.steps))];
+      pause_steps_ = config_.wall_pause_steps;
+    }
+    if (outcome == WallTrial::Outcome::kAvoided) ++summary_.wall_avoids;
+    reset = reset || outcome.has_value();
+    if (reset) {
+      body_.reset();  // every trial starts again facing the wall (never against it)
+      summary_.wall_trials.push_back(wall->restart(outcome.value_or(WallTrial::Outcome::kOther)));
+    }
+  } else if (reset) {
+    body_.reset(body_.x(), body_.y(), body_.yaw());
+  }
+  if (reset) {
+    ++summary_.resets;
+    fallen_steps_ = stuck_steps_ = 0;
+    was_fallen_ = false;
+  }
+  summary_.steps = step + 1;
+  return reset;
+}
+
+TrainingSummary SceneRunner::summary() const {
+  TrainingSummary s = summary_;
+  const double steps = static_cast<double>(s.steps);
+  s.mean_da = s.steps > 0 ? da_sum_ / steps : 0.0;
+  s.mean_correction = s.steps > 0 ? correction_sum_ / steps : 0.0;
+  const double physics_s = std::chrono::duration<double>(physics_time_).count();
+  s.physics_steps_per_second = physics_s > 0.0 ? steps / physics_s : 0.0;
+  const auto& wall = tasks_->wall;
+  if (wall && wall->current().steps > 0) s.wall_trials.push_back(wall->current());
+  return s;
+}
+
+TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfig& config,
+                             const TrainingProgress& progress) {
+  SceneRunner scene(body, config);
   Sensors sensors;
-  MotorCommand command, stand;
-  bool was_fallen = false;
-  int fallen_steps = 0, stuck_steps = 0, pause_steps = 0;
-  long streak = 0;
-  double da_sum = 0.0, correction_sum = 0.0;
+  MotorCommand command;
   const int tumbles_before = brain.run_and_tumble().tumble_count();
   const long report_every = std::max(1L, config.steps / 100);
   std::vector<JointArray> gait_trace;
   if (config.analyze_gait)
     gait_trace.reserve(static_cast<std::size_t>(std::min(config.steps, config.gait_window)));
-  using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  Clock::duration physics_time{};  // reading sensors, applying commands and stepping MuJoCo
   for (long step = 0; step < config.steps; ++step) {
-    const auto read_start = Clock::now();
-    body.read(sensors);
-    physics_time += Clock::now() - read_start;
-    if (light && light->update(sensors)) ++summary.targets_reached;
-    if (light && step >= kHeadingSettleSteps) {
-      summary.max_light_heading_error_deg =
-          std::max(summary.max_light_heading_error_deg, 180.0 * std::abs(sensors.light_heading));
-    }
-    if (ball) ball->update(sensors, step, summary);
-    if (wall) wall->hold_range(sensors);
-
+    scene.sense(step, sensors);
     brain.step(sensors, command);
-    const auto apply_start = Clock::now();
-    body.apply(pause_steps > 0 ? stand : command);
-    body.step();
-    physics_time += Clock::now() - apply_start;
-    if (pause_steps > 0) --pause_steps;
-    if (config.observer) config.observer(step, sensors, command, brain, body);
-
-    const auto& report = brain.report();
-    da_sum += report.dopamine;
-    correction_sum += report.mean_abs_correction;
-    summary.peak_firing_rate = std::max(summary.peak_firing_rate, report.firing_fraction);
-    summary.distance_m += sensors.forward_progress_m;
+    scene.actuate(command);
     if (config.analyze_gait && step >= config.steps - config.gait_window)
       gait_trace.push_back(sensors.joint_angle_rad);
-
-    const bool fallen = body.fallen();
-    if (fallen && !was_fallen) ++summary.falls;
-    was_fallen = fallen;
-    streak = fallen ? 0 : streak + 1;
-    summary.upright_streak = std::max(summary.upright_streak, streak);
-    fallen_steps = fallen ? fallen_steps + 1 : 0;
-    const bool slow_and_tilted =
-        std::abs(sensors.forward_progress_m) < 0.005f * sensors.dt_s && sensors.upright < 0.7f;
-    stuck_steps = slow_and_tilted ? stuck_steps + 1 : 0;
-
-    bool reset =
-        fallen_steps >= config.reset_after_fallen_steps || stuck_steps >= config.stuck_steps;
-    if (wall) {
-      const auto outcome = wall->update(sensors, step, config.wall_grace_steps);
-      if (outcome == WallTrial::Outcome::kHit) {
-        ++summary.wall_hits[std::min(3L, 4 * step / std::max(1L, config.steps))];
-        pause_steps = config.wall_pause_steps;
-      }
-      if (outcome == WallTrial::Outcome::kAvoided) ++summary.wall_avoids;
-      reset = reset || outcome.has_value();
-      if (reset) {
-        body.reset();  // every trial starts again facing the wall (never against it)
-        summary.wall_trials.push_back(wall->restart(outcome.value_or(WallTrial::Outcome::kOther)));
-      }
-    } else if (reset) {
-      body.reset(body.x(), body.y(), body.yaw());
-    }
-    if (reset) {
-      brain.reset_episode();
-      ++summary.resets;
-      fallen_steps = stuck_steps = 0;
-      was_fallen = false;
-    }
-    if (progress && (step + 1) % report_every == 0) {
-      summary.steps = step + 1;
-      progress(step + 1, config.steps, summary);
-    }
+    const bool reset = scene.settle(step, sensors, brain.report());
+    if (reset) brain.reset_episode();
+    if (config.observer) config.observer(step, sensors, command, brain, body, reset);
+    if (progress && (step + 1) % report_every == 0) progress(step + 1, config.steps, scene.summary());
   }
 
-  const auto steps_per_second = [&config](Clock::duration time) {
-    const double seconds = std::chrono::duration<double>(time).count();
-    return seconds > 0.0 ? config.steps / seconds : 0.0;
-  };
-  const Clock::duration loop_time = Clock::now() - start;
-  summary.seconds = std::chrono::duration<double>(loop_time).count();
+  TrainingSummary summary = scene.summary();
   summary.steps = config.steps;
-  summary.steps_per_second = steps_per_second(loop_time);
-  summary.physics_steps_per_second = steps_per_second(physics_time);
+  summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  summary.steps_per_second = summary.seconds > 0.0 ? config.steps / summary.seconds : 0.0;
   summary.competence = brain.gate().competence();
   summary.cpg_weight = brain.gate().cpg_weight();
-  summary.mean_da = config.steps > 0 ? da_sum / config.steps : 0.0;
-  summary.mean_correction = config.steps > 0 ? correction_sum / config.steps : 0.0;
   summary.tumble_events = brain.run_and_tumble().tumble_count() - tumbles_before;
-  if (wall && wall->current().steps > 0) summary.wall_trials.push_back(wall->current());
   if (config.analyze_gait) summary.gait = analyze_gait(gait_trace, sensors.dt_s);
   return summary;
 }

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -25,10 +27,12 @@ SceneKind scene_from_name(std::string_view name);
 std::string scene_file(SceneKind scene);
 
 class MujocoBody;
-// Called after every control step with what the brain saw and commanded (telemetry).
+// Called after every control step with what the brain saw and commanded (telemetry), and
+// whether the step ended the episode (the body, and the brain's episode, were reset; the
+// body is then already at its new start).
 using StepObserver =
     std::function<void(long step, const Sensors& sensors, const MotorCommand& command,
-                       const Brain& brain, const MujocoBody& body)>;
+                       const Brain& brain, const MujocoBody& body, bool episode_reset)>;
 
 struct TrainingConfig {
   SceneKind scene = SceneKind::kFlat;
@@ -83,6 +87,44 @@ struct TrainingSummary {
   // flocke-train --bench's physics-only replay, but close to it.
   double physics_steps_per_second = 0.0;
   std::optional<GaitMetrics> gait;
+};
+
+// One control step of a scene as three stages around the brain's step, for loops that own
+// the step themselves (flocke-robot's sim backend); run_training is these stages in a loop.
+// The scene's logic: lamp waypoints, the ball curriculum, wall trials, falls and resets.
+class SceneRunner {
+ public:
+  // `body` (whose world must be the scene's) and `config` must outlive the runner;
+  // config.steps sets the quarters of wall_hits.
+  SceneRunner(MujocoBody& body, const TrainingConfig& config);
+  ~SceneRunner();
+  SceneRunner(const SceneRunner&) = delete;
+  SceneRunner& operator=(const SceneRunner&) = delete;
+
+  // The body's sensors with the scene's part: the lamp, the ball, the held sonar reading.
+  void sense(long step, Sensors& sensors);
+  // The command to the body (the stand pose while paused after a wall hit), one physics step.
+  void actuate(const MotorCommand& command);
+  // What the step led to: metrics, falls, wall trials. True when the body was reset (a
+  // fall, stuck, a wall trial's end): the caller then resets the brain's episode.
+  bool settle(long step, const Sensors& sensors, const BrainStepReport& report);
+  // The summary of the steps settled so far, without what only the brain or the caller's
+  // clock knows (competence, cpg_weight, tumble_events, seconds, steps_per_second, gait).
+  TrainingSummary summary() const;
+
+ private:
+  struct Tasks;
+  using Clock = std::chrono::steady_clock;
+  MujocoBody& body_;
+  const TrainingConfig& config_;
+  std::unique_ptr<Tasks> tasks_;
+  TrainingSummary summary_;
+  MotorCommand stand_{};
+  bool was_fallen_ = false;
+  int fallen_steps_ = 0, stuck_steps_ = 0, pause_steps_ = 0;
+  long streak_ = 0;
+  double da_sum_ = 0.0, correction_sum_ = 0.0;
+  Clock::duration physics_time_{};  // reading sensors, applying commands and stepping MuJoCo
 };
 
 using TrainingProgress = std::function<void(long step, long steps, const TrainingSummary& so_far)>;

@@ -178,12 +178,13 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
           id, progress_event(id, "running", step, spec.steps, &latest, &*brain), false);
     };
     config.observer = [&](long step, const Sensors& s, const MotorCommand& command, const Brain& b,
-                          const MujocoBody& m) {
+                          const MujocoBody& m, bool episode_reset) {
       if (stopping_) throw JobStopped{true};
       if (step % 100 == 0) tick(step);
       if (batch.frames_size() == 0) batch.set_first_sequence(static_cast<std::uint64_t>(step));
       proto::Frame* frame = batch.add_frames();
       fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(), *frame);
+      frame->set_episode_reset(episode_reset);
       frame->set_x_m(m.x());
       frame->set_y_m(m.y());
       if (batch.frames_size() >= context_.config.job_frames_per_batch) flush();

@@ -290,6 +290,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
         push.session = r.session_id();
       }
       push.branch_on_conflict = r.branch_on_conflict();
+      push.branch = r.branch();
       *response.mutable_pushed() = to_wire(reg.push(r.brain(), r.state(), push));
       context_.metrics.pushes.fetch_add(1, std::memory_order_relaxed);
       break;

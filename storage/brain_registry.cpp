@@ -102,6 +102,19 @@ bool is_valid_name(std::string_view name) {
   return true;
 }
 
+bool is_valid_ref_name(std::string_view name) {
+  if (name.empty() || name.size() > kMaxRefLength) return false;
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t slash = name.find('/', begin);
+    const std::string_view part =
+        name.substr(begin, slash == std::string_view::npos ? std::string_view::npos : slash - begin);
+    if (!is_valid_name(part)) return false;
+    if (slash == std::string_view::npos) return true;
+    begin = slash + 1;
+  }
+}
+
 namespace {
 RegistryOptions with_clock(RegistryOptions options) {
   if (!options.clock) options.clock = system_clock_unix_ms;
@@ -200,7 +213,7 @@ void BrainRegistry::Impl::move_ref_locked(std::int64_t brain, std::string_view b
                                           std::string_view ref, std::string_view expected,
                                           std::string_view target, std::string_view who,
                                           std::string_view why) {
-  require_name("ref", ref);
+  require_ref_name("ref", ref);
   require_version_of(db, brain, brain_name, target);
   if (who.size() > options.limits.max_message_bytes ||
       why.size() > options.limits.max_message_bytes) {
@@ -472,7 +485,12 @@ VersionInfo BrainRegistry::commit(std::string_view brain, const proto::BrainStat
 PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& state,
                                const PushOptions& options) {
   const auto use = impl_->db.use();
-  if (!options.branch_on_conflict.empty()) require_name("branch", options.branch_on_conflict);
+  if (!options.branch_on_conflict.empty()) require_ref_name("branch", options.branch_on_conflict);
+  if (!options.branch.empty()) {
+    require_ref_name("branch", options.branch);
+    if (options.branch == "head")
+      throw invalid("push to head by leaving the branch empty, not by naming it");
+  }
   WriteTransaction tx(impl_->db);
   std::vector<std::string> parents;
   if (!options.parent.empty()) parents.push_back(options.parent);
@@ -480,14 +498,25 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
       impl_->commit_locked(brain, state, parents, options.author, options.message, options.session);
   const std::int64_t id = impl_->brain_id(brain);
   PushResult result{info, "head", created};
+  const std::string why =
+      options.message.empty() ? std::string("push") : "push: " + options.message;
+  if (!options.branch.empty()) {
+    // A named branch takes the push as it is; a retry finds it there already.
+    const auto target = impl_->ref_target(id, options.branch);
+    if (target.value_or("") != info.id) {
+      impl_->move_ref_locked(id, brain, options.branch, target.value_or(""), info.id,
+                             options.author.name, why);
+    }
+    result.ref = options.branch;
+    tx.commit();
+    return result;
+  }
   if (!created && info.id == options.parent) {
     result.ref.clear();  // the parent's content again: nothing to store, nothing to move
     tx.commit();
     return result;
   }
   const auto head = impl_->ref_target(id, "head");
-  const std::string why =
-      options.message.empty() ? std::string("push") : "push: " + options.message;
   // A retry of a push that landed (the ref log names its move) is acknowledged again,
   // unless head is back at the parent (a rollback or undo since): then it moves again.
   std::optional<std::string> landed_on;
@@ -566,7 +595,7 @@ std::string BrainRegistry::resolve(std::string_view brain, std::string_view spec
     }
   }
   std::string version;
-  if (const auto r = is_valid_name(base) ? impl_->ref_target(id, base) : std::nullopt) {
+  if (const auto r = is_valid_ref_name(base) ? impl_->ref_target(id, base) : std::nullopt) {
     version = *r;
   } else if (base.size() >= 8 && base.size() <= kVersionIdLength && is_hex(base)) {
     auto q = impl_->db.prepare(
@@ -606,7 +635,7 @@ void BrainRegistry::move_ref(std::string_view brain, std::string_view ref,
 
 std::optional<std::string> BrainRegistry::ref(std::string_view brain, std::string_view ref) {
   const auto use = impl_->db.use();
-  require_name("ref", ref);
+  require_ref_name("ref", ref);
   return impl_->ref_target(impl_->brain_id(brain), ref);
 }
 
@@ -625,7 +654,7 @@ std::string BrainRegistry::rollback(std::string_view brain, std::string_view ref
   const auto use = impl_->db.use();
   WriteTransaction tx(impl_->db);
   const std::int64_t id = impl_->brain_id(brain);
-  require_name("ref", ref);
+  require_ref_name("ref", ref);
   const auto current = impl_->ref_target(id, ref);
   if (!current) {
     throw StorageError(StorageErrorKind::kNotFound,
@@ -644,7 +673,7 @@ std::string BrainRegistry::undo(std::string_view brain, std::string_view ref,
   const auto use = impl_->db.use();
   WriteTransaction tx(impl_->db);
   const std::int64_t id = impl_->brain_id(brain);
-  require_name("ref", ref);
+  require_ref_name("ref", ref);
   auto q = impl_->db.prepare(
       "SELECT old_version, new_version FROM ref_log WHERE brain_id = ? AND ref = ? ORDER BY id "
       "DESC "
@@ -675,7 +704,7 @@ std::string BrainRegistry::undo(std::string_view brain, std::string_view ref,
 
 std::vector<RefMove> BrainRegistry::ref_log(std::string_view brain, std::string_view ref) {
   const auto use = impl_->db.use();
-  require_name("ref", ref);
+  require_ref_name("ref", ref);
   auto q = impl_->db.prepare(
       "SELECT ref, coalesce(old_version, ''), new_version, who, why, at_ms FROM ref_log WHERE "
       "brain_id = ? AND ref = ? ORDER BY id DESC");

@@ -78,6 +78,9 @@ struct PushOptions {
   std::optional<std::int64_t> session;
   // If set, a push that loses the race for head is kept under this ref instead of refused.
   std::string branch_on_conflict;
+  // If set, the push moves this ref (created if new) and never head, whatever head is: a
+  // run that must not replace the brain's head (a fresh arm of an A/B experiment).
+  std::string branch;
 };
 
 struct PushResult {
@@ -129,6 +132,9 @@ struct RetentionReport {
 
 // Names of brains, refs and robots: 1-64 of [a-z0-9._-], starting with a letter or digit.
 bool is_valid_name(std::string_view name);
+// Names of refs: valid names joined by '/' ("rex-01/42"), kMaxRefLength at most.
+inline constexpr std::size_t kMaxRefLength = 128;
+bool is_valid_ref_name(std::string_view name);
 
 class BrainRegistry {
  public:

@@ -221,9 +221,10 @@ int main(int argc, char** argv) {
       telemetry.emplace(telemetry_path);
       config.observer = [&](long step, const flocke::Sensors& s,
                             const flocke::MotorCommand& command, const flocke::Brain& b,
-                            const flocke::MujocoBody& m) {
+                            const flocke::MujocoBody& m, bool episode_reset) {
         flocke::fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(),
                            frame);
+        frame.set_episode_reset(episode_reset);
         frame.set_x_m(m.x());
         frame.set_y_m(m.y());
         telemetry->add(frame);

@@ -1,5 +1,7 @@
 // The session's sender thread and its spool folder:
-//   meta         brain, session id and start version (written once, at the start)
+//   meta         brain, session id, start version, robot and the branch pushes go to
+//                (written once, at the start)
+//   pushed       the last version pushed (an autosave): the parent of the next push
 //   frames.log   every batch, framed as in telemetry files, fsync'd before it is sent
 //   acked        the first sequence not yet acknowledged (a hint: resends are harmless)
 //   end.brain    the learnt brain, and end.meta its summary: written by finish()
@@ -69,6 +71,7 @@ struct SessionStream::Sender {
       : options(o),
         id(session),
         start_version(std::move(start)),
+        parent(start_version),
         folder(std::move(dir)),
         stop_requested(stop) {
     const std::string log_path = (folder / "frames.log").string();
@@ -113,7 +116,7 @@ struct SessionStream::Sender {
         inflight.clear();
         connection.reset();
         set_link(false);
-        if (unacked.empty() && !end_pending()) {
+        if (unacked.empty() && !end_pending() && !autosave_pending()) {
           idle_wait();
           continue;
         }
@@ -167,6 +170,10 @@ struct SessionStream::Sender {
         }
         continue;
       }
+      if (autosave_pending()) {
+        send_autosave();
+        continue;
+      }
       if (end_pending()) {
         send_end();
         continue;
@@ -180,10 +187,64 @@ struct SessionStream::Sender {
     return end.has_value() && !result && unacked.empty() && incoming.empty();
   }
 
+  bool autosave_pending() {
+    std::lock_guard lock(mutex);
+    return autosave.has_value();
+  }
+
   void idle_wait() {
     std::unique_lock lock(mutex);
-    wake.wait_for(lock, std::chrono::milliseconds(50),
-                  [&] { return stopping || !incoming.empty() || (end && !result); });
+    wake.wait_for(lock, std::chrono::milliseconds(50), [&] {
+      return stopping || !incoming.empty() || autosave.has_value() || (end && !result);
+    });
+  }
+
+  // A push of the brain as it stands, on the last version pushed; the session goes on.
+  proto::Pushed push_state(const proto::BrainState& state, const std::string& message) {
+    proto::Request push;
+    auto* p = push.mutable_push();
+    p->set_brain(options.brain);
+    *p->mutable_state() = state;
+    p->set_parent(parent);
+    p->set_message(message);
+    p->set_session_id(id);
+    if (options.push_branch.empty())
+      p->set_branch_on_conflict(conflict_branch());
+    else
+      p->set_branch(options.push_branch);
+    proto::Pushed pushed = connection->call(push).pushed();
+    if (pushed.version().id() != parent) {
+      parent = pushed.version().id();
+      write_small_file(folder / "pushed", parent + "\n");
+    }
+    std::lock_guard lock(mutex);
+    stats.last_push_ref = pushed.ref();
+    return pushed;
+  }
+
+  std::string conflict_branch() const {
+    return (robot.empty() ? std::string("session") : robot) + "/" + std::to_string(id);
+  }
+
+  void send_autosave() {
+    std::optional<std::pair<proto::BrainState, std::string>> save;
+    {
+      std::lock_guard lock(mutex);
+      save.swap(autosave);
+    }
+    try {
+      push_state(save->first, save->second);
+      std::lock_guard lock(mutex);
+      ++stats.autosaves;
+    } catch (const Error& err) {
+      if (err.kind() == ErrorKind::kUnavailable) {
+        std::lock_guard lock(mutex);
+        if (!autosave) autosave = std::move(save);  // again once the link is back
+        connection.reset();
+        return;
+      }
+      record_error(err);  // refused: the end's push still carries everything
+    }
   }
 
   bool reconnect() {
@@ -252,15 +313,7 @@ struct SessionStream::Sender {
       e = *end;
     }
     try {
-      proto::Request push;
-      auto* p = push.mutable_push();
-      p->set_brain(options.brain);
-      *p->mutable_state() = e.state;
-      p->set_parent(start_version);
-      p->set_message("session " + std::to_string(id));
-      p->set_session_id(id);
-      p->set_branch_on_conflict("session-" + std::to_string(id));
-      const proto::Pushed pushed = connection->call(push).pushed();
+      const proto::Pushed pushed = push_state(e.state, "session " + std::to_string(id));
 
       proto::Request finish;
       auto* f = finish.mutable_end_session();
@@ -306,6 +359,8 @@ struct SessionStream::Sender {
   SessionOptions options;
   std::int64_t id;
   std::string start_version;
+  std::string parent;  // the version the next push grows from
+  std::string robot;   // the session's robot: its conflict branch is <robot>/<id>
   std::filesystem::path folder;
   std::atomic<bool>& stop_requested;
   int log_fd = -1;
@@ -316,6 +371,7 @@ struct SessionStream::Sender {
   std::deque<std::shared_ptr<const proto::FrameBatch>> incoming;
   bool stopping = false;
   std::optional<End> end;
+  std::optional<std::pair<proto::BrainState, std::string>> autosave;  // state, message
   std::optional<SessionEnd> result;
   std::optional<Error> end_error;
   std::optional<Error> last_error;
@@ -361,9 +417,12 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   const std::filesystem::path folder = options.spool_dir / ("session-" + std::to_string(id));
   std::filesystem::create_directories(folder);
   write_small_file(folder / "meta", options.brain + "\n" + std::to_string(id) + "\n" +
-                                        started.session().start_version() + "\n");
+                                        started.session().start_version() + "\n" +
+                                        started.session().robot() + "\n" +
+                                        options.push_branch + "\n");
   std::unique_ptr<SessionStream> stream(
       new SessionStream(options, id, started.session().start_version(), folder));
+  stream->sender_->robot = started.session().robot();
   connection->on_stop([s = stream.get()](const proto::Event&) { s->stop_requested_ = true; });
   stream->sender_->connection = std::move(connection);
   stream->sender_->set_link(true);
@@ -386,16 +445,24 @@ std::vector<std::filesystem::path> SessionStream::unfinished(
 std::unique_ptr<SessionStream> SessionStream::recover(const SessionOptions& options,
                                                       const std::filesystem::path& session_dir) {
   std::istringstream meta(read_small_file(session_dir / "meta"));
-  std::string brain, id_text, start_version;
+  std::string brain, id_text, start_version, robot, push_branch;
   std::getline(meta, brain);
   std::getline(meta, id_text);
   std::getline(meta, start_version);
+  std::getline(meta, robot);
+  std::getline(meta, push_branch);
   if (brain.empty() || id_text.empty())
     throw Error(ErrorKind::kCorrupt, session_dir.string() + "/meta is not a session's spool");
   SessionOptions o = options;
   o.brain = brain;
+  o.push_branch = push_branch;
   std::unique_ptr<SessionStream> stream(
       new SessionStream(o, std::stoll(id_text), start_version, session_dir));
+  stream->sender_->robot = robot;
+  if (std::filesystem::exists(session_dir / "pushed")) {
+    std::istringstream pushed(read_small_file(session_dir / "pushed"));
+    std::getline(pushed, stream->sender_->parent);
+  }
 
   std::uint64_t acked = 0;
   std::ifstream(session_dir / "acked") >> acked;
@@ -468,6 +535,12 @@ SessionEnd SessionStream::finish(const proto::BrainState& learned, const std::st
     sender_->wake.notify_all();
   }
   return wait_for_end(deadline);
+}
+
+void SessionStream::autosave(const proto::BrainState& state, const std::string& message) {
+  std::lock_guard lock(sender_->mutex);
+  sender_->autosave.emplace(state, message);  // a newer save replaces one not yet sent
+  sender_->wake.notify_all();
 }
 
 bool SessionStream::has_spooled_end() const {

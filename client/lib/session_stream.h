@@ -33,6 +33,9 @@ struct SessionOptions {
   std::filesystem::path spool_dir;  // required; one folder per session is made inside
   int frames_per_batch = 50;
   int window = 16;  // unacknowledged batches in flight
+  // "": pushes go to head on the start version, or, if head moved on meanwhile, to the
+  // branch <robot>/<session id>. Set: every push moves this branch and never head.
+  std::string push_branch;
 };
 
 struct SessionStats {
@@ -41,13 +44,15 @@ struct SessionStats {
   std::uint64_t batches_acked = 0;
   std::uint64_t batches_resent = 0;  // sent again after a reconnect
   std::uint64_t reconnects = 0;
+  std::uint64_t autosaves = 0;  // autosave pushes that landed
+  std::string last_push_ref;    // where the last push went: "head", a branch, or ""
   bool link_up = false;
   std::string last_error;  // the last refusal or failure, for the robot's log ("" = none)
 };
 
 struct SessionEnd {
   std::string version;  // the version the learnt brain was pushed as
-  std::string ref;      // "head", a branch ("session-<id>") if head moved on, or ""
+  std::string ref;      // "head", a branch (<robot>/<id>) if head moved on, or ""
   std::int64_t frames_stored = 0;
 };
 
@@ -81,6 +86,10 @@ class SessionStream {
   // deadline: the spool keeps everything and recover() finishes it later.
   SessionEnd finish(const proto::BrainState& learned, const std::string& summary_json,
                     std::chrono::milliseconds deadline, bool aborted = false);
+  // Pushes `state` as the brain stands (on the last version pushed), without waiting and
+  // without ending the session: the next push, and the end's, grow from it. A save not
+  // yet sent is replaced by a newer one; one the link loses is sent once it is back.
+  void autosave(const proto::BrainState& state, const std::string& message);
   // For a recovered session whose end was spooled before the restart.
   SessionEnd finish_spooled(std::chrono::milliseconds deadline);
   bool has_spooled_end() const;

@@ -39,6 +39,16 @@ void require_name(std::string_view what, std::string_view name) {
   }
 }
 
+void require_ref_name(std::string_view what, std::string_view name) {
+  if (!is_valid_ref_name(name)) {
+    throw StorageError(StorageErrorKind::kInvalidArgument,
+                       std::string(what) + " name '" + std::string(name.substr(0, 140)) +
+                           (name.size() > 140 ? "...' " : "' ") +
+                           "is not valid: use names of 1-64 of a-z, 0-9, '.', '_', '-' (each "
+                           "starting with a letter or digit), joined by '/', 128 at most");
+  }
+}
+
 void require_json_object(std::string_view what, std::string_view text, std::size_t max_bytes) {
   if (text.size() > max_bytes) {
     throw StorageError(StorageErrorKind::kTooLarge,

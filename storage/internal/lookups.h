@@ -19,6 +19,8 @@ void require_version_of(Database& db, std::int64_t brain_id, std::string_view br
 // StorageError(kInvalidArgument) naming `what` ("brain", "robot", ...) and the rule
 // unless is_valid_name(name).
 void require_name(std::string_view what, std::string_view name);
+// Refs may be paths of names ("rex-01/42"), so a robot\'s branch names its robot.
+void require_ref_name(std::string_view what, std::string_view name);
 // StorageError(kInvalidArgument) naming `what` unless `text` parses as one JSON object;
 // kTooLarge over `max_bytes`.
 void require_json_object(std::string_view what, std::string_view text, std::size_t max_bytes);

@@ -63,7 +63,7 @@ TrainingRun train(const Setup& setup) {
   int same_range_steps = 0;
   training.observer = [&run, &previous_brightness, &previous_range, &same_range_steps](
                           long step, const Sensors& s, const MotorCommand&, const Brain&,
-                          const MujocoBody& b) {
+                          const MujocoBody& b, bool) {
     run.max_abs_yaw_rad = std::max(run.max_abs_yaw_rad, std::abs(b.yaw()));
     if (step == 0) run.first_light_heading = s.light_heading;
     if (step > 0)
