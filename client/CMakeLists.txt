@@ -3,29 +3,52 @@
 # in build/bin/.
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
+find_package(nlohmann_json REQUIRED)
 add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp lib/server_connection.cpp
-  lib/session_stream.cpp)
+  lib/session_stream.cpp lib/session_brain.cpp lib/session_replay.cpp)
 flocke_link_folder(client)
 target_include_directories(flocke_client PUBLIC ${FLOCKE_INCLUDE_DIR})
-target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core
-  PRIVATE Boost::headers OpenSSL::SSL OpenSSL::Crypto)
+target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core flocke_bodies
+  PRIVATE Boost::headers OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json)
+
+# flocke_robot: the robot's session (control loop, backends' interface, online and offline
+# sessions), without MuJoCo; flocke_robot_sim adds the MuJoCo backend where it is built.
+add_library(flocke_robot STATIC robot/control_loop.cpp robot/robot_session.cpp
+  robot/stop_signals.cpp robot/hardware_backend.cpp robot/ab_experiment.cpp)
+target_link_libraries(flocke_robot PUBLIC flocke_client nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt)
+add_executable(flocke-robot flocke-robot/main.cpp)
+target_link_libraries(flocke-robot PRIVATE flocke_robot CLI11::CLI11 fmt::fmt)
+if(FLOCKE_WITH_MUJOCO)
+  add_library(flocke_robot_sim STATIC flocke-robot/sim_backend.cpp)
+  target_link_libraries(flocke_robot_sim PUBLIC flocke_robot flocke_models)
+  target_compile_definitions(flocke_robot_sim PUBLIC FLOCKE_HAVE_MUJOCO)
+  target_link_libraries(flocke-robot PRIVATE flocke_robot_sim)
+endif()
+set_target_properties(flocke-robot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # flocke-demo: a brain on the synthetic body (no simulator).
 add_executable(flocke-demo flocke-demo/flocke_demo.cpp)
 target_link_libraries(flocke-demo PRIVATE flocke_client flocke_core CLI11::CLI11 fmt::fmt)
 
-find_package(nlohmann_json REQUIRED)
 # flocke-train: simulation training (needs MuJoCo, so never part of the Pi build).
+if(FLOCKE_WITH_MUJOCO)
 add_executable(flocke-train flocke-train/flocke_train.cpp)
 target_link_libraries(flocke-train PRIVATE flocke_client flocke_models CLI11::CLI11 fmt::fmt
                                            nlohmann_json::nlohmann_json)
 
-set_target_properties(flocke-demo flocke-train PROPERTIES
-  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set_target_properties(flocke-train PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
+set_target_properties(flocke-demo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # flocke: the command line (CLI11), over libflocke-client.
 add_executable(flocke flocke/main.cpp flocke/cli_context.cpp flocke/brain_commands.cpp
   flocke/session_commands.cpp flocke/job_commands.cpp flocke/account_commands.cpp)
 target_compile_definitions(flocke PRIVATE FLOCKE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(flocke PRIVATE flocke_client CLI11::CLI11 fmt::fmt)
+target_link_libraries(flocke PRIVATE flocke_client CLI11::CLI11 fmt::fmt
+  nlohmann_json::nlohmann_json)
+if(FLOCKE_WITH_MUJOCO)
+  target_sources(flocke PRIVATE flocke/ab_command.cpp)
+  target_link_libraries(flocke PRIVATE flocke_robot_sim)
+endif()
 set_target_properties(flocke PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -167,8 +167,11 @@ class Brain {
   RewardFunction& reward_function() { return reward_; }
   BallTaskError& task_error() { return task_error_; }
   SpinalCpg& spinal_cpg() { return spinal_cpg_; }
+  const SpinalCpg& spinal_cpg() const { return spinal_cpg_; }
   FreenoveCpg& freenove_cpg() { return freenove_cpg_; }
+  const FreenoveCpg& freenove_cpg() const { return freenove_cpg_; }
   MogliCpg& mogli_cpg() { return mogli_cpg_; }
+  const MogliCpg& mogli_cpg() const { return mogli_cpg_; }
   PostureReflexes& posture() { return posture_; }
   AvoidanceMicrozone& avoidance() { return avoidance_; }
   const AvoidanceMicrozone& avoidance() const { return avoidance_; }

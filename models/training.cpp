@@ -227,7 +227,8 @@ struct SceneRunner::Tasks {
 SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
     : body_(body), config_(config), tasks_(std::make_unique<Tasks>()) {
   if (config.drift) body.set_drift(*config.drift, config.seed);
-  if (config.scene == SceneKind::kLight) tasks_->light.emplace(body, config.light_first_bearing_rad);
+  if (config.scene == SceneKind::kLight)
+    tasks_->light.emplace(body, config.light_first_bearing_rad);
   if (config.scene == SceneKind::kWall) tasks_->wall.emplace(body);
   if (config.scene == SceneKind::kBall) tasks_->ball.emplace(body);
 }
@@ -330,7 +331,8 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     const bool reset = scene.settle(step, sensors, brain.report());
     if (reset) brain.reset_episode();
     if (config.observer) config.observer(step, sensors, command, brain, body, reset);
-    if (progress && (step + 1) % report_every == 0) progress(step + 1, config.steps, scene.summary());
+    if (progress && (step + 1) % report_every == 0)
+      progress(step + 1, config.steps, scene.summary());
   }
 
   TrainingSummary summary = scene.summary();

@@ -90,6 +90,52 @@ proto::Job job_detail(storage::BrainRegistry& reg, const storage::JobInfo& info)
   return out;
 }
 
+// ReadFrames' caps: ~350 bytes a frame makes 20000 about 7 MB, far under the default 64 MiB
+// frame; a smaller configured max_frame_bytes is honoured by counting bytes too.
+constexpr std::uint32_t kDefaultReadFrames = 5000;
+constexpr std::uint32_t kMaxReadFrames = 20000;
+// The Envelope, Response and FrameBatch around the frames, generously.
+constexpr std::size_t kReadFramesOverheadBytes = 1024;
+
+// The frames of one ReadFrames answer: those from r.from_sequence() on, at most the limit
+// and what fits in `max_frame_bytes`.
+proto::FrameBatch read_frame_page(storage::BrainRegistry& reg, const proto::ReadFrames& r,
+                                  std::uint32_t max_frame_bytes) {
+  const std::uint64_t limit =
+      r.limit() == 0 ? kDefaultReadFrames : std::min(r.limit(), kMaxReadFrames);
+  const std::uint64_t from = r.from_sequence();
+  const std::uint64_t last_possible = storage::kMaxFrameSequence;
+  std::vector<proto::Frame> frames;
+  // Sequences are dense in a normal session, so [from, from + limit) holds the page; past a
+  // gap the window doubles, so the work grows with the gap, not with the rest of the session.
+  for (std::uint64_t width = limit; from <= last_possible; width *= 2) {
+    storage::FrameRange range;
+    range.first_sequence = from;
+    range.last_sequence = width - 1 >= last_possible - from ? last_possible : from + width - 1;
+    frames = reg.sessions().frames(r.session_id(), range);
+    if (!frames.empty() || range.last_sequence == last_possible) break;
+  }
+  proto::FrameBatch out;
+  if (frames.empty()) {
+    out.set_first_sequence(from);
+    return out;
+  }
+  out.set_first_sequence(frames.front().sequence());
+  const std::size_t budget_bytes = max_frame_bytes - kReadFramesOverheadBytes;
+  std::size_t bytes = 0;
+  for (std::size_t i = 0; i < frames.size() && i < limit; ++i) {
+    bytes += frames[i].ByteSizeLong() + 6;  // its tag and length prefix, at most
+    if (bytes > budget_bytes) break;
+    *out.add_frames() = std::move(frames[i]);
+  }
+  if (out.frames_size() == 0) {
+    throw Error(ErrorKind::kTooLarge, "frame " + std::to_string(frames.front().sequence()) +
+                                          " of session " + std::to_string(r.session_id()) +
+                                          " does not fit in one wire frame of this server");
+  }
+  return out;
+}
+
 // A fresh brain of `body`, saved: what `brain create` stores as the first version.
 proto::BrainState fresh_brain_state(const proto::CreateBrain& request) {
   const BodyDescription body = body_description_by_name(request.body());
@@ -315,7 +361,9 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
       else
         throw invalid("a session is of kind sim or hardware, not '" + r.kind() + "'");
       std::string start;
-      if (!r.spec().empty() || reg.ref(r.brain(), "head"))
+      if (r.fresh() && !r.spec().empty())
+        throw invalid("a fresh session has no start version: give fresh or a spec, not both");
+      if (!r.fresh() && (!r.spec().empty() || reg.ref(r.brain(), "head")))
         start = reg.resolve(r.brain(), or_head(r.spec()));
       const std::int64_t id = reg.sessions().start(r.brain(), caller.name, kind, start);
       auto* out = response.mutable_session_started();
@@ -371,6 +419,12 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
                                               " is too long to export over the wire in one piece");
       }
       response.mutable_csv()->set_csv(csv.str());
+      break;
+    }
+    case R::kReadFrames: {
+      const auto& r = request.read_frames();
+      session_for(reg, caller, r.session_id());
+      *response.mutable_frames() = read_frame_page(reg, r, context_.config.max_frame_bytes);
       break;
     }
     case R::kStopSession: {

@@ -170,7 +170,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     auto ref = std::make_shared<std::string>("head");
     auto why = std::make_shared<std::string>();
     c->add_option("name", *name)->required();
-    c->add_option("version", *target, "where to: id, prefix, ref, head~N")->required();
+    c->add_option("version", *target,
+                  "where to: id, prefix, ref, head~N (default: the ref's parent, REF~1)");
     c->add_option("--ref", *ref)->capture_default_str();
     c->add_option("--why", *why, "recorded in the ref log");
     c->callback([&ctx, name, target, ref, why] {
@@ -178,7 +179,7 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
       auto* m = r.mutable_rollback();
       m->set_brain(*name);
       m->set_ref(*ref);
-      m->set_target(*target);
+      m->set_target(target->empty() ? *ref + "~1" : *target);
       m->set_why(*why);
       print_ref(ctx, ctx.call(r).ref());
     });

@@ -9,22 +9,24 @@
 
 namespace flocke::cli {
 
-client::ServerConnection& CliContext::connect() {
-  if (!connection) {
-    client::ConnectOptions options;
-    options.server = server.empty() ? client::default_server() : server;
-    options.token = token.empty() ? client::default_token(data_dir) : token;
-    if (options.token.empty()) {
-      throw Error(ErrorKind::kUnauthenticated,
-                  "no token: pass --token, set FLOCKE_TOKEN, or run where " + data_dir +
-                      "/admin.token is (the local server's admin)");
-    }
-    options.client_name = "flocke " FLOCKE_VERSION;
-    options.request_timeout = std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
-    options.tls = tls;
-    options.tls_ca = tls_ca;
-    connection = client::ServerConnection::open(options);
+client::ConnectOptions CliContext::connect_options() const {
+  client::ConnectOptions options;
+  options.server = server.empty() ? client::default_server() : server;
+  options.token = token.empty() ? client::default_token(data_dir) : token;
+  if (options.token.empty()) {
+    throw Error(ErrorKind::kUnauthenticated,
+                "no token: pass --token, set FLOCKE_TOKEN, or run where " + data_dir +
+                    "/admin.token is (the local server's admin)");
   }
+  options.client_name = "flocke " FLOCKE_VERSION;
+  options.request_timeout = std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
+  options.tls = tls;
+  options.tls_ca = tls_ca;
+  return options;
+}
+
+client::ServerConnection& CliContext::connect() {
+  if (!connection) connection = client::ServerConnection::open(connect_options());
   return *connection;
 }
 

@@ -24,6 +24,8 @@ struct CliContext {
   std::unique_ptr<client::ServerConnection> connection;
 
   client::ServerConnection& connect();
+  // The server, token and TLS settings every verb uses (Error(kUnauthenticated): no token).
+  client::ConnectOptions connect_options() const;
   // Sends one request and returns its answer (throws the server's error).
   proto::Response call(const proto::Request& request);
   // --json: prints the message as JSON (proto field names, every field); else nothing.
@@ -44,5 +46,6 @@ void add_session_commands(CLI::App& app, CliContext& context);
 void add_job_commands(CLI::App& app, CliContext& context);
 void add_account_commands(CLI::App& app, CliContext& context);  // robot, user
 void add_server_commands(CLI::App& app, CliContext& context);
+void add_ab_command(CLI::App& app, CliContext& context);  // needs the MuJoCo backend
 
 }  // namespace flocke::cli

@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
   add_job_commands(app, ctx);
   add_account_commands(app, ctx);
   add_server_commands(app, ctx);
+#ifdef FLOCKE_HAVE_MUJOCO
+  add_ab_command(app, ctx);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

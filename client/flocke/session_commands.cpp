@@ -1,13 +1,20 @@
-// flocke session ...: list, show, export (CSV), watch a live one, stop one remotely, and
-// upload a telemetry file (flocke-train --telemetry) as a session.
+// flocke session ...: list, show, export (CSV), watch a live one, stop one remotely,
+// upload a telemetry file (flocke-train --telemetry) as a session, and replay one bit for bit.
 #include <fmt/core.h>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <fstream>
+#include <optional>
+#include <string>
 
 #include "client/flocke/cli_context.h"
 #include "client/lib/frame_file.h"
+#include "client/lib/session_brain.h"
+#include "client/lib/session_replay.h"
 
 namespace flocke::cli {
 namespace {
@@ -33,11 +40,103 @@ void print_session(const CliContext& ctx, const proto::Session& s) {
     fmt::print("summary {}\n", s.summary_json());
 }
 
+// ReadFrames pages as large as the server sends, for the fewest round trips.
+constexpr std::uint32_t kReplayPageFrames = 20000;
+// Progress on a terminal only from this many frames: shorter replays take a few seconds.
+constexpr std::int64_t kReplayProgressFrames = 100000;
+
+proto::BrainState pull_state(CliContext& ctx, const std::string& brain,
+                             const std::string& version) {
+  proto::Request r;
+  r.mutable_pull()->set_brain(brain);
+  r.mutable_pull()->set_spec(version);
+  return ctx.call(r).pulled().state();
+}
+
+// Replays session `id` and prints what it found; true when every step and the end match.
+bool replay_session(CliContext& ctx, std::int64_t id) {
+  proto::Request show;
+  show.mutable_show_session()->set_session_id(id);
+  const proto::Session session = ctx.call(show).session();
+  proto::Request show_brain;
+  show_brain.mutable_show_brain()->set_name(session.brain());
+  const client::SessionStart start = client::session_start(session, ctx.call(show_brain).brain());
+
+  std::optional<proto::BrainState> start_state;
+  if (!start.start_version.empty())
+    start_state = pull_state(ctx, session.brain(), start.start_version);
+  Brain brain = client::make_session_brain(start.spec, start_state ? &*start_state : nullptr);
+  start_state.reset();  // the brain holds it now; a large state need not stay twice
+
+  const bool progress = isatty(STDERR_FILENO) && session.frame_count() >= kReplayProgressFrames;
+  client::SessionReplayer replayer(brain);
+  try {
+    proto::Request read;
+    read.mutable_read_frames()->set_session_id(id);
+    read.mutable_read_frames()->set_limit(kReplayPageFrames);
+    for (;;) {
+      const proto::FrameBatch page = ctx.call(read).frames();
+      if (page.frames().empty()) break;
+      for (const proto::Frame& frame : page.frames()) replayer.step(frame);
+      read.mutable_read_frames()->set_from_sequence(page.frames().rbegin()->sequence() + 1);
+      if (progress)
+        fmt::print(stderr, "\rreplayed {} of {} steps", replayer.report().steps,
+                   session.frame_count());
+    }
+  } catch (const Error& e) {
+    if (progress) fmt::print(stderr, "\n");
+    if (e.kind() != ErrorKind::kInvalidArgument) throw;
+    // A frame without the replay fields, or a gap: the session's record, not the request.
+    throw Error(ErrorKind::kInvalidArgument, "session " + std::to_string(id) + ": " + e.what());
+  }
+  if (progress) fmt::print(stderr, "\n");
+
+  std::optional<proto::BrainState> end_state;
+  if (!session.end_version().empty())
+    end_state = pull_state(ctx, session.brain(), session.end_version());
+  const client::ReplayReport report = replayer.finish(end_state ? &*end_state : nullptr);
+  const auto& diff = report.first_difference;
+  const bool matches = !diff && report.end_state_matches.value_or(true);
+
+  if (ctx.json) {
+    nlohmann::ordered_json out;
+    out["session"] = id;
+    out["steps"] = report.steps;
+    out["first_differing_step"] = diff ? nlohmann::json(diff->step) : nlohmann::json();
+    out["joint"] = diff ? nlohmann::json(diff->joint) : nlohmann::json();
+    // As the float's shortest text, not its double's digits; NaN becomes null.
+    const auto number = [](float f) {
+      return nlohmann::json(std::strtod(fmt::format("{}", f).c_str(), nullptr));
+    };
+    out["recorded"] = diff ? number(diff->recorded) : nlohmann::json();
+    out["replayed"] = diff ? number(diff->replayed) : nlohmann::json();
+    out["end_version"] = session.end_version();
+    out["end_state_matches"] =
+        report.end_state_matches ? nlohmann::json(*report.end_state_matches) : nlohmann::json();
+    out["end_state_difference"] = report.end_state_difference;
+    fmt::print("{}\n", out.dump());
+    return matches;
+  }
+  std::string steps = diff ? fmt::format("step {} differs (joint {}: recorded {}, replayed {})",
+                                         diff->step, diff->joint, diff->recorded, diff->replayed)
+                           : fmt::format("all {} steps match", report.steps);
+  std::string end;
+  if (!report.end_state_matches)
+    end = "no end version to compare";
+  else if (*report.end_state_matches)
+    end = "the end state equals version " + short_id(session.end_version());
+  else
+    end = fmt::format("the end state differs from version {}: {} (replayed vs pushed)",
+                      short_id(session.end_version()), report.end_state_difference);
+  fmt::print("session {}: {}; {}\n", id, steps, end);
+  return matches;
+}
+
 }  // namespace
 
 void add_session_commands(CLI::App& app, CliContext& ctx) {
   auto* session =
-      app.add_subcommand("session", "sessions: list, show, export, watch, stop, upload");
+      app.add_subcommand("session", "sessions: list, show, export, watch, stop, upload, replay");
   session->require_subcommand(1);
   {
     auto* c = session->add_subcommand("list", "sessions, newest first");
@@ -190,6 +289,17 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
       proto::Request end;
       end.mutable_end_session()->set_session_id(started.id());
       print_session(ctx, ctx.call(end).session());
+    });
+  }
+  {
+    auto* c = session->add_subcommand(
+        "replay",
+        "re-run a session's brain on its recorded sensors: every command and the end state "
+        "must match bit for bit (exit 1 if not)");
+    auto id = std::make_shared<std::int64_t>(0);
+    c->add_option("id", *id)->required();
+    c->callback([&ctx, id] {
+      if (!replay_session(ctx, *id)) throw CLI::RuntimeError(1);
     });
   }
 }

@@ -19,6 +19,8 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "client/lib/brain_file.h"
 #include "proto/framing.h"
 
@@ -64,6 +66,7 @@ struct SessionStream::Sender {
     proto::BrainState state;
     std::string summary_json;
     bool aborted = false;
+    bool push = true;  // false: abandoned, no brain to push (the robot lost it)
   };
 
   Sender(const SessionOptions& o, std::int64_t session, std::string start,
@@ -313,7 +316,8 @@ struct SessionStream::Sender {
       e = *end;
     }
     try {
-      const proto::Pushed pushed = push_state(e.state, "session " + std::to_string(id));
+      proto::Pushed pushed;
+      if (e.push) pushed = push_state(e.state, "session " + std::to_string(id));
 
       proto::Request finish;
       auto* f = finish.mutable_end_session();
@@ -410,7 +414,8 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   r->set_brain(options.brain);
   r->set_kind(options.kind);
   r->set_spec(start_spec);
-  r->set_with_state(start_state != nullptr);
+  r->set_with_state(start_state != nullptr && !options.fresh);
+  r->set_fresh(options.fresh);
   const proto::SessionStarted started = connection->call(request).session_started();
   if (start_state) *start_state = started.state();
   const std::int64_t id = started.session().id();
@@ -418,8 +423,8 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   std::filesystem::create_directories(folder);
   write_small_file(folder / "meta", options.brain + "\n" + std::to_string(id) + "\n" +
                                         started.session().start_version() + "\n" +
-                                        started.session().robot() + "\n" +
-                                        options.push_branch + "\n");
+                                        started.session().robot() + "\n" + options.push_branch +
+                                        "\n");
   std::unique_ptr<SessionStream> stream(
       new SessionStream(options, id, started.session().start_version(), folder));
   stream->sender_->robot = started.session().robot();
@@ -546,6 +551,26 @@ void SessionStream::autosave(const proto::BrainState& state, const std::string& 
 bool SessionStream::has_spooled_end() const {
   std::lock_guard lock(sender_->mutex);
   return sender_->end.has_value();
+}
+
+SessionEnd SessionStream::abandon(const std::string& reason, std::chrono::milliseconds deadline) {
+  if (has_spooled_end())
+    throw Error(ErrorKind::kInvalidArgument,
+                "session " + std::to_string(id_) + " has a spooled end: finish it instead");
+  {
+    std::lock_guard lock(sender_->mutex);
+    if (pending_.frames_size() > 0) {
+      sender_->incoming.push_back(std::make_shared<proto::FrameBatch>(std::move(pending_)));
+      pending_ = proto::FrameBatch();
+    }
+    Sender::End end;
+    end.summary_json = nlohmann::json({{"reason", reason}}).dump();
+    end.aborted = true;
+    end.push = false;
+    sender_->end = std::move(end);
+    sender_->wake.notify_all();
+  }
+  return wait_for_end(deadline);
 }
 
 SessionEnd SessionStream::finish_spooled(std::chrono::milliseconds deadline) {

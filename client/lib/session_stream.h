@@ -36,6 +36,7 @@ struct SessionOptions {
   // "": pushes go to head on the start version, or, if head moved on meanwhile, to the
   // branch <robot>/<session id>. Set: every push moves this branch and never head.
   std::string push_branch;
+  bool fresh = false;  // the robot runs a fresh brain: no start version, nothing to pull
 };
 
 struct SessionStats {
@@ -90,6 +91,10 @@ class SessionStream {
   // without ending the session: the next push, and the end's, grow from it. A save not
   // yet sent is replaced by a newer one; one the link loses is sent once it is back.
   void autosave(const proto::BrainState& state, const std::string& message);
+  // Ends a recovered session whose robot died before its end was spooled: every frame
+  // of the spool is sent, then the session ends as aborted with `reason` and no push
+  // (its brain was lost with the robot; an autosave, if any, is on the server).
+  SessionEnd abandon(const std::string& reason, std::chrono::milliseconds deadline);
   // For a recovered session whose end was spooled before the restart.
   SessionEnd finish_spooled(std::chrono::milliseconds deadline);
   bool has_spooled_end() const;

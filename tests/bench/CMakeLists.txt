@@ -13,3 +13,6 @@ target_link_libraries(flocke-dedup-bench PRIVATE flocke_storage flocke_core CLI1
 # flocke-wire-bench: pull and push of a brain over loopback against a real server.
 add_executable(flocke-wire-bench wire_bench.cpp)
 target_link_libraries(flocke-wire-bench PRIVATE flocke_server flocke_client CLI11::CLI11 fmt::fmt)
+
+add_executable(flocke-robot-loop-bench robot_loop_bench.cpp)
+target_link_libraries(flocke-robot-loop-bench PRIVATE flocke_robot_sim CLI11::CLI11 fmt::fmt)

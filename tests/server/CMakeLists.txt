@@ -1,9 +1,9 @@
 # Tests of flocke-server (label server), each against a real server process on a free
 # 127.0.0.1 port (server_process.h): hostile input, roles and tokens, TLS, push
-# conflicts, training jobs.
+# conflicts, training jobs, reading a session's frames.
 find_package(nlohmann_json REQUIRED)
 add_executable(flocke-server-tests bad_input_test.cpp conflict_test.cpp job_test.cpp
-  security_test.cpp viewers_test.cpp)
+  read_frames_test.cpp security_test.cpp viewers_test.cpp)
 target_link_libraries(flocke-server-tests PRIVATE flocke_client flocke_core
   nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(flocke-server-tests PRIVATE

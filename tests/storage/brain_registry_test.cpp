@@ -181,6 +181,41 @@ TEST_F(Registry, ALosingPushCanBeKeptAsABranch) {
   EXPECT_EQ(reg().ref("rex", "dog-1-offline"), kept.version.id);
 }
 
+// A push to a named branch moves that branch, never head, whatever head is; a retry finds
+// it there; branch names may be paths of names (a robot's rex-01/42).
+TEST_F(Registry, APushToANamedBranchNeverMovesHead) {
+  const std::string base = push(state_, "");
+  PushOptions options{"", robot(), "fresh arm", {}, {}};
+  options.branch = "ab/1797419139/a1";
+  const PushResult first = reg().push("rex", changed(1), options);
+  EXPECT_EQ(first.ref, "ab/1797419139/a1");
+  EXPECT_EQ(reg().ref("rex", "head"), base);
+  EXPECT_EQ(reg().ref("rex", "ab/1797419139/a1"), first.version.id);
+  const PushResult retry = reg().push("rex", changed(1), options);
+  EXPECT_EQ(retry.version.id, first.version.id);
+  EXPECT_FALSE(retry.new_version);
+  EXPECT_EQ(reg().ref_log("rex", "ab/1797419139/a1").size(), 1u);
+  options.parent = first.version.id;
+  const PushResult next = reg().push("rex", changed(2), options);
+  EXPECT_EQ(reg().ref("rex", "ab/1797419139/a1"), next.version.id);
+  EXPECT_EQ(reg().ref("rex", "head"), base);
+  options.branch = "head";
+  EXPECT_THROW(reg().push("rex", changed(3), options), StorageError);
+}
+
+TEST_F(Registry, RefNamesArePathsOfValidNames) {
+  for (const char* good : {"head", "rex-01/42", "ab/1797419139/c3", "a/b/c/d"})
+    EXPECT_TRUE(is_valid_ref_name(good)) << good;
+  for (const char* bad : {"", "/a", "a/", "a//b", "a/B", "a/.x", "a/-x", "a b/c"})
+    EXPECT_FALSE(is_valid_ref_name(bad)) << bad;
+  EXPECT_FALSE(is_valid_ref_name(std::string(129, 'a')));
+  EXPECT_FALSE(is_valid_name("rex-01/42"));  // brains and robots stay single names
+  const std::string base = push(state_, "");
+  reg().move_ref("rex", "rex-01/42", "", base, "ana", "a robot's branch");
+  EXPECT_EQ(reg().resolve("rex", "rex-01/42"), base);
+  EXPECT_THROW(reg().move_ref("rex", "rex-01//42", "", base, "ana", ""), StorageError);
+}
+
 TEST_F(Registry, RollbackMovesTheRefBackAndUndoRestoresIt) {
   const std::string v1 = push(state_, "");
   const std::string v2 = push(changed(1), v1);

@@ -1,0 +1,152 @@
+// The control loop and its timing.
+#include "client/robot/control_loop.h"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "core/telemetry_frame.h"
+
+namespace flocke::robot {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
+
+TimingFigures timing_of(std::vector<float>& samples) {
+  TimingFigures t;
+  if (samples.empty()) return t;
+  double sum = 0.0;
+  for (float s : samples) sum += s;
+  t.mean_us = sum / static_cast<double>(samples.size());
+  const auto at = [&](double q) {
+    const auto k = static_cast<std::size_t>(q * static_cast<double>(samples.size() - 1));
+    std::nth_element(samples.begin(), samples.begin() + static_cast<std::ptrdiff_t>(k),
+                     samples.end());
+    return static_cast<double>(samples[k]);
+  };
+  t.p50_us = at(0.50);
+  t.p99_us = at(0.99);
+  t.max_us = *std::max_element(samples.begin(), samples.end());
+  return t;
+}
+
+// A late step is logged, the first ones each and then one in a hundred, so a slow machine
+// does not drown its own log.
+void log_late_step(long step, long late_steps, double over_us, double compute_us) {
+  if (late_steps <= 10 || late_steps % 100 == 0) {
+    fmt::print(stderr,
+               "flocke-robot: step {} ended {:.1f} ms after its period ({} late so far; "
+               "compute {:.2f} ms)\n",
+               step, over_us / 1000.0, late_steps, compute_us / 1000.0);
+  }
+}
+
+}  // namespace
+
+SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopOptions& options,
+                                const LoopHooks& hooks, StopFlag& stop) {
+  SessionFigures f;
+  f.initial_competence = brain.gate().competence();
+  f.initial_cpg_weight = brain.gate().cpg_weight();
+  if (f.initial_competence >= 0.99f) f.steps_to_competence = 0;
+  const auto steps = static_cast<std::size_t>(std::max(0L, options.steps));
+  std::vector<float> compute_us, io_us, jitter_us;
+  compute_us.reserve(steps);
+  io_us.reserve(steps);
+  if (options.rate_hz > 0.0) jitter_us.reserve(steps);
+
+  const bool paced = options.rate_hz > 0.0;
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(paced ? 1.0 / options.rate_hz : 0.0));
+  Sensors sensors;
+  MotorCommand command;
+  proto::Frame frame;
+  double da_sum = 0.0, actor_sum = 0.0, command_sum = 0.0;
+  bool was_fallen = false;
+  const auto start = Clock::now();
+  auto scheduled = start;
+  long step = 0;
+  for (; step < options.steps; ++step) {
+    if (stop.load(std::memory_order_relaxed) != 0) break;
+    if (paced) {
+      std::this_thread::sleep_until(scheduled);
+      jitter_us.push_back(static_cast<float>(std::abs(micros(Clock::now() - scheduled))));
+    }
+    const auto t0 = Clock::now();
+    backend.read(step, sensors);
+    const auto t1 = Clock::now();
+    brain.step(sensors, command);
+    const auto t2 = Clock::now();
+    backend.write(command);
+    const BrainStepReport& report = brain.report();
+    const bool reset = backend.settle(step, sensors, report);
+    if (reset) brain.reset_episode();
+    const auto t3 = Clock::now();
+    fill_frame(static_cast<std::uint64_t>(step), micros(t0 - start) / 1e6, sensors, command, report,
+               frame);
+    frame.set_episode_reset(reset);
+    float x = 0.0f, y = 0.0f;
+    if (backend.position(x, y)) {
+      frame.set_x_m(x);
+      frame.set_y_m(y);
+    }
+    const auto t4 = Clock::now();
+    const double compute = micros(t2 - t1) + micros(t4 - t3);
+    frame.set_compute_us(static_cast<float>(compute));
+    if (hooks.on_frame) hooks.on_frame(frame);
+    compute_us.push_back(static_cast<float>(compute));
+    io_us.push_back(static_cast<float>(micros(t1 - t0) + micros(t3 - t2)));
+
+    // The session's figures.
+    if (f.steps_to_competence < 0 && report.competence >= 0.99f) f.steps_to_competence = step + 1;
+    f.peak_firing_rate = std::max(f.peak_firing_rate, report.firing_fraction);
+    da_sum += report.dopamine;
+    actor_sum += report.mean_abs_actor_part;
+    command_sum += report.mean_abs_command;
+    f.missing_readings += report.missing_readings;
+    const bool fallen = sensors.fallen;
+    const bool fell = fallen && !was_fallen;
+    was_fallen = fallen && !reset;
+    const double progress =
+        std::isfinite(sensors.forward_progress_m) ? sensors.forward_progress_m : 0.0;
+    f.distance_m += progress;
+    f.falls += fell ? 1 : 0;
+    if (step < options.first_window_steps) {
+      f.distance_first_window_m += progress;
+      f.falls_first_window += fell ? 1 : 0;
+    }
+    f.episode_resets += reset ? 1 : 0;
+
+    if (paced) {
+      scheduled += period;
+      const auto now = Clock::now();
+      if (now > scheduled) {
+        ++f.late_steps;
+        log_late_step(step, f.late_steps, micros(now - scheduled), compute);
+        // Never a burst to catch up: the next step starts a period from now.
+        if (now - scheduled > period) scheduled = now;
+      }
+    }
+    if (hooks.between_steps) hooks.between_steps(step + 1);
+  }
+  f.steps = step;
+  f.seconds = micros(Clock::now() - start) / 1e6;
+  f.end = step >= options.steps ? LoopEnd::kCompleted
+          : stop.load() >= 2    ? LoopEnd::kStoppedAtOnce
+                                : LoopEnd::kStopped;
+  f.final_competence = brain.gate().competence();
+  f.final_cpg_weight = brain.gate().cpg_weight();
+  f.mean_da = step > 0 ? da_sum / static_cast<double>(step) : 0.0;
+  f.actor_share = command_sum > 0.0 ? actor_sum / command_sum : 0.0;
+  f.compute = timing_of(compute_us);
+  f.io = timing_of(io_us);
+  f.start_jitter = timing_of(jitter_us);
+  return f;
+}
+
+}  // namespace flocke::robot

@@ -1,0 +1,431 @@
+// Robot sessions online and offline, and the upload of offline ones. An offline folder:
+//   brain.pb            the brain as it stands (the last session's end)
+//   origin              "<brain>\n<version>\n": the server version brain.pb was pulled as
+//   sessions/NNNN/      one per offline session, in order:
+//     meta.json         its start: fresh (seed, body, preset) or the brain file
+//     frames.log        every frame (a telemetry file)
+//     end.pb, summary.json   written when it ends
+//     uploading         "<session id>": a sync started it (a torn sync is redone)
+//     synced            "<version>": uploaded, and the version its brain was pushed as
+#include "client/robot/robot_session.h"
+
+#include <fmt/core.h>
+
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include "client/lib/brain_file.h"
+#include "client/lib/frame_file.h"
+#include "client/lib/session_stream.h"
+#include "core/brain_state.h"
+
+namespace flocke::robot {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string_view end_name(LoopEnd end) {
+  switch (end) {
+    case LoopEnd::kCompleted: return "completed";
+    case LoopEnd::kStopped: return "stopped";
+    case LoopEnd::kStoppedAtOnce: return "stopped at once";
+  }
+  return "?";
+}
+
+void say(const std::function<void(const std::string&)>& log, const std::string& line) {
+  if (log) log(line);
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path temp = path.string() + ".tmp";
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) throw Error(ErrorKind::kIo, "cannot write " + temp.string());
+  }
+  std::filesystem::rename(temp, path);
+  sync_folder(path.parent_path());
+}
+
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+// The brain's body on the server, checked against the one asked for.
+std::string brain_body(client::ServerConnection& connection, const std::string& brain,
+                       const std::string& asked) {
+  proto::Request show;
+  show.mutable_show_brain()->set_name(brain);
+  const std::string body = connection.call(show).brain().body();
+  if (!asked.empty() && !body.empty() && asked != body) {
+    throw Error(ErrorKind::kInvalidArgument, "brain '" + brain + "' is a " + body +
+                                                 " brain, not a " + asked +
+                                                 " one: leave --body out or pick another brain");
+  }
+  return body.empty() ? asked : body;
+}
+
+void end_session_aborted(client::ServerConnection& connection, std::int64_t id,
+                         const std::string& reason) {
+  proto::Request end;
+  end.mutable_end_session()->set_session_id(id);
+  end.mutable_end_session()->set_aborted(true);
+  end.mutable_end_session()->set_summary_json(nlohmann::json({{"reason", reason}}).dump());
+  connection.call(end);
+}
+
+// Autosave and the remote stop, between steps.
+struct BetweenSteps {
+  client::SessionStream* stream = nullptr;
+  Brain* brain = nullptr;
+  StopFlag* stop = nullptr;
+  std::chrono::seconds every{0};
+  Clock::time_point last_save = Clock::now();
+  const std::function<void(const std::string&)>* log = nullptr;
+  long progress_every = 1;
+  long steps = 0;
+
+  void operator()(long done) {
+    if (stream && stream->stop_requested() && stop->load() == 0) {
+      stop->store(1);
+      say(*log, "the server asked this session to stop: standing, pushing the brain");
+    }
+    if (stream && every.count() > 0 && Clock::now() - last_save >= every) {
+      last_save = Clock::now();
+      stream->autosave(save_brain_state(*brain), "autosave at step " + std::to_string(done));
+      say(*log, fmt::format("autosave at step {}", done));
+    }
+    if (done % progress_every == 0) {
+      say(*log, fmt::format("step {}/{}: competence {:.3f}, CPG weight {:.3f}", done, steps,
+                            brain->gate().competence(), brain->gate().cpg_weight()));
+    }
+  }
+};
+
+}  // namespace
+
+nlohmann::ordered_json session_summary(const SessionFigures& f, const RobotSessionOptions& o,
+                                       const std::string& start_version, const BrainCounters& prior,
+                                       const BrainCounters& after, const RobotBackend& backend) {
+  nlohmann::ordered_json s;
+  s["start"] = o.fresh ? std::string("fresh") : start_version;
+  if (o.fresh) s["fresh_seed"] = o.brain_spec.fresh_seed;
+  s["body"] = o.brain_spec.body;
+  if (!o.brain_spec.preset.empty()) s["preset"] = o.brain_spec.preset;
+  s["end"] = end_name(f.end);
+  s["steps"] = f.steps;
+  s["seconds"] = f.seconds;
+  s["rate_hz"] = o.loop.rate_hz;
+  s["initial_competence"] = f.initial_competence;
+  s["initial_cpg_weight"] = f.initial_cpg_weight;
+  s["steps_to_competence"] = f.steps_to_competence;
+  s["final_competence"] = f.final_competence;
+  s["final_cpg_weight"] = f.final_cpg_weight;
+  s["peak_firing_rate"] = f.peak_firing_rate;
+  s["mean_da"] = f.mean_da;
+  s["distance_m"] = f.distance_m;
+  s["falls"] = f.falls;
+  s["distance_first_2000_m"] = f.distance_first_window_m;
+  s["falls_first_2000"] = f.falls_first_window;
+  s["actor_share"] = f.actor_share;
+  s["episode_resets"] = f.episode_resets;
+  s["missing_readings"] = f.missing_readings;
+  s["prior_steps"] = prior.total_steps;
+  s["prior_sessions"] = prior.session_count;
+  s["after_steps"] = after.total_steps;
+  s["after_sessions"] = after.session_count;
+  s["compute_p50_us"] = f.compute.p50_us;
+  s["compute_p99_us"] = f.compute.p99_us;
+  s["compute_max_us"] = f.compute.max_us;
+  s["io_p50_us"] = f.io.p50_us;
+  s["io_p99_us"] = f.io.p99_us;
+  s["jitter_p50_us"] = f.start_jitter.p50_us;
+  s["jitter_p99_us"] = f.start_jitter.p99_us;
+  s["late_steps"] = f.late_steps;
+  backend.describe(s);
+  return s;
+}
+
+RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOptions& options,
+                                     StopFlag& stop) {
+  RobotSessionOptions o = options;
+  {
+    auto connection = client::ServerConnection::open(o.connect);
+    o.brain_spec.body = brain_body(*connection, o.brain, o.brain_spec.body);
+  }
+  client::SessionOptions so;
+  so.connect = o.connect;
+  so.brain = o.brain;
+  so.kind = std::string(backend.kind());
+  so.spool_dir = o.spool_dir;
+  so.push_branch = o.push_branch;
+  so.fresh = o.fresh;
+  proto::BrainState start_state;
+  auto stream = client::SessionStream::start(so, &start_state, o.start_spec);
+
+  RobotSessionResult result;
+  result.session_id = stream->id();
+  result.start_version = stream->start_version();
+  if (!o.fresh && result.start_version.empty()) {
+    auto connection = client::ServerConnection::open(o.connect);
+    end_session_aborted(*connection, stream->id(), "the brain has no version to start from");
+    const auto folder = stream->folder();
+    stream.reset();
+    std::filesystem::remove_all(folder);
+    throw Error(ErrorKind::kNotFound, "brain '" + o.brain +
+                                          "' has no version yet: start it with --fresh (its "
+                                          "first push becomes the head)");
+  }
+  Brain brain = client::make_session_brain(o.brain_spec, o.fresh ? nullptr : &start_state);
+  if (o.brain_spec.preset.empty()) o.brain_spec.preset = brain.config().preset;
+  result.prior = brain.counters();
+  say(o.log,
+      fmt::format(
+          "session {} of brain '{}': {} brain, {} steps before, {} sessions", stream->id(), o.brain,
+          o.fresh ? std::string("a fresh") : "version " + result.start_version.substr(0, 12),
+          result.prior.total_steps, result.prior.session_count));
+
+  BetweenSteps between;
+  between.stream = stream.get();
+  between.brain = &brain;
+  between.stop = &stop;
+  between.every = o.autosave_every;
+  between.log = &o.log;
+  between.steps = o.loop.steps;
+  between.progress_every = std::max(1L, o.loop.steps / 10);
+  LoopHooks hooks;
+  hooks.on_frame = [&stream](const proto::Frame& frame) { stream->add(frame); };
+  hooks.between_steps = std::ref(between);
+  brain.begin_session();
+  result.figures = run_control_loop(brain, backend, o.loop, hooks, stop);
+  const bool at_once = result.figures.end == LoopEnd::kStoppedAtOnce;
+  if (!at_once) backend.stand();
+  brain.end_session();
+  result.after = brain.counters();
+  result.summary =
+      session_summary(result.figures, o, result.start_version, result.prior, result.after, backend);
+
+  // The end goes to the spool before anything is sent; at once means at once: a short wait,
+  // then the spool keeps it for the next run.
+  // A second stop while waiting gives up the wait too.
+  const auto slice = std::chrono::milliseconds(200);
+  const auto give_up =
+      Clock::now() + (at_once ? std::chrono::milliseconds(1500) : o.finish_deadline);
+  try {
+    std::optional<client::SessionEnd> waited;
+    try {
+      waited = stream->finish(save_brain_state(brain), result.summary.dump(), slice);
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::kUnavailable) throw;
+      while (!waited) {
+        try {
+          waited = stream->finish_spooled(slice);
+        } catch (const Error& again) {
+          if (again.kind() != ErrorKind::kUnavailable || stop.load() >= 2 ||
+              Clock::now() >= give_up)
+            throw;
+        }
+      }
+    }
+    const client::SessionEnd& end = *waited;
+    result.end_version = end.version;
+    result.ref = end.ref;
+    result.frames_stored = end.frames_stored;
+    result.kept_as_branch = o.push_branch.empty() && !end.ref.empty() && end.ref != "head";
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::kUnavailable) throw;
+    result.spooled = true;
+    say(o.log, e.what());
+  }
+  return result;
+}
+
+int finish_unfinished_sessions(const RobotSessionOptions& options) {
+  int finished = 0;
+  client::SessionOptions so;
+  so.connect = options.connect;
+  for (const auto& folder : client::SessionStream::unfinished(options.spool_dir)) {
+    auto stream = client::SessionStream::recover(so, folder);
+    if (!stream->has_spooled_end()) {
+      const auto end = stream->abandon(
+          "the robot stopped before the session's end (killed or powered off); every frame "
+          "it spooled is kept, its brain after the last autosave was lost",
+          options.finish_deadline);
+      say(options.log, fmt::format("session {} from an earlier run ended as aborted: the robot "
+                                   "stopped in it; {} frames stored, no brain pushed",
+                                   stream->id(), end.frames_stored));
+      ++finished;
+      continue;
+    }
+    const auto end = stream->finish_spooled(options.finish_deadline);
+    say(options.log, fmt::format("session {} from an earlier run finished: pushed as {} ({})",
+                                 stream->id(), end.version.substr(0, 12),
+                                 end.ref.empty() ? std::string("no ref moved") : end.ref));
+    ++finished;
+  }
+  return finished;
+}
+
+// ---- offline ----
+
+OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& options,
+                                  StopFlag& stop) {
+  const auto& dir = options.dir;
+  std::filesystem::create_directories(dir / "sessions");
+  const auto brain_path = dir / "brain.pb";
+  const bool fresh = options.fresh || !std::filesystem::exists(brain_path);
+  std::optional<proto::BrainState> start;
+  if (!fresh) start = read_brain_file(brain_path);
+  Brain brain = client::make_session_brain(options.brain_spec, start ? &*start : nullptr);
+
+  int number = 1;
+  while (std::filesystem::exists(dir / "sessions" / fmt::format("{:04}", number))) ++number;
+  OfflineResult result;
+  result.session_dir = dir / "sessions" / fmt::format("{:04}", number);
+  std::filesystem::create_directories(result.session_dir);
+  nlohmann::ordered_json meta;
+  meta["start"] = fresh ? "fresh" : "file";
+  meta["fresh_seed"] = options.brain_spec.fresh_seed;
+  meta["body"] = options.brain_spec.body;
+  meta["preset"] = brain.config().preset;
+  meta["kind"] = std::string(backend.kind());
+  write_text(result.session_dir / "meta.json", meta.dump(2) + "\n");
+  if (start) write_brain_file(result.session_dir / "start.pb", *start);
+
+  FrameFileWriter frames(result.session_dir / "frames.log");
+  LoopHooks hooks;
+  hooks.on_frame = [&frames](const proto::Frame& frame) { frames.add(frame); };
+  result.prior = brain.counters();
+  brain.begin_session();
+  result.figures = run_control_loop(brain, backend, options.loop, hooks, stop);
+  if (result.figures.end != LoopEnd::kStoppedAtOnce) backend.stand();
+  brain.end_session();
+  result.after = brain.counters();
+  frames.close();
+
+  RobotSessionOptions described;
+  described.fresh = fresh;
+  described.brain_spec = options.brain_spec;
+  described.brain_spec.preset = brain.config().preset;
+  described.loop = options.loop;
+  const auto summary =
+      session_summary(result.figures, described, "file", result.prior, result.after, backend);
+  const proto::BrainState end = save_brain_state(brain);
+  write_brain_file(result.session_dir / "end.pb", end);
+  write_text(result.session_dir / "summary.json", summary.dump() + "\n");
+  write_brain_file(brain_path, end);  // the next offline session starts from here
+  say(options.log,
+      fmt::format("offline session {} ended: {} steps; upload it with "
+                  "flocke-robot sync {}",
+                  result.session_dir.filename().string(), result.figures.steps, dir.string()));
+  return result;
+}
+
+std::string pull_for_offline(const client::ConnectOptions& connect, const std::string& brain,
+                             const std::string& spec, const std::filesystem::path& dir) {
+  auto connection = client::ServerConnection::open(connect);
+  proto::Request pull;
+  pull.mutable_pull()->set_brain(brain);
+  pull.mutable_pull()->set_spec(spec);
+  const proto::Pulled pulled = connection->call(pull).pulled();
+  std::filesystem::create_directories(dir);
+  if (std::filesystem::exists(dir / "sessions") && !std::filesystem::is_empty(dir / "sessions")) {
+    throw Error(ErrorKind::kConflict, dir.string() +
+                                          " holds offline sessions: sync them first (flocke-robot "
+                                          "sync), or pull into another folder");
+  }
+  write_brain_file(dir / "brain.pb", pulled.state());
+  write_text(dir / "origin", brain + "\n" + pulled.version().id() + "\n");
+  return pulled.version().id();
+}
+
+SyncReport sync_offline(const client::ConnectOptions& connect, const std::string& brain,
+                        const std::filesystem::path& dir,
+                        const std::function<void(const std::string&)>& log) {
+  SyncReport report;
+  std::vector<std::filesystem::path> sessions;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "sessions", ec))
+    if (entry.is_directory()) sessions.push_back(entry.path());
+  if (ec) throw Error(ErrorKind::kNotFound, dir.string() + " holds no offline sessions");
+  std::sort(sessions.begin(), sessions.end());
+
+  std::string origin_version;
+  if (std::filesystem::exists(dir / "origin")) {
+    std::istringstream origin(read_text(dir / "origin"));
+    std::string origin_brain;
+    std::getline(origin, origin_brain);
+    std::getline(origin, origin_version);
+    if (origin_brain != brain) {
+      throw Error(ErrorKind::kInvalidArgument, dir.string() + " was pulled from brain '" +
+                                                   origin_brain + "', not '" + brain + "'");
+    }
+  }
+  auto connection = client::ServerConnection::open(connect);
+  std::string previous_end;  // the version the previous session's brain was pushed as
+  for (const auto& folder : sessions) {
+    if (std::filesystem::exists(folder / "synced")) {
+      previous_end = first_line(read_text(folder / "synced"));
+      ++report.already;
+      continue;
+    }
+    if (!std::filesystem::exists(folder / "end.pb")) {
+      say(log, folder.string() + " did not end (the robot stopped in it): left as it is");
+      break;  // the sessions after it started from a brain the server cannot know
+    }
+    const auto meta = nlohmann::json::parse(read_text(folder / "meta.json"));
+    const bool fresh = meta.value("start", "") == "fresh";
+    std::string start = fresh                  ? std::string()
+                        : previous_end.empty() ? origin_version
+                                               : previous_end;
+    if (!fresh && start.empty()) {
+      throw Error(ErrorKind::kInvalidArgument,
+                  folder.string() + " started from a brain file no server version names (" +
+                      dir.string() +
+                      "/origin is missing): pull the brain with flocke-robot pull first");
+    }
+    // A sync killed between starting the session and spooling its end left a partial
+    // session: it ends as aborted and the upload starts again, so it is stored once.
+    if (std::filesystem::exists(folder / "uploading")) {
+      try {
+        end_session_aborted(*connection, std::stoll(first_line(read_text(folder / "uploading"))),
+                            "an interrupted upload, done again");
+      } catch (const Error&) {
+      }
+    }
+    client::SessionOptions so;
+    so.connect = connect;
+    so.brain = brain;
+    so.kind = meta.value("kind", "sim");
+    so.spool_dir = dir / "spool";
+    so.fresh = fresh;
+    auto stream = client::SessionStream::start(so, nullptr, start);
+    write_text(folder / "uploading", std::to_string(stream->id()) + "\n");
+    for (const auto& batch : read_frame_file(folder / "frames.log"))
+      for (const auto& frame : batch.frames()) stream->add(frame);
+    auto summary = nlohmann::ordered_json::parse(read_text(folder / "summary.json"));
+    summary["start"] = fresh ? std::string("fresh") : start;
+    summary["offline"] = folder.filename().string();
+    const auto end =
+        stream->finish(read_brain_file(folder / "end.pb"), summary.dump(), std::chrono::minutes(5));
+    write_text(folder / "synced", end.version + "\n");
+    std::filesystem::remove(folder / "uploading");
+    previous_end = end.version;
+    ++report.uploaded;
+    report.session_ids.push_back(stream->id());
+    report.refs.push_back(end.ref);
+    say(log, fmt::format("{} uploaded as session {} ({} frames), brain pushed as {} ({})",
+                         folder.filename().string(), stream->id(), end.frames_stored,
+                         end.version.substr(0, 12), end.ref.empty() ? "no ref moved" : end.ref));
+  }
+  return report;
+}
+
+}  // namespace flocke::robot
