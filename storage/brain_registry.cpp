@@ -92,29 +92,6 @@ std::string_view author_kind_name(AuthorKind kind) {
   return "?";
 }
 
-bool is_valid_name(std::string_view name) {
-  if (name.empty() || name.size() > kMaxNameLength) return false;
-  for (std::size_t i = 0; i < name.size(); ++i) {
-    const char c = name[i];
-    const bool alnum = (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
-    if (!alnum && (i == 0 || (c != '.' && c != '_' && c != '-'))) return false;
-  }
-  return true;
-}
-
-bool is_valid_ref_name(std::string_view name) {
-  if (name.empty() || name.size() > kMaxRefLength) return false;
-  std::size_t begin = 0;
-  for (;;) {
-    const std::size_t slash = name.find('/', begin);
-    const std::string_view part =
-        name.substr(begin, slash == std::string_view::npos ? std::string_view::npos : slash - begin);
-    if (!is_valid_name(part)) return false;
-    if (slash == std::string_view::npos) return true;
-    begin = slash + 1;
-  }
-}
-
 namespace {
 RegistryOptions with_clock(RegistryOptions options) {
   if (!options.clock) options.clock = system_clock_unix_ms;
@@ -501,9 +478,25 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
   const std::string why =
       options.message.empty() ? std::string("push") : "push: " + options.message;
   if (!options.branch.empty()) {
-    // A named branch takes the push as it is; a retry finds it there already.
+    // A named branch moves like head does: from the push's parent (or from nothing, a new
+    // branch) and never over another writer's push; a retry finds it there already.
     const auto target = impl_->ref_target(id, options.branch);
     if (target.value_or("") != info.id) {
+      if (target && *target != options.parent) {
+        if (options.branch_on_conflict.empty()) {
+          throw StorageError(
+              StorageErrorKind::kConflict,
+              "push to branch " + in_quotes(options.branch) + " of brain " + in_quotes(brain) +
+                  " refused: it is at " + *target + ", the push was based on " +
+                  (options.parent.empty() ? std::string("nothing") : options.parent));
+        }
+        const auto kept = impl_->ref_target(id, options.branch_on_conflict);
+        impl_->move_ref_locked(id, brain, options.branch_on_conflict, kept.value_or(""), info.id,
+                               options.author.name, why);
+        result.ref = options.branch_on_conflict;
+        tx.commit();
+        return result;
+      }
       impl_->move_ref_locked(id, brain, options.branch, target.value_or(""), info.id,
                              options.author.name, why);
     }

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "proto/brain_state.pb.h"
+#include "proto/names.h"
 #include "storage/accounts.h"
 #include "storage/job_queue.h"
 #include "storage/registry_options.h"
@@ -78,8 +79,9 @@ struct PushOptions {
   std::optional<std::int64_t> session;
   // If set, a push that loses the race for head is kept under this ref instead of refused.
   std::string branch_on_conflict;
-  // If set, the push moves this ref (created if new) and never head, whatever head is: a
-  // run that must not replace the brain's head (a fresh arm of an A/B experiment).
+  // If set, the push moves this ref and never head, whatever head is: a run that must not
+  // replace the brain's head (a fresh arm of an A/B experiment). The branch must be new or
+  // at `parent`; else the push goes to branch_on_conflict, or is a conflict.
   std::string branch;
 };
 
@@ -105,7 +107,7 @@ struct StoreSize {
   std::int64_t versions = 0;
 };
 
-inline constexpr std::size_t kMaxNameLength = 64;
+using flocke::kMaxNameLength;
 inline constexpr std::size_t kVersionIdLength = 64;
 
 struct TensorDiff {
@@ -130,11 +132,11 @@ struct RetentionReport {
   std::int64_t bytes_freed = 0;  // compressed chunk bytes
 };
 
-// Names of brains, refs and robots: 1-64 of [a-z0-9._-], starting with a letter or digit.
-bool is_valid_name(std::string_view name);
-// Names of refs: valid names joined by '/' ("rex-01/42"), kMaxRefLength at most.
-inline constexpr std::size_t kMaxRefLength = 128;
-bool is_valid_ref_name(std::string_view name);
+// Names of brains, refs and robots, and refs as paths of names (proto/names.h: robots
+// check theirs before a session, with the same rules).
+using flocke::is_valid_name;
+using flocke::is_valid_ref_name;
+using flocke::kMaxRefLength;
 
 class BrainRegistry {
  public:

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <fstream>
 #include <memory>
 
 #include "client/lib/server_connection.h"
@@ -14,6 +15,7 @@
 #include "client/robot/robot_session.h"
 #include "client/robot/stop_signals.h"
 #include "client/robot/synthetic_backend.h"
+#include "proto/names.h"
 #ifdef FLOCKE_HAVE_MUJOCO
 #include "client/flocke-robot/sim_backend.h"
 #endif
@@ -22,6 +24,8 @@ namespace {
 
 using namespace flocke;
 using namespace flocke::robot;
+
+constexpr long kMaxSteps = 10'000'000'000L;  // 1,600 days at 50 Hz
 
 // "60s", "2m", "1h", "90" (seconds) -> seconds; NaN for anything else.
 double parse_duration_s(const std::string& text) {
@@ -39,6 +43,22 @@ double parse_duration_s(const std::string& text) {
                                                    : 0.0;
   if (scale == 0.0 || !std::isfinite(value) || value <= 0.0) return std::nan("");
   return value * scale;
+}
+
+// The body of an offline folder's brain: the one `flocke-robot pull` recorded in its origin,
+// checked against --body; freenove for a folder that never saw a server.
+std::string offline_body(const std::filesystem::path& dir, const std::string& asked) {
+  std::ifstream origin(dir / "origin");
+  std::string brain, version, body;
+  std::getline(origin, brain);
+  std::getline(origin, version);
+  std::getline(origin, body);
+  if (!body.empty() && !asked.empty() && body != asked) {
+    throw Error(ErrorKind::kInvalidArgument, dir.string() + " holds a " + body + " brain, not a " +
+                                                 asked +
+                                                 " one: leave --body out or use another folder");
+  }
+  return !body.empty() ? body : asked.empty() ? "freenove" : asked;
 }
 
 struct RunArgs {
@@ -112,9 +132,22 @@ int run(const RunArgs& a) {
     if (a.rate_hz <= 0.0)
       throw Error(ErrorKind::kInvalidArgument,
                   "--duration needs a --rate above 0 (with --rate 0 give --steps)");
-    steps = std::lround(seconds * a.rate_hz);
+    const double wanted = seconds * a.rate_hz;
+    if (!(wanted >= 1.0 && wanted <= static_cast<double>(kMaxSteps))) {
+      throw Error(ErrorKind::kInvalidArgument,
+                  fmt::format("--duration {} at --rate {} is {:.3g} steps: a session is 1 to {} "
+                              "steps",
+                              a.duration, a.rate_hz, wanted, kMaxSteps));
+    }
+    steps = std::lround(wanted);
   }
-  StopFlag stop{0};
+  if (!a.branch.empty() && (!is_valid_ref_name(a.branch) || a.branch == "head")) {
+    throw Error(ErrorKind::kInvalidArgument,
+                "--branch '" + a.branch +
+                    "' is not a branch name: names of a-z, 0-9, '.', '_', '-' joined by '/', "
+                    "not head (leave --branch out to push to head)");
+  }
+  static StopFlag stop{0};  // the signal handlers' flag lives as long as the process
   install_stop_signals(stop);
   auto backend = open_backend(a, steps);
   const auto log = [quiet = a.quiet](const std::string& line) {
@@ -123,11 +156,12 @@ int run(const RunArgs& a) {
   LoopOptions loop;
   loop.steps = steps;
   loop.rate_hz = a.rate_hz;
+  loop.log_late_steps = !a.quiet;
 
   if (!a.offline.empty()) {
     OfflineOptions o;
     o.dir = a.offline;
-    o.brain_spec.body = a.body.empty() ? "freenove" : a.body;
+    o.brain_spec.body = offline_body(a.offline, a.body);
     o.brain_spec.fresh_seed = a.seed;
     o.fresh = a.fresh;
     o.loop = loop;
@@ -157,6 +191,10 @@ int run(const RunArgs& a) {
   o.log = log;
   const int recovered = finish_unfinished_sessions(o);
   if (recovered > 0) log(fmt::format("finished {} session(s) an earlier run left", recovered));
+  if (stop.load() != 0) {
+    log("stopped before the session started");
+    return 130;
+  }
   const RobotSessionResult r = run_robot_session(*backend, o, stop);
   if (a.json) {
     nlohmann::ordered_json out;
@@ -207,13 +245,15 @@ int main(int argc, char** argv) {
   app.add_option("--scene", a.scene, "sim scene: flat, wall, light, ball")->capture_default_str();
   app.add_option("--duration", a.duration, "wall-clock length at --rate: 60s, 2m, 1h");
   app.add_option("--steps", a.steps, "control steps (default 3000)")
-      ->check(CLI::Range(1L, 1L << 40));
+      ->check(CLI::Range(1L, kMaxSteps));
   app.add_option("--rate", a.rate_hz, "control steps per second; 0 = as fast as possible")
       ->capture_default_str()
       ->check(CLI::Validator(
           [](std::string& t) -> std::string {
             const double r = std::strtod(t.c_str(), nullptr);
-            return r >= 0.0 && r <= 100000.0 ? "" : "must be 0 to 100000";  // NaN fails both
+            // NaN fails every comparison, so it is refused too.
+            return r == 0.0 || (r >= kMinRateHz && r <= 100000.0) ? ""
+                                                                  : "must be 0 or 0.1 to 100000";
           },
           "HZ"));
   app.add_flag("--fresh", a.fresh,
@@ -223,7 +263,12 @@ int main(int argc, char** argv) {
   app.add_option("--branch", a.branch, "push to this branch, never head");
   app.add_option("--autosave", a.autosave_min, "minutes between autosave pushes; 0 = none")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1440.0));
+      ->check(CLI::Validator(
+          [](std::string& t) -> std::string {
+            const double m = std::strtod(t.c_str(), nullptr);
+            return m == 0.0 || (m >= 0.5 && m <= 1440.0) ? "" : "must be 0 or 0.5 to 1440 minutes";
+          },
+          "MIN"));
   app.add_option("--spool", a.spool, "folder for frames and ends not yet on the server")
       ->capture_default_str();
   app.add_option("--offline", a.offline,

@@ -68,11 +68,14 @@ void add_ab_command(CLI::App& app, CliContext& ctx) {
     const auto result = robot::run_ab_experiment(o, backend, stop);
     if (ctx.json) {
       fmt::print("{}\n", robot::ab_json(result).dump());
-      return;
+    } else {
+      fmt::print("brain '{}', B from version {}; {} steps per arm, {} seed(s); branches ab/{}/\n",
+                 a->brain, result.head_version.substr(0, 12), a->steps, a->seeds, result.run);
+      fmt::print("{}", robot::ab_table(result));
     }
-    fmt::print("brain '{}', B from version {}; {} steps per arm, {} seed(s); branches ab/{}/\n",
-               a->brain, result.head_version.substr(0, 12), a->steps, a->seeds, result.run);
-    fmt::print("{}", robot::ab_table(result));
+    if (!result.error.empty())
+      throw Error(ErrorKind::kUnavailable, "the experiment stopped early: " + result.error);
+    if (stop.load() != 0) throw Error(ErrorKind::kUnavailable, "the experiment was stopped");
   });
 }
 

@@ -144,7 +144,7 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
   }
 
   void arm_heartbeat() {
-    const auto every = std::chrono::seconds(std::max<std::uint32_t>(1, heartbeat_s));
+    const auto every = std::chrono::seconds(std::max<std::uint32_t>(1, heartbeat_s.load()));
     heartbeat.expires_after(every);
     heartbeat.async_wait([self = shared_from_this(), every](const boost::system::error_code& ec) {
       if (ec || !self->open) return;
@@ -262,7 +262,7 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
   bool writing = false;
   std::uint8_t header[framing::kHeaderBytes] = {};
   std::string body;
-  std::uint32_t heartbeat_s = 15;
+  std::atomic<std::uint32_t> heartbeat_s{15};  // set from Hello's answer on the caller's thread
   std::chrono::steady_clock::time_point last_send = std::chrono::steady_clock::now();
 };
 
@@ -359,6 +359,9 @@ std::unique_ptr<ServerConnection> ServerConnection::open(const ConnectOptions& o
       }
       const proto::Response reply = answer.get();  // the server's refusal throws here
       link->heartbeat_s = reply.hello().heartbeat_s();
+      // The timer armed at connect ran on the default; the server's interval from now on
+      // (re-arming cancels the pending wait), so an idle link is pinged before it times out.
+      asio::post(link->io, [link] { link->arm_heartbeat(); });
       return std::unique_ptr<ServerConnection>(new ServerConnection(link, reply.hello()));
     } catch (const Error& e) {
       if (link) link->shutdown();

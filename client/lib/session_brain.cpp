@@ -11,6 +11,7 @@ BrainConfig session_brain_config(const SessionBrainSpec& spec) {
   BrainChoice choice;
   choice.preset = spec.preset;
   choice.seed = spec.fresh_seed;
+  choice.cpg = spec.cpg;
   return default_brain_config(body_description_by_name(spec.body), choice);
 }
 

@@ -18,6 +18,7 @@ struct SessionBrainSpec {
   std::string body = "freenove";  // a known body name (freenove, go2)
   std::string preset;             // "" = the body's own; taken from the state when loaded
   std::uint64_t fresh_seed = 1;   // a fresh brain's seed
+  CpgKind cpg = CpgKind::kSine;   // a fresh brain's CPG; taken from the state when loaded
 };
 
 // The configuration a session's brain gets: the body's defaults and the spec's preset and

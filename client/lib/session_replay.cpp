@@ -110,6 +110,7 @@ SessionStart session_start(const proto::Session& session, const proto::Brain& br
   }
   start.spec.fresh_seed = seed->get<std::uint64_t>();
   start.spec.preset = text("preset", brain.preset());
+  start.spec.cpg = cpg_kind_from_name(text("cpg", "sine"));
   return start;
 }
 

@@ -9,8 +9,10 @@
 #include "client/lib/session_stream.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <condition_variable>
 #include <deque>
 #include <fstream>
@@ -78,9 +80,20 @@ struct SessionStream::Sender {
         folder(std::move(dir)),
         stop_requested(stop) {
     const std::string log_path = (folder / "frames.log").string();
+    // One process per session folder: a second flocke-robot on the same spool (or a
+    // restarted one while the old is still pushing) must not resume or end it.
+    const std::string lock_path = (folder / "lock").string();
+    lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+      if (lock_fd >= 0) ::close(lock_fd);
+      throw Error(ErrorKind::kConflict, "the spool of session " + std::to_string(session) + " in " +
+                                            folder.string() + " is in use by another flocke-robot");
+    }
     log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (log_fd < 0)
+    if (log_fd < 0) {
+      ::close(lock_fd);
       throw io_error("cannot open the spool " + log_path + ": " + std::strerror(errno));
+    }
   }
 
   ~Sender() {
@@ -92,6 +105,7 @@ struct SessionStream::Sender {
     if (thread.joinable()) thread.join();
     if (connection) connection->close();
     if (log_fd >= 0) ::close(log_fd);
+    if (lock_fd >= 0) ::close(lock_fd);  // and with it the lock
   }
 
   void run() {
@@ -114,6 +128,10 @@ struct SessionStream::Sender {
         record_error(e);  // the disk is full or gone: keep streaming what we have
       }
       for (auto& batch : fresh) unacked.push_back(Item{batch, false});
+      if (refused) {
+        idle_wait();  // the server refused this session for good: finish() reports it
+        continue;
+      }
 
       if (!connection || !connection->alive()) {
         inflight.clear();
@@ -218,7 +236,11 @@ struct SessionStream::Sender {
     proto::Pushed pushed = connection->call(push).pushed();
     if (pushed.version().id() != parent) {
       parent = pushed.version().id();
-      write_small_file(folder / "pushed", parent + "\n");
+      try {
+        write_small_file(folder / "pushed", parent + "\n");
+      } catch (const Error& e) {
+        record_error(e);  // only recover() after a restart needs it; the push landed
+      }
     }
     std::lock_guard lock(mutex);
     stats.last_push_ref = pushed.ref();
@@ -236,18 +258,29 @@ struct SessionStream::Sender {
       save.swap(autosave);
     }
     try {
+      settle_in_doubt();
       push_state(save->first, save->second);
       std::lock_guard lock(mutex);
       ++stats.autosaves;
     } catch (const Error& err) {
       if (err.kind() == ErrorKind::kUnavailable) {
-        std::lock_guard lock(mutex);
-        if (!autosave) autosave = std::move(save);  // again once the link is back
+        // It may have landed: pushed again before anything else, so the next push grows
+        // from it instead of losing to it (the same push again is acknowledged again).
+        if (!in_doubt) in_doubt = std::move(save);
         connection.reset();
         return;
       }
       record_error(err);  // refused: the end's push still carries everything
     }
+  }
+
+  // An autosave whose answer the link lost, settled first.
+  void settle_in_doubt() {
+    if (!in_doubt) return;
+    push_state(in_doubt->first, in_doubt->second);
+    in_doubt.reset();
+    std::lock_guard lock(mutex);
+    ++stats.autosaves;
   }
 
   bool reconnect() {
@@ -263,7 +296,18 @@ struct SessionStream::Sender {
       set_link(true);
       return true;
     } catch (const Error& e) {
-      if (e.kind() != ErrorKind::kUnavailable) record_error(e);
+      if (e.kind() == ErrorKind::kUnavailable) return false;
+      record_error(e);
+      // Refused for good (the session ended, its brain deleted, the token revoked):
+      // waiting for the link to come back would never end.
+      if (e.kind() != ErrorKind::kIo) {
+        std::lock_guard lock(mutex);
+        refused = true;
+        end_error =
+            Error(e.kind(), "session " + std::to_string(id) + " cannot be resumed: " + e.what());
+        result = SessionEnd{};
+        wake.notify_all();
+      }
       return false;
     }
   }
@@ -278,12 +322,16 @@ struct SessionStream::Sender {
     framing::append_record(*batch, record);
     const char* p = record.data();
     std::size_t left = record.size();
+    const off_t before = ::lseek(log_fd, 0, SEEK_END);
     while (left > 0) {
       const ssize_t n = ::write(log_fd, p, left);
       if (n < 0) {
         if (errno == EINTR) continue;
+        const int error = errno;
+        // No torn record for recover() to stop at: the log ends at the last whole batch.
+        if (before >= 0) (void)!::ftruncate(log_fd, before);
         throw io_error("cannot write the spool in " + folder.string() + ": " +
-                       std::strerror(errno));
+                       std::strerror(error));
       }
       p += n;
       left -= static_cast<std::size_t>(n);
@@ -316,8 +364,12 @@ struct SessionStream::Sender {
       e = *end;
     }
     try {
-      proto::Pushed pushed;
-      if (e.push) pushed = push_state(e.state, "session " + std::to_string(id));
+      // Pushed once: a lost answer to EndSession must not push again on our own version.
+      if (e.push && !end_pushed) {
+        settle_in_doubt();
+        end_pushed = push_state(e.state, "session " + std::to_string(id));
+      }
+      const proto::Pushed pushed = end_pushed.value_or(proto::Pushed());
 
       proto::Request finish;
       auto* f = finish.mutable_end_session();
@@ -334,7 +386,11 @@ struct SessionStream::Sender {
         proto::Request show;
         show.mutable_show_session()->set_session_id(id);
         session = connection->call(show).session();
-        if (session.status() == "live" || session.status() == "interrupted") throw;
+        // Ended by us, with what we pushed; anything else (aborted by someone else) is
+        // not this robot's end and is said so.
+        if (session.status() != (e.aborted ? "aborted" : "ended") ||
+            session.end_version() != pushed.version().id())
+          throw;
       }
       SessionEnd done{pushed.version().id(), pushed.ref(), session.frame_count()};
       std::error_code ec;
@@ -376,12 +432,16 @@ struct SessionStream::Sender {
   bool stopping = false;
   std::optional<End> end;
   std::optional<std::pair<proto::BrainState, std::string>> autosave;  // state, message
+  bool refused = false;  // the server refused to resume the session: nothing more to send
   std::optional<SessionEnd> result;
   std::optional<Error> end_error;
   std::optional<Error> last_error;
   SessionStats stats;
 
   // Sender thread only.
+  std::optional<std::pair<proto::BrainState, std::string>> in_doubt;  // sent, answer lost
+  std::optional<proto::Pushed> end_pushed;
+  int lock_fd = -1;
   std::deque<Item> unacked;
   std::deque<std::future<proto::Response>> inflight;  // for the first inflight.size() of unacked
   std::thread thread;
@@ -420,11 +480,18 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   if (start_state) *start_state = started.state();
   const std::int64_t id = started.session().id();
   const std::filesystem::path folder = options.spool_dir / ("session-" + std::to_string(id));
+  if (std::filesystem::exists(folder)) {
+    // The same id from another server (a spool carried between servers): kept aside, never
+    // mixed into this session's frames.
+    std::filesystem::rename(
+        folder, folder.string() + ".other-" +
+                    std::to_string(std::chrono::system_clock::now().time_since_epoch().count()));
+  }
   std::filesystem::create_directories(folder);
   write_small_file(folder / "meta", options.brain + "\n" + std::to_string(id) + "\n" +
                                         started.session().start_version() + "\n" +
                                         started.session().robot() + "\n" + options.push_branch +
-                                        "\n");
+                                        "\n" + options.connect.server + "\n");
   std::unique_ptr<SessionStream> stream(
       new SessionStream(options, id, started.session().start_version(), folder));
   stream->sender_->robot = started.session().robot();
@@ -450,19 +517,26 @@ std::vector<std::filesystem::path> SessionStream::unfinished(
 std::unique_ptr<SessionStream> SessionStream::recover(const SessionOptions& options,
                                                       const std::filesystem::path& session_dir) {
   std::istringstream meta(read_small_file(session_dir / "meta"));
-  std::string brain, id_text, start_version, robot, push_branch;
+  std::string brain, id_text, start_version, robot, push_branch, server;
   std::getline(meta, brain);
   std::getline(meta, id_text);
   std::getline(meta, start_version);
   std::getline(meta, robot);
   std::getline(meta, push_branch);
-  if (brain.empty() || id_text.empty())
+  std::getline(meta, server);
+  std::int64_t session_id = 0;
+  const auto parsed = std::from_chars(id_text.data(), id_text.data() + id_text.size(), session_id);
+  if (brain.empty() || parsed.ec != std::errc() || session_id <= 0)
     throw Error(ErrorKind::kCorrupt, session_dir.string() + "/meta is not a session's spool");
+  if (!server.empty() && server != options.connect.server) {
+    throw Error(ErrorKind::kConflict, session_dir.string() + " is a session of the server at " +
+                                          server + ", not " + options.connect.server);
+  }
   SessionOptions o = options;
   o.brain = brain;
   o.push_branch = push_branch;
   std::unique_ptr<SessionStream> stream(
-      new SessionStream(o, std::stoll(id_text), start_version, session_dir));
+      new SessionStream(o, session_id, start_version, session_dir));
   stream->sender_->robot = robot;
   if (std::filesystem::exists(session_dir / "pushed")) {
     std::istringstream pushed(read_small_file(session_dir / "pushed"));
@@ -530,10 +604,18 @@ SessionEnd SessionStream::finish(const proto::BrainState& learned, const std::st
     std::lock_guard lock(sender_->mutex);
     sender_->incoming.push_back(std::move(batch));
   }
-  // The end goes to the spool first, so a restart before the server is back keeps it.
-  write_brain_file(folder_ / "end.brain", learned);
+  // The end goes to the spool first, so a restart before the server is back keeps it; a
+  // spool that cannot take it (a full disk) does not keep the end from the server.
   const std::string summary = summary_json.empty() ? "{}" : summary_json;
-  write_small_file(folder_ / "end.meta", std::string(aborted ? "1" : "0") + "\n" + summary + "\n");
+  try {
+    write_brain_file(folder_ / "end.brain", learned);
+    write_small_file(folder_ / "end.meta",
+                     std::string(aborted ? "1" : "0") + "\n" + summary + "\n");
+  } catch (const Error& e) {
+    std::error_code ec;
+    std::filesystem::remove(folder_ / "end.meta", ec);
+    sender_->record_error(e);
+  }
   {
     std::lock_guard lock(sender_->mutex);
     sender_->end = Sender::End{learned, summary, aborted};

@@ -3,7 +3,9 @@
 
 #include <fmt/core.h>
 
+#include <unistd.h>
 #include <chrono>
+
 #include <cmath>
 
 #include "core/brain_state.h"
@@ -53,7 +55,7 @@ Stat stat_of(const std::vector<nlohmann::ordered_json>& runs, const std::string&
   Stat s;
   std::vector<double> values;
   for (const auto& r : runs)
-    if (r.contains(key) && r[key].is_number()) {
+    if (r.value("end", "") == "completed" && r.contains(key) && r[key].is_number()) {
       const double v = r[key].get<double>();
       if (key == "steps_to_competence" && v < 0) continue;  // never reached: not a count
       values.push_back(v);
@@ -70,22 +72,41 @@ Stat stat_of(const std::vector<nlohmann::ordered_json>& runs, const std::string&
   return s;
 }
 
+std::size_t completed_runs(const AbArm& arm) {
+  std::size_t n = 0;
+  for (const auto& s : arm.summaries) n += s.value("end", "") == "completed";
+  return n;
+}
+
 }  // namespace
 
-void give_gate_and_cpg(const Brain& trained, Brain& fresh) {
+void give_gate_and_cpg_phase(const Brain& trained, Brain& fresh) {
   fresh.gate().mutable_state() = trained.gate().state();
-  fresh.spinal_cpg().mutable_state() = trained.spinal_cpg().state();
-  fresh.freenove_cpg().mutable_state() = trained.freenove_cpg().state();
-  fresh.mogli_cpg().mutable_state() = trained.mogli_cpg().state();
+  // The running CPG's phase only: its maturation and (Mogli) learnt coupling are
+  // experience, which C must not get.
+  switch (trained.config().cpg) {
+    case CpgKind::kSine:
+      fresh.spinal_cpg().mutable_state().phase_rad = trained.spinal_cpg().state().phase_rad;
+      break;
+    case CpgKind::kFreenove:
+      fresh.freenove_cpg().mutable_state().phase_rad = trained.freenove_cpg().state().phase_rad;
+      break;
+    case CpgKind::kMogli:
+      fresh.mogli_cpg().mutable_state().phase_rad = trained.mogli_cpg().state().phase_rad;
+      break;
+  }
 }
 
 AbResult run_ab_experiment(const AbOptions& o, const BackendFactory& backend, StopFlag& stop) {
   if (o.seeds < 1 || o.seeds > 100)
     throw Error(ErrorKind::kInvalidArgument, "--seeds must be 1-100");
   AbResult result;
-  result.run = std::to_string(std::chrono::duration_cast<std::chrono::seconds>(
-                                  std::chrono::system_clock::now().time_since_epoch())
-                                  .count());
+  // Unique per run (two runs in one second, or on two machines, never share branches).
+  result.run = fmt::format("{}-{}",
+                           std::chrono::duration_cast<std::chrono::milliseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count(),
+                           ::getpid());
   auto connection = client::ServerConnection::open(o.connect);
   const std::string body = ensure_brain(*connection, o);
 
@@ -108,6 +129,9 @@ AbResult run_ab_experiment(const AbOptions& o, const BackendFactory& backend, St
   result.head_version = head.version().id();
   RobotSessionOptions base = session_options(o, body);
   const Brain trained = client::make_session_brain(base.brain_spec, &head.state());
+  // A and C are fresh brains of B's kind: its topology and its CPG.
+  base.brain_spec.preset = trained.config().preset;
+  base.brain_spec.cpg = trained.config().cpg;
   if (trained.counters().total_steps == 0) {
     say(o, fmt::format("brain '{}' has no training yet: B is a fresh brain too (run with "
                        "--prepare to train it first)",
@@ -127,18 +151,25 @@ AbResult run_ab_experiment(const AbOptions& o, const BackendFactory& backend, St
         client::SessionBrainSpec spec = base.brain_spec;
         spec.fresh_seed = seed;
         Brain start = client::make_session_brain(spec, nullptr);
-        give_gate_and_cpg(trained, start);
+        give_gate_and_cpg_phase(trained, start);
         proto::Request push;
         auto* p = push.mutable_push();
         p->set_brain(o.brain);
         *p->mutable_state() = save_brain_state(start);
         p->set_branch(s.push_branch);
-        p->set_message(fmt::format("fresh brain (seed {}) with the gate and CPG state of {}", seed,
+        p->set_message(fmt::format("fresh brain (seed {}) with the gate and CPG phase of {}", seed,
                                    result.head_version.substr(0, 12)));
         s.start_spec = call(*connection, push).pushed().version().id();
       }
       auto b = backend(body, s.loop.steps, seed);
-      const auto r = run_robot_session(*b, s, stop);
+      RobotSessionResult r;
+      try {
+        r = run_robot_session(*b, s, stop);
+      } catch (const Error& e) {
+        // The runs so far stand; the table shows them and says why it stopped.
+        result.error = fmt::format("seed {}, arm {}: {}", seed, arm, e.what());
+        return result;
+      }
       auto& out = result.arms[arm];
       out.summaries.push_back(r.summary);
       out.sessions.push_back(r.session_id);
@@ -184,6 +215,8 @@ nlohmann::ordered_json ab_json(const AbResult& result) {
     }
     a["sd"] = sd;
     a["runs"] = runs.summaries.size();
+    a["completed_runs"] = completed_runs(runs);
+    a["reached_competence"] = stat_of(runs.summaries, "steps_to_competence").count;
     a["sessions"] = runs.sessions;
     a["versions"] = runs.versions;
     out[std::string(1, arm)] = a;
@@ -207,16 +240,25 @@ std::string ab_table(const AbResult& result) {
       const Stat s = stat_of(it->second.summaries, key);
       const bool integral = key == "steps" || key.find("prior") == 0 || key.find("after") == 0 ||
                             key.find("falls") == 0 || key == "steps_to_competence";
+      const std::size_t completed = completed_runs(it->second);
       if (s.count == 0) {
-        out += fmt::format("{:>22}", "never");
+        out += fmt::format("{:>22}", completed == 0 ? "-" : "never");
         continue;
       }
       std::string cell = integral ? fmt::format("{:.0f}", s.mean) : fmt::format("{:.3f}", s.mean);
-      if (it->second.summaries.size() > 1)
+      if (s.count > 1)
         cell += integral ? fmt::format(" ± {:.0f}", s.sd) : fmt::format(" ± {:.3f}", s.sd);
+      if (s.count < completed) cell += fmt::format(" ({}/{})", s.count, completed);
       out += fmt::format("{:>22}", cell);
     }
     out += "\n";
+  }
+  for (const auto& [arm, runs] : result.arms) {
+    const std::size_t completed = completed_runs(runs);
+    if (completed < runs.summaries.size()) {
+      out += fmt::format("arm {}: {} of {} runs completed; the others (stopped) are not averaged\n",
+                         arm, completed, runs.summaries.size());
+    }
   }
   return out;
 }

@@ -9,13 +9,37 @@
 #include <thread>
 
 #include "core/telemetry_frame.h"
+#include "proto/error.h"
 
 namespace flocke::robot {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr auto kStopCheck = std::chrono::milliseconds(50);
 
 double micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
+
+// Per-step samples in bounded memory: every step until the buffer is full, then every
+// second one kept and every second one taken from then on (and so on), so a day-long
+// session's percentiles come from an even thinning of all its steps.
+class SampleBuffer {
+ public:
+  explicit SampleBuffer(std::size_t capacity) { samples_.reserve(capacity); }
+  void add(float value) {
+    if (++seen_ % stride_ != 0) return;
+    if (samples_.size() == samples_.capacity()) {
+      for (std::size_t i = 0; i < samples_.size() / 2; ++i) samples_[i] = samples_[2 * i + 1];
+      samples_.resize(samples_.size() / 2);
+      stride_ *= 2;
+    }
+    samples_.push_back(value);
+  }
+  std::vector<float>& samples() { return samples_; }
+
+ private:
+  std::vector<float> samples_;
+  std::uint64_t seen_ = 0, stride_ = 1;
+};
 
 TimingFigures timing_of(std::vector<float>& samples) {
   TimingFigures t;
@@ -54,12 +78,15 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
   f.initial_competence = brain.gate().competence();
   f.initial_cpg_weight = brain.gate().cpg_weight();
   if (f.initial_competence >= 0.99f) f.steps_to_competence = 0;
-  const auto steps = static_cast<std::size_t>(std::max(0L, options.steps));
-  std::vector<float> compute_us, io_us, jitter_us;
-  compute_us.reserve(steps);
-  io_us.reserve(steps);
-  if (options.rate_hz > 0.0) jitter_us.reserve(steps);
+  constexpr long kMaxSamples = 1 << 20;  // 4 MB a figure, however long the session
+  const auto capacity = static_cast<std::size_t>(std::clamp(options.steps, 2L, kMaxSamples));
+  SampleBuffer compute_us(capacity), io_us(capacity),
+      jitter_us(options.rate_hz > 0.0 ? capacity : 2);
 
+  if (!(options.rate_hz == 0.0 || (options.rate_hz >= kMinRateHz && options.rate_hz <= 1e6))) {
+    throw Error(ErrorKind::kInvalidArgument,
+                "a loop runs at 0 (as fast as possible) or 0.1 to 1,000,000 steps per second");
+  }
   const bool paced = options.rate_hz > 0.0;
   const auto period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(paced ? 1.0 / options.rate_hz : 0.0));
@@ -74,8 +101,11 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
   for (; step < options.steps; ++step) {
     if (stop.load(std::memory_order_relaxed) != 0) break;
     if (paced) {
-      std::this_thread::sleep_until(scheduled);
-      jitter_us.push_back(static_cast<float>(std::abs(micros(Clock::now() - scheduled))));
+      // In slices, so a stop is seen within 50 ms however slow the rate.
+      while (Clock::now() < scheduled && stop.load(std::memory_order_relaxed) == 0)
+        std::this_thread::sleep_until(std::min(scheduled, Clock::now() + kStopCheck));
+      if (stop.load(std::memory_order_relaxed) != 0) break;
+      jitter_us.add(static_cast<float>(std::abs(micros(Clock::now() - scheduled))));
     }
     const auto t0 = Clock::now();
     backend.read(step, sensors);
@@ -99,8 +129,8 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
     const double compute = micros(t2 - t1) + micros(t4 - t3);
     frame.set_compute_us(static_cast<float>(compute));
     if (hooks.on_frame) hooks.on_frame(frame);
-    compute_us.push_back(static_cast<float>(compute));
-    io_us.push_back(static_cast<float>(micros(t1 - t0) + micros(t3 - t2)));
+    compute_us.add(static_cast<float>(compute));
+    io_us.add(static_cast<float>(micros(t1 - t0) + micros(t3 - t2)));
 
     // The session's figures.
     if (f.steps_to_competence < 0 && report.competence >= 0.99f) f.steps_to_competence = step + 1;
@@ -127,7 +157,8 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
       const auto now = Clock::now();
       if (now > scheduled) {
         ++f.late_steps;
-        log_late_step(step, f.late_steps, micros(now - scheduled), compute);
+        if (options.log_late_steps)
+          log_late_step(step, f.late_steps, micros(now - scheduled), compute);
         // Never a burst to catch up: the next step starts a period from now.
         if (now - scheduled > period) scheduled = now;
       }
@@ -143,9 +174,9 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
   f.final_cpg_weight = brain.gate().cpg_weight();
   f.mean_da = step > 0 ? da_sum / static_cast<double>(step) : 0.0;
   f.actor_share = command_sum > 0.0 ? actor_sum / command_sum : 0.0;
-  f.compute = timing_of(compute_us);
-  f.io = timing_of(io_us);
-  f.start_jitter = timing_of(jitter_us);
+  f.compute = timing_of(compute_us.samples());
+  f.io = timing_of(io_us.samples());
+  f.start_jitter = timing_of(jitter_us.samples());
   return f;
 }
 

@@ -23,10 +23,13 @@ enum class LoopEnd { kCompleted, kStopped, kStoppedAtOnce };
 // stop set it; the loop reads it every step.
 using StopFlag = std::atomic<int>;
 
+inline constexpr double kMinRateHz = 0.1;
+
 struct LoopOptions {
   long steps = 3000;
   double rate_hz = 50.0;           // control steps per wall-clock second; 0 = as fast as possible
   long first_window_steps = 2000;  // the "first 2,000 steps" rows of the A/B table
+  bool log_late_steps = true;      // on standard error (counted either way)
 };
 
 struct LoopHooks {
@@ -68,7 +71,8 @@ struct SessionFigures {
 };
 
 // Runs `brain` on `backend`. The brain's session bookkeeping (begin/end_session) is the
-// caller's. Allocates its timing buffers once, before the first step.
+// caller's. Allocates its timing buffers once, before the first step (bounded: a long
+// session's timing figures come from an even thinning of its steps).
 SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopOptions& options,
                                 const LoopHooks& hooks, StopFlag& stop);
 

@@ -9,7 +9,15 @@
 //     synced            "<version>": uploaded, and the version its brain was pushed as
 #include "client/robot/robot_session.h"
 
+#include <fcntl.h>
 #include <fmt/core.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstring>
 
 #include <fstream>
 #include <optional>
@@ -38,6 +46,17 @@ void say(const std::function<void(const std::string&)>& log, const std::string& 
   if (log) log(line);
 }
 
+// fsync of a file written and closed elsewhere (a telemetry file, a small text file).
+void sync_file(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    const int error = errno;
+    if (fd >= 0) ::close(fd);
+    throw Error(ErrorKind::kIo, "cannot sync " + path.string() + ": " + std::strerror(error));
+  }
+  ::close(fd);
+}
+
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream text;
@@ -52,6 +71,7 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
     out << text;
     if (!out.flush()) throw Error(ErrorKind::kIo, "cannot write " + temp.string());
   }
+  sync_file(temp);  // the bytes before the name: never an empty file after a power cut
   std::filesystem::rename(temp, path);
   sync_folder(path.parent_path());
 }
@@ -119,6 +139,7 @@ nlohmann::ordered_json session_summary(const SessionFigures& f, const RobotSessi
   if (o.fresh) s["fresh_seed"] = o.brain_spec.fresh_seed;
   s["body"] = o.brain_spec.body;
   if (!o.brain_spec.preset.empty()) s["preset"] = o.brain_spec.preset;
+  s["cpg"] = std::string(cpg_kind_name(o.brain_spec.cpg));
   s["end"] = end_name(f.end);
   s["steps"] = f.steps;
   s["seconds"] = f.seconds;
@@ -185,6 +206,7 @@ RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOp
   }
   Brain brain = client::make_session_brain(o.brain_spec, o.fresh ? nullptr : &start_state);
   if (o.brain_spec.preset.empty()) o.brain_spec.preset = brain.config().preset;
+  o.brain_spec.cpg = brain.config().cpg;
   result.prior = brain.counters();
   say(o.log,
       fmt::format(
@@ -204,7 +226,31 @@ RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOp
   hooks.on_frame = [&stream](const proto::Frame& frame) { stream->add(frame); };
   hooks.between_steps = std::ref(between);
   brain.begin_session();
-  result.figures = run_control_loop(brain, backend, o.loop, hooks, stop);
+  try {
+    result.figures = run_control_loop(brain, backend, o.loop, hooks, stop);
+  } catch (const std::exception& e) {
+    // The body failed (an I2C error, a full disk under the simulator): stand, and keep
+    // what the brain learnt as the end of an aborted session, the error its reason.
+    try {
+      backend.stand();
+    } catch (const std::exception&) {
+    }
+    brain.end_session();
+    nlohmann::ordered_json summary = session_summary(SessionFigures{}, o, result.start_version,
+                                                     result.prior, brain.counters(), backend);
+    summary["reason"] = std::string("the loop failed: ") + e.what();
+    try {
+      stream->finish(save_brain_state(brain), summary.dump(), std::chrono::seconds(10), true);
+    } catch (const std::exception&) {
+    }
+    throw;
+  }
+  if (result.figures.steps == 0) {
+    // Stopped before its first step: nothing learnt, nothing to count or push.
+    stream->abandon("stopped before its first step", o.finish_deadline);
+    result.summary = nlohmann::ordered_json{{"end", "stopped before its first step"}};
+    return result;
+  }
   const bool at_once = result.figures.end == LoopEnd::kStoppedAtOnce;
   if (!at_once) backend.stand();
   brain.end_session();
@@ -242,38 +288,89 @@ RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOp
   } catch (const Error& e) {
     if (e.kind() != ErrorKind::kUnavailable) throw;
     result.spooled = true;
-    say(o.log, e.what());
+    const auto stats = stream->stats();
+    say(o.log, fmt::format("session {}'s end was not on the server in time ({}; {} of {} frame "
+                           "batches acknowledged): frames and brain wait in {}; the next "
+                           "flocke-robot run sends them",
+                           stream->id(), stats.link_up ? "the link was up" : "no link",
+                           stats.batches_acked, stats.batches_spooled, stream->folder().string()));
   }
   return result;
 }
+
+static int finish_recovered(client::SessionStream& stream, const RobotSessionOptions& options);
 
 int finish_unfinished_sessions(const RobotSessionOptions& options) {
   int finished = 0;
   client::SessionOptions so;
   so.connect = options.connect;
   for (const auto& folder : client::SessionStream::unfinished(options.spool_dir)) {
-    auto stream = client::SessionStream::recover(so, folder);
-    if (!stream->has_spooled_end()) {
-      const auto end = stream->abandon(
-          "the robot stopped before the session's end (killed or powered off); every frame "
-          "it spooled is kept, its brain after the last autosave was lost",
-          options.finish_deadline);
-      say(options.log, fmt::format("session {} from an earlier run ended as aborted: the robot "
-                                   "stopped in it; {} frames stored, no brain pushed",
-                                   stream->id(), end.frames_stored));
-      ++finished;
+    std::unique_ptr<client::SessionStream> stream;
+    try {
+      stream = client::SessionStream::recover(so, folder);
+    } catch (const Error& e) {
+      // In use by another flocke-robot, or of another server: not ours to finish.
+      if (e.kind() != ErrorKind::kConflict) throw;
+      say(options.log, std::string("left as it is: ") + e.what());
       continue;
     }
-    const auto end = stream->finish_spooled(options.finish_deadline);
-    say(options.log, fmt::format("session {} from an earlier run finished: pushed as {} ({})",
-                                 stream->id(), end.version.substr(0, 12),
-                                 end.ref.empty() ? std::string("no ref moved") : end.ref));
-    ++finished;
+    try {
+      finished += finish_recovered(*stream, options);
+    } catch (const Error& e) {
+      if (e.kind() == ErrorKind::kUnavailable) throw;
+      // Refused for good: moved aside so it blocks no later run, and said where.
+      stream.reset();
+      const auto failed = options.spool_dir / "failed" / folder.filename();
+      std::filesystem::create_directories(failed.parent_path());
+      std::filesystem::rename(folder, failed);
+      say(options.log, fmt::format("a session the server refuses ({}) moved to {}; its brain, "
+                                   "if it ended, is end.brain there (flocke version push)",
+                                   e.what(), failed.string()));
+    }
   }
   return finished;
 }
 
+// One recovered session: its spooled end sent, or, if the robot died before it, ended
+// as aborted with every frame it spooled. Returns 1.
+static int finish_recovered(client::SessionStream& stream, const RobotSessionOptions& options) {
+  if (!stream.has_spooled_end()) {
+    const auto end = stream.abandon(
+        "the robot stopped before the session's end (killed or powered off); every frame "
+        "it spooled is kept, its brain after the last autosave was lost",
+        options.finish_deadline);
+    say(options.log, fmt::format("session {} from an earlier run ended as aborted: the robot "
+                                 "stopped in it; {} frames stored, no brain pushed",
+                                 stream.id(), end.frames_stored));
+    return 1;
+  }
+  const auto end = stream.finish_spooled(options.finish_deadline);
+  say(options.log, fmt::format("session {} from an earlier run finished: pushed as {} ({})",
+                               stream.id(), end.version.substr(0, 12),
+                               end.ref.empty() ? std::string("no ref moved") : end.ref));
+  return 1;
+}
+
 // ---- offline ----
+
+namespace {
+// The offline sessions of a folder, in the order they ran (by number, not by name).
+std::vector<std::filesystem::path> offline_sessions(const std::filesystem::path& dir) {
+  std::vector<std::pair<long, std::filesystem::path>> found;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "sessions", ec)) {
+    const std::string name = entry.path().filename().string();
+    long number = 0;
+    const auto parsed = std::from_chars(name.data(), name.data() + name.size(), number);
+    if (entry.is_directory() && parsed.ec == std::errc() && parsed.ptr == name.data() + name.size())
+      found.emplace_back(number, entry.path());
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<std::filesystem::path> out;
+  for (auto& [number, path] : found) out.push_back(std::move(path));
+  return out;
+}
+}  // namespace
 
 OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& options,
                                   StopFlag& stop) {
@@ -285,8 +382,9 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   if (!fresh) start = read_brain_file(brain_path);
   Brain brain = client::make_session_brain(options.brain_spec, start ? &*start : nullptr);
 
-  int number = 1;
-  while (std::filesystem::exists(dir / "sessions" / fmt::format("{:04}", number))) ++number;
+  const auto earlier = offline_sessions(dir);
+  long number = 1;
+  if (!earlier.empty()) number = std::stol(earlier.back().filename().string()) + 1;
   OfflineResult result;
   result.session_dir = dir / "sessions" / fmt::format("{:04}", number);
   std::filesystem::create_directories(result.session_dir);
@@ -295,8 +393,10 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   meta["fresh_seed"] = options.brain_spec.fresh_seed;
   meta["body"] = options.brain_spec.body;
   meta["preset"] = brain.config().preset;
+  meta["cpg"] = std::string(cpg_kind_name(brain.config().cpg));
   meta["kind"] = std::string(backend.kind());
   write_text(result.session_dir / "meta.json", meta.dump(2) + "\n");
+  // The start itself, so sync finds the version it was by content, whatever happened since.
   if (start) write_brain_file(result.session_dir / "start.pb", *start);
 
   FrameFileWriter frames(result.session_dir / "frames.log");
@@ -304,26 +404,37 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   hooks.on_frame = [&frames](const proto::Frame& frame) { frames.add(frame); };
   result.prior = brain.counters();
   brain.begin_session();
-  result.figures = run_control_loop(brain, backend, options.loop, hooks, stop);
+  try {
+    result.figures = run_control_loop(brain, backend, options.loop, hooks, stop);
+  } catch (const std::exception&) {
+    try {
+      backend.stand();  // the frames so far stay; with no end.pb, sync leaves the session out
+    } catch (const std::exception&) {
+    }
+    throw;
+  }
   if (result.figures.end != LoopEnd::kStoppedAtOnce) backend.stand();
   brain.end_session();
   result.after = brain.counters();
   frames.close();
+  sync_file(result.session_dir / "frames.log");
 
   RobotSessionOptions described;
   described.fresh = fresh;
   described.brain_spec = options.brain_spec;
   described.brain_spec.preset = brain.config().preset;
+  described.brain_spec.cpg = brain.config().cpg;
   described.loop = options.loop;
   const auto summary =
       session_summary(result.figures, described, "file", result.prior, result.after, backend);
   const proto::BrainState end = save_brain_state(brain);
-  write_brain_file(result.session_dir / "end.pb", end);
+  // end.pb last of the session's files: a session with it is whole.
   write_text(result.session_dir / "summary.json", summary.dump() + "\n");
+  write_brain_file(result.session_dir / "end.pb", end);
   write_brain_file(brain_path, end);  // the next offline session starts from here
   say(options.log,
       fmt::format("offline session {} ended: {} steps; upload it with "
-                  "flocke-robot sync {}",
+                  "flocke-robot --brain NAME sync {}",
                   result.session_dir.filename().string(), result.figures.steps, dir.string()));
   return result;
 }
@@ -331,31 +442,77 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
 std::string pull_for_offline(const client::ConnectOptions& connect, const std::string& brain,
                              const std::string& spec, const std::filesystem::path& dir) {
   auto connection = client::ServerConnection::open(connect);
-  proto::Request pull;
-  pull.mutable_pull()->set_brain(brain);
-  pull.mutable_pull()->set_spec(spec);
-  const proto::Pulled pulled = connection->call(pull).pulled();
-  std::filesystem::create_directories(dir);
-  if (std::filesystem::exists(dir / "sessions") && !std::filesystem::is_empty(dir / "sessions")) {
+  if (!offline_sessions(dir).empty()) {
     throw Error(ErrorKind::kConflict, dir.string() +
                                           " holds offline sessions: sync them first (flocke-robot "
                                           "sync), or pull into another folder");
   }
+  proto::Request pull;
+  pull.mutable_pull()->set_brain(brain);
+  pull.mutable_pull()->set_spec(spec);
+  const proto::Pulled pulled = connection->call(pull).pulled();
+  proto::Request show;
+  show.mutable_show_brain()->set_name(brain);
+  const std::string body = connection->call(show).brain().body();
+  std::filesystem::create_directories(dir);
+  write_brain_file(dir / "origin.pb", pulled.state());
   write_brain_file(dir / "brain.pb", pulled.state());
-  write_text(dir / "origin", brain + "\n" + pulled.version().id() + "\n");
+  write_text(dir / "origin", brain + "\n" + pulled.version().id() + "\n" + body + "\n");
   return pulled.version().id();
 }
+
+namespace {
+
+bool same_state(const proto::BrainState& a, const std::filesystem::path& file) {
+  return std::filesystem::exists(file) &&
+         read_brain_file(file).SerializeAsString() == a.SerializeAsString();
+}
+
+// The server version an offline session started from: the brain it began with, found among
+// the ends of the sessions before it that were uploaded, or the version pulled; "" if none.
+std::string start_version_of(const std::filesystem::path& dir,
+                             const std::vector<std::filesystem::path>& sessions, std::size_t index,
+                             const std::string& origin_version) {
+  const proto::BrainState start = read_brain_file(sessions[index] / "start.pb");
+  for (std::size_t i = index; i-- > 0;) {
+    if (std::filesystem::exists(sessions[i] / "synced") &&
+        same_state(start, sessions[i] / "end.pb"))
+      return first_line(read_text(sessions[i] / "synced"));
+  }
+  if (!origin_version.empty() && same_state(start, dir / "origin.pb")) return origin_version;
+  return "";
+}
+
+// Only one sync of a folder at a time.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::filesystem::path& dir) {
+    const auto path = dir / "sync.lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0 || ::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      if (fd_ >= 0) ::close(fd_);
+      throw Error(ErrorKind::kConflict,
+                  "another flocke-robot sync of " + dir.string() + " is running");
+    }
+  }
+  ~FolderLock() { ::close(fd_); }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
 
 SyncReport sync_offline(const client::ConnectOptions& connect, const std::string& brain,
                         const std::filesystem::path& dir,
                         const std::function<void(const std::string&)>& log) {
   SyncReport report;
-  std::vector<std::filesystem::path> sessions;
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(dir / "sessions", ec))
-    if (entry.is_directory()) sessions.push_back(entry.path());
-  if (ec) throw Error(ErrorKind::kNotFound, dir.string() + " holds no offline sessions");
-  std::sort(sessions.begin(), sessions.end());
+  if (!std::filesystem::is_directory(dir / "sessions"))
+    throw Error(ErrorKind::kNotFound, dir.string() + " holds no offline sessions");
+  FolderLock lock(dir);
+  const auto sessions = offline_sessions(dir);
 
   std::string origin_version;
   if (std::filesystem::exists(dir / "origin")) {
@@ -369,36 +526,48 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
     }
   }
   auto connection = client::ServerConnection::open(connect);
-  std::string previous_end;  // the version the previous session's brain was pushed as
-  for (const auto& folder : sessions) {
+  for (std::size_t i = 0; i < sessions.size(); ++i) {
+    const auto& folder = sessions[i];
     if (std::filesystem::exists(folder / "synced")) {
-      previous_end = first_line(read_text(folder / "synced"));
       ++report.already;
       continue;
     }
     if (!std::filesystem::exists(folder / "end.pb")) {
-      say(log, folder.string() + " did not end (the robot stopped in it): left as it is");
-      break;  // the sessions after it started from a brain the server cannot know
+      say(log, folder.string() + " did not end (the robot stopped in it): not uploaded");
+      continue;
+    }
+    // A sync killed mid-upload: if the server has the whole session, it is recorded as
+    // uploaded; else that partial session ends as aborted and the upload starts again.
+    if (std::filesystem::exists(folder / "uploading")) {
+      const std::string text = first_line(read_text(folder / "uploading"));
+      std::int64_t earlier = 0;
+      if (std::from_chars(text.data(), text.data() + text.size(), earlier).ec == std::errc() &&
+          earlier > 0) {
+        proto::Request show;
+        show.mutable_show_session()->set_session_id(earlier);
+        try {
+          const proto::Session s = connection->call(show).session();
+          if (s.status() == "ended" && !s.end_version().empty()) {
+            write_text(folder / "synced", s.end_version() + "\n");
+            std::filesystem::remove(folder / "uploading");
+            ++report.already;
+            continue;
+          }
+          if (s.status() == "live" || s.status() == "interrupted")
+            end_session_aborted(*connection, earlier, "an interrupted upload, done again");
+        } catch (const Error&) {
+        }
+      }
     }
     const auto meta = nlohmann::json::parse(read_text(folder / "meta.json"));
     const bool fresh = meta.value("start", "") == "fresh";
-    std::string start = fresh                  ? std::string()
-                        : previous_end.empty() ? origin_version
-                                               : previous_end;
+    const std::string start =
+        fresh ? std::string() : start_version_of(dir, sessions, i, origin_version);
     if (!fresh && start.empty()) {
       throw Error(ErrorKind::kInvalidArgument,
-                  folder.string() + " started from a brain file no server version names (" +
-                      dir.string() +
-                      "/origin is missing): pull the brain with flocke-robot pull first");
-    }
-    // A sync killed between starting the session and spooling its end left a partial
-    // session: it ends as aborted and the upload starts again, so it is stored once.
-    if (std::filesystem::exists(folder / "uploading")) {
-      try {
-        end_session_aborted(*connection, std::stoll(first_line(read_text(folder / "uploading"))),
-                            "an interrupted upload, done again");
-      } catch (const Error&) {
-      }
+                  folder.string() +
+                      " started from a brain no uploaded version is (pull the brain into the "
+                      "folder with flocke-robot pull before running offline)");
     }
     client::SessionOptions so;
     so.connect = connect;
@@ -413,11 +582,10 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
     auto summary = nlohmann::ordered_json::parse(read_text(folder / "summary.json"));
     summary["start"] = fresh ? std::string("fresh") : start;
     summary["offline"] = folder.filename().string();
-    const auto end =
-        stream->finish(read_brain_file(folder / "end.pb"), summary.dump(), std::chrono::minutes(5));
+    const auto end = stream->finish(read_brain_file(folder / "end.pb"), summary.dump(),
+                                    std::chrono::minutes(30));
     write_text(folder / "synced", end.version + "\n");
     std::filesystem::remove(folder / "uploading");
-    previous_end = end.version;
     ++report.uploaded;
     report.session_ids.push_back(stream->id());
     report.refs.push_back(end.ref);

@@ -60,6 +60,25 @@ class RobotSession : public ServerTest {
                                server_->admin_token()});
     return run_command(args, dir_);
   }
+  // flocke-robot's argument list for a long session of rex at 500 Hz on this server.
+  std::vector<std::string> long_session_args(std::vector<std::string> more = {}) {
+    std::vector<std::string> args = {FLOCKE_ROBOT_BINARY,
+                                     "--server",
+                                     server_->address(),
+                                     "--token",
+                                     server_->admin_token(),
+                                     "--spool",
+                                     (dir_ / "spool").string(),
+                                     "--brain",
+                                     "rex",
+                                     "--steps",
+                                     "100000",
+                                     "--rate",
+                                     "500",
+                                     "--quiet"};
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  }
   CommandResult flocke_robot(std::vector<std::string> args) {
     args.insert(args.begin(), {FLOCKE_ROBOT_BINARY, "--server", server_->address(), "--token",
                                server_->admin_token(), "--spool", (dir_ / "spool").string()});
@@ -152,6 +171,32 @@ TEST_F(RobotSession, ASessionSurvivesTheServerBeingKilledAndRestarted) {
   EXPECT_EQ(report["steps"], 1500);
   EXPECT_TRUE(report["first_differing_step"].is_null());
   EXPECT_EQ(report["end_state_matches"], true);
+}
+
+// Autosave pushes the brain during the session without ending it, each on the last; the
+// end's push grows from the last autosave, and the session still replays exactly (saving
+// changes nothing in the brain).
+TEST_F(RobotSession, AutosavePushesDuringTheSessionAndTheEndGrowsFromTheLast) {
+  create_brain("rex");
+  auto o = session("rex", 2600, 1000.0);  // 2.6 s
+  o.autosave_every = std::chrono::seconds(1);
+  const auto r = run(o);
+  ASSERT_EQ(r.ref, "head");
+  proto::Request log;
+  log.mutable_brain_log()->set_brain("rex");
+  log.mutable_brain_log()->set_limit(100);
+  const proto::Response versions = admin_->call(log);
+  std::vector<proto::Version> saves;
+  for (const auto& v : versions.versions().versions())
+    if (v.message().rfind("autosave at step", 0) == 0) saves.push_back(v);
+  ASSERT_GE(saves.size(), 1u);
+  ASSERT_LE(saves.size(), 3u);
+  EXPECT_EQ(versions.versions().versions(0).id(), r.end_version);  // newest first
+  ASSERT_EQ(versions.versions().versions(0).parents_size(), 1);
+  EXPECT_EQ(versions.versions().versions(0).parents(0), saves.front().id());
+  for (const auto& v : saves) EXPECT_EQ(v.session_id(), r.session_id);
+  const auto replay = flocke({"session", "replay", std::to_string(r.session_id)});
+  EXPECT_EQ(replay.status, 0) << replay.out << replay.err;
 }
 
 // An admin's `flocke session stop`: the robot stops its loop early, stands, pushes and
@@ -284,20 +329,7 @@ int wait_for(pid_t pid) {
 // SIGINT stops it at once, and what it could not send waits in the spool for the next run.
 TEST_F(RobotSession, SigintStopsTheSessionAndASecondStopsItAtOnce) {
   create_brain("rex");
-  const std::vector<std::string> args = {FLOCKE_ROBOT_BINARY,
-                                         "--server",
-                                         server_->address(),
-                                         "--token",
-                                         server_->admin_token(),
-                                         "--spool",
-                                         (dir_ / "spool").string(),
-                                         "--brain",
-                                         "rex",
-                                         "--steps",
-                                         "100000",
-                                         "--rate",
-                                         "500",
-                                         "--quiet"};
+  const std::vector<std::string> args = long_session_args();
   const pid_t once = spawn(args, dir_ / "once.log");
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   ::kill(once, SIGINT);
@@ -364,10 +396,7 @@ TEST_F(RobotSession, AnImmediateStopSpoolsTheEndAndTheNextRunFinishesIt) {
 TEST_F(RobotSession, AKilledRobotsSessionIsEndedAsAbortedByItsNextRun) {
   create_brain("rex");
   const std::string head = pull(*admin_, "rex").version().id();
-  const pid_t robot = spawn({FLOCKE_ROBOT_BINARY, "--server", server_->address(), "--token",
-                             server_->admin_token(), "--spool", (dir_ / "spool").string(),
-                             "--brain", "rex", "--steps", "100000", "--rate", "500", "--quiet"},
-                            dir_ / "killed.log");
+  const pid_t robot = spawn(long_session_args(), dir_ / "killed.log");
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   ::kill(robot, SIGKILL);
   wait_for(robot);
@@ -385,6 +414,98 @@ TEST_F(RobotSession, AKilledRobotsSessionIsEndedAsAbortedByItsNextRun) {
   EXPECT_EQ(sessions.sessions(0).start_version(), head);  // nothing was pushed by the killed one
 }
 
+// Two flocke-robots on one spool folder: the second leaves the first's live session alone
+// (it is locked), runs its own, and the first ends normally with every frame.
+TEST_F(RobotSession, ASecondRobotOnTheSameSpoolLeavesTheFirstsSessionAlone) {
+  create_brain("rex");
+  const std::vector<std::string> args = long_session_args({"--branch", "first"});
+  const pid_t first = spawn(args, dir_ / "first.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const auto second = flocke_robot({"--brain", "rex", "--steps", "50", "--rate", "0"});
+  EXPECT_EQ(second.status, 0) << second.err;
+  EXPECT_NE(second.err.find("in use by another flocke-robot"), std::string::npos) << second.err;
+  ::kill(first, SIGINT);
+  EXPECT_EQ(wait_for(first), 0) << read_text(dir_ / "first.log");
+  proto::Request list;
+  list.mutable_list_sessions()->set_brain("rex");
+  const proto::SessionList sessions = admin_->call(list).sessions();
+  ASSERT_EQ(sessions.sessions_size(), 2);
+  for (const auto& s : sessions.sessions()) {
+    EXPECT_EQ(s.status(), "ended") << s.id();
+    EXPECT_EQ(static_cast<long>(s.frame_count()),
+              nlohmann::json::parse(s.summary_json())["steps"].get<long>());
+  }
+}
+
+// A spooled session the server will not take back (an admin ended it meanwhile) is moved
+// aside with a message, and blocks no later run.
+TEST_F(RobotSession, ASpooledSessionTheServerRefusesIsMovedAsideAndTheNextRunGoesOn) {
+  create_brain("rex");
+  const pid_t robot = spawn(long_session_args(), dir_ / "killed.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  ::kill(robot, SIGKILL);
+  wait_for(robot);
+  proto::Request list;
+  list.mutable_list_sessions()->set_brain("rex");
+  const std::int64_t killed = admin_->call(list).sessions().sessions(0).id();
+  proto::Request end;
+  end.mutable_end_session()->set_session_id(killed);
+  end.mutable_end_session()->set_aborted(true);
+  admin_->call(end);
+  auto next = flocke_robot({"--brain", "rex", "--steps", "20", "--rate", "0"});
+  EXPECT_EQ(next.status, 0) << next.err;
+  EXPECT_NE(next.err.find("moved to"), std::string::npos) << next.err;
+  EXPECT_TRUE(
+      std::filesystem::exists(dir_ / "spool" / "failed" / ("session-" + std::to_string(killed))));
+  next = flocke_robot({"--brain", "rex", "--steps", "20", "--rate", "0"});
+  EXPECT_EQ(next.status, 0) << next.err;
+  EXPECT_EQ(next.err.find("moved to"), std::string::npos) << next.err;
+}
+
+// A slow rate still stops at once on SIGINT: the loop sleeps in slices.
+TEST_F(RobotSession, ASlowLoopStopsPromptlyOnSigint) {
+  create_brain("rex");
+  const pid_t robot = spawn({FLOCKE_ROBOT_BINARY, "--server", server_->address(), "--token",
+                             server_->admin_token(), "--spool", (dir_ / "spool").string(),
+                             "--brain", "rex", "--steps", "100", "--rate", "0.1", "--quiet"},
+                            dir_ / "slow.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto sent = std::chrono::steady_clock::now();
+  ::kill(robot, SIGINT);
+  EXPECT_EQ(wait_for(robot), 0) << read_text(dir_ / "slow.log");
+  EXPECT_LT(std::chrono::steady_clock::now() - sent, std::chrono::seconds(5));
+}
+
+// An offline run killed mid-session is left out of the upload; the sessions after it are
+// uploaded, on the version they really started from (the killed one changed no brain).
+TEST_F(RobotSession, SyncLeavesOutAnOfflineSessionThatDidNotEnd) {
+  create_brain("rex");
+  const auto offline = dir_ / "offline";
+  ASSERT_EQ(flocke_robot({"--brain", "rex", "pull", offline.string()}).status, 0);
+  const std::string origin = pull(*admin_, "rex").version().id();
+  const pid_t killed = spawn({FLOCKE_ROBOT_BINARY, "--offline", offline.string(), "--steps",
+                              "100000", "--rate", "500", "--quiet"},
+                             dir_ / "offline-killed.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ::kill(killed, SIGKILL);
+  wait_for(killed);
+  ASSERT_EQ(
+      flocke_robot({"--offline", offline.string(), "--steps", "300", "--rate", "0", "-q"}).status,
+      0);
+  const auto sync = flocke_robot({"--brain", "rex", "sync", offline.string()});
+  ASSERT_EQ(sync.status, 0) << sync.err;
+  EXPECT_NE(sync.out.find("1 session(s) uploaded"), std::string::npos) << sync.out;
+  EXPECT_NE(sync.err.find("did not end"), std::string::npos) << sync.err;
+  proto::Request list;
+  list.mutable_list_sessions()->set_brain("rex");
+  const proto::SessionList sessions = admin_->call(list).sessions();
+  ASSERT_EQ(sessions.sessions_size(), 1);
+  EXPECT_EQ(sessions.sessions(0).start_version(), origin);
+  EXPECT_EQ(sessions.sessions(0).frame_count(), 300);
+  const auto replay = flocke({"session", "replay", std::to_string(sessions.sessions(0).id())});
+  EXPECT_EQ(replay.status, 0) << replay.out << replay.err;
+}
+
 // What people type wrong gets a message and exit status 2, and nothing reaches the server.
 TEST_F(RobotSession, BadArgumentsAreRefusedWithAMessage) {
   create_brain("rex");
@@ -398,6 +519,13 @@ TEST_F(RobotSession, BadArgumentsAreRefusedWithAMessage) {
       {"--brain", "rex", "--scene", "moon", "--steps", "10"},
       {"--brain", "rex", "--body", "go2", "--steps", "10"},
       {"--steps", "10"},
+      {"--brain", "rex", "--rate", "0.01"},
+      {"--brain", "rex", "--duration", "1e300h"},
+      {"--brain", "rex", "--autosave", "nan"},
+      {"--brain", "rex", "--autosave", "0.001"},
+      {"--brain", "rex", "--branch", "Foo"},
+      {"--brain", "rex", "--branch", "a//b"},
+      {"--brain", "rex", "--branch", "head"},
   };
   for (const auto& args : bad) {
     const auto r = flocke_robot(args);

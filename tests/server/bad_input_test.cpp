@@ -168,6 +168,8 @@ TEST_F(BadInput, AnIdleConnectionIsClosedAndAPingingOneIsNot) {
   ASSERT_TRUE(idle.read());
   auto pinging = connect(server_->admin_token());  // pings every heartbeat_s (1 s)
   EXPECT_TRUE(idle.closed_by_server(std::chrono::seconds(6)));
+  // Well past the 3 s idle timeout for the pinging one too, from its first second on.
+  std::this_thread::sleep_for(std::chrono::seconds(2));
   EXPECT_TRUE(pinging->alive());
   proto::Request r;
   r.mutable_list_brains();

@@ -22,7 +22,7 @@ class Registry : public TempStore {
   }
   BrainRegistry& reg() { return *registry_; }
   std::string push(const proto::BrainState& s, const std::string& parent) {
-    return reg().push("rex", s, PushOptions{parent, robot(), "session", {}, {}}).version.id;
+    return reg().push("rex", s, PushOptions{parent, robot(), "session", {}, {}, {}}).version.id;
   }
   proto::BrainState changed(int k) {
     proto::BrainState s = state_;
@@ -74,10 +74,10 @@ TEST_F(Registry, ARetriedPushIsTheSameVersionAndStoresNothing) {
   const std::string v1 = push(state_, "");
   const std::int64_t s = reg().sessions().start("rex", "dog-1", SessionKind::kHardware, v1);
   const PushResult first =
-      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}});
+      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}, {}});
   const StoreSize size = reg().size();
   const PushResult retry =
-      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}});
+      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}, {}});
   EXPECT_EQ(retry.version.id, first.version.id);
   EXPECT_FALSE(retry.new_version);
   EXPECT_EQ(retry.ref, "head");
@@ -86,8 +86,9 @@ TEST_F(Registry, ARetriedPushIsTheSameVersionAndStoresNothing) {
   EXPECT_EQ(reg().ref_log("rex", "head").size(), 2u);
   // Even after another push moved head on: still the same version, no conflict.
   const std::string v3 = push(changed(2), first.version.id);
-  EXPECT_EQ(reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}}).version.id,
-            first.version.id);
+  EXPECT_EQ(
+      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", s, {}, {}}).version.id,
+      first.version.id);
   EXPECT_EQ(reg().ref("rex", "head"), v3);
 }
 
@@ -99,7 +100,7 @@ TEST_F(Registry, APushAgainAfterItsUndoMovesHeadAgain) {
   reg().undo("rex", "head", "ana");
   ASSERT_EQ(reg().ref("rex", "head"), v1);
   const PushResult again =
-      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", {}, {}});
+      reg().push("rex", changed(1), PushOptions{v1, robot(), "session", {}, {}, {}});
   EXPECT_EQ(again.version.id, v2);
   EXPECT_FALSE(again.new_version);
   EXPECT_EQ(again.ref, "head");
@@ -109,7 +110,7 @@ TEST_F(Registry, APushAgainAfterItsUndoMovesHeadAgain) {
 TEST_F(Registry, APushOfTheParentsOwnContentReturnsTheParent) {
   const std::string v1 = push(state_, "");
   const PushResult again =
-      reg().push("rex", state_, PushOptions{v1, robot("dog-2"), "nothing learnt", {}, {}});
+      reg().push("rex", state_, PushOptions{v1, robot("dog-2"), "nothing learnt", {}, {}, {}});
   EXPECT_EQ(again.version.id, v1);
   EXPECT_FALSE(again.new_version);
   EXPECT_EQ(again.ref, "");
@@ -145,7 +146,7 @@ TEST_F(Registry, VersionRecordsParentsAuthorAndCounters) {
   const std::string second =
       reg()
           .push("rex", next,
-                PushOptions{first, Author{AuthorKind::kJob, "job-7"}, "trained", session, {}})
+                PushOptions{first, Author{AuthorKind::kJob, "job-7"}, "trained", session, {}, {}})
           .version.id;
   const VersionInfo v = reg().version(second);
   EXPECT_EQ(v.parents, std::vector<std::string>{first});
@@ -174,8 +175,8 @@ TEST_F(Registry, PushOnAStaleHeadIsAConflictNamingBothVersions) {
 TEST_F(Registry, ALosingPushCanBeKeptAsABranch) {
   const std::string base = push(state_, "");
   const std::string winner = push(changed(1), base);
-  const PushResult kept =
-      reg().push("rex", changed(2), PushOptions{base, robot(), "offline run", {}, "dog-1-offline"});
+  const PushResult kept = reg().push(
+      "rex", changed(2), PushOptions{base, robot(), "offline run", {}, "dog-1-offline", {}});
   EXPECT_EQ(kept.ref, "dog-1-offline");
   EXPECT_EQ(reg().ref("rex", "head"), winner);
   EXPECT_EQ(reg().ref("rex", "dog-1-offline"), kept.version.id);
@@ -185,7 +186,7 @@ TEST_F(Registry, ALosingPushCanBeKeptAsABranch) {
 // it there; branch names may be paths of names (a robot's rex-01/42).
 TEST_F(Registry, APushToANamedBranchNeverMovesHead) {
   const std::string base = push(state_, "");
-  PushOptions options{"", robot(), "fresh arm", {}, {}};
+  PushOptions options{"", robot(), "fresh arm", {}, {}, {}};
   options.branch = "ab/1797419139/a1";
   const PushResult first = reg().push("rex", changed(1), options);
   EXPECT_EQ(first.ref, "ab/1797419139/a1");
@@ -199,8 +200,14 @@ TEST_F(Registry, APushToANamedBranchNeverMovesHead) {
   const PushResult next = reg().push("rex", changed(2), options);
   EXPECT_EQ(reg().ref("rex", "ab/1797419139/a1"), next.version.id);
   EXPECT_EQ(reg().ref("rex", "head"), base);
-  options.branch = "head";
+  // Another writer's push on the branch is never overwritten: a conflict, or kept aside.
+  options.parent = first.version.id;
   EXPECT_THROW(reg().push("rex", changed(3), options), StorageError);
+  options.branch_on_conflict = "ab/1797419139/a1-2";
+  EXPECT_EQ(reg().push("rex", changed(3), options).ref, "ab/1797419139/a1-2");
+  EXPECT_EQ(reg().ref("rex", "ab/1797419139/a1"), next.version.id);
+  options.branch = "head";
+  EXPECT_THROW(reg().push("rex", changed(4), options), StorageError);
 }
 
 TEST_F(Registry, RefNamesArePathsOfValidNames) {
@@ -323,7 +330,7 @@ TEST_F(Registry, AnotherConnectionsWritesAreSeenAtOnceAndTheWalStaysSmall) {
   for (int i = 0; i < 200; ++i) {
     EXPECT_EQ(reg().checkout(head).counters().total_steps(),
               i == 0 ? 0u : 1000u * static_cast<unsigned>(i));
-    head = other.push("rex", changed(i), PushOptions{head, robot(), "", {}, {}}).version.id;
+    head = other.push("rex", changed(i), PushOptions{head, robot(), "", {}, {}, {}}).version.id;
     ASSERT_EQ(reg().ref("rex", "head"), head) << "push " << i;
   }
   // No reader holds a snapshot open, so checkpoints keep the write-ahead log bounded.

@@ -21,7 +21,8 @@ class CompareAndSwap : public TempStore {
     BrainRegistry reg(store_path());
     base_state_ = testing::fresh_state();
     reg.create_brain("rex", "freenove", "freenove-560", base_state_.topology_fingerprint());
-    base_ = reg.push("rex", base_state_, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
+    base_ =
+        reg.push("rex", base_state_, PushOptions{"", testing::robot(), "", {}, {}, {}}).version.id;
   }
   // A distinct state per writer and round.
   proto::BrainState variant(int writer, int round) {
@@ -40,8 +41,8 @@ Outcome push_on(const std::filesystem::path& path, const std::string& parent,
                 const proto::BrainState& state, const std::string& who, std::string* id) {
   try {
     BrainRegistry reg(path);
-    *id =
-        reg.push("rex", state, PushOptions{parent, testing::robot(who), "race", {}, {}}).version.id;
+    *id = reg.push("rex", state, PushOptions{parent, testing::robot(who), "race", {}, {}, {}})
+              .version.id;
     return kWon;
   } catch (const StorageError& e) {
     return e.kind() == StorageErrorKind::kConflict ? kLost : kFailed;

@@ -51,7 +51,7 @@ TEST_F(Corruption, AFlippedByteFailsTheVersionWithAClearErrorAndVerifyReportsIt)
       BrainRegistry reg(path);
       const proto::BrainState state = testing::fresh_state();
       reg.create_brain("rex", "freenove", "freenove-560", state.topology_fingerprint());
-      id = reg.push("rex", state, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
+      id = reg.push("rex", state, PushOptions{"", testing::robot(), "", {}, {}, {}}).version.id;
       EXPECT_TRUE(reg.verify().ok());
     }
     flip_a_byte(path, where);
@@ -77,9 +77,9 @@ TEST_F(Corruption, OtherVersionsStillLoad) {
   reg.create_brain("rex", "freenove", "freenove-560", a.topology_fingerprint());
   reg.create_brain("tiny", "freenove", "freenove-232", b.topology_fingerprint());
   const std::string big =
-      reg.push("rex", a, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
+      reg.push("rex", a, PushOptions{"", testing::robot(), "", {}, {}, {}}).version.id;
   const std::string small =
-      reg.push("tiny", b, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
+      reg.push("tiny", b, PushOptions{"", testing::robot(), "", {}, {}, {}}).version.id;
   flip_a_byte(store_path(), 50);  // the largest whole chunk is the 560's
   EXPECT_THROW(reg.checkout(big), StorageError);
   EXPECT_EQ(reg.checkout(small).SerializeAsString(), b.SerializeAsString());

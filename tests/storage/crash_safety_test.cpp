@@ -36,8 +36,9 @@ class CrashSafety : public TempStore {};
     if (write(ack, line.data(), line.size()) < 0) _exit(3);
     for (std::size_t i = 0;; ++i) {
       testing::perturb_plastic_weights(state, plastic, 0.01, rng);
-      head = reg.push("rex", state, PushOptions{head, testing::robot(), "crash test", session, {}})
-                 .version.id;
+      head =
+          reg.push("rex", state, PushOptions{head, testing::robot(), "crash test", session, {}, {}})
+              .version.id;
       line = "V " + head + "\n";
       if (write(ack, line.data(), line.size()) < 0) _exit(3);
       const proto::FrameBatch& b = batches[i % batches.size()];
@@ -63,7 +64,7 @@ TEST_F(CrashSafety, KilledWritersLoseNothingAcknowledgedAndLeaveNoHalfVersion) {
   {
     BrainRegistry reg(store_path());
     reg.create_brain("rex", "freenove", "freenove-560", start.topology_fingerprint());
-    reg.push("rex", start, PushOptions{"", testing::robot(), "start", {}, {}});
+    reg.push("rex", start, PushOptions{"", testing::robot(), "start", {}, {}, {}});
   }
   std::mt19937 rng(2026);
   std::uniform_int_distribution<int> delay_us(0, 10'000);

@@ -29,7 +29,8 @@ TEST_F(Dedup, ARealSessionsVersionCostsTheStoreFileLessThanHalfAFreshOne) {
     {
       BrainRegistry reg(path);
       reg.create_brain("rex", "freenove", "freenove-560", fresh.topology_fingerprint());
-      head = reg.push("rex", fresh, PushOptions{"", testing::robot(), "fresh", {}, {}}).version.id;
+      head =
+          reg.push("rex", fresh, PushOptions{"", testing::robot(), "fresh", {}, {}, {}}).version.id;
     }  // the last close checkpoints the log into the file
     const std::int64_t file_fresh = file_bytes(path);
     std::int64_t payload_fresh = 0, payload = 0;
@@ -37,7 +38,7 @@ TEST_F(Dedup, ARealSessionsVersionCostsTheStoreFileLessThanHalfAFreshOne) {
       BrainRegistry reg(path);
       payload_fresh = reg.size().chunk_payload_bytes;
       for (const auto& state : states) {
-        head = reg.push("rex", state, PushOptions{head, testing::robot(), "session", {}, {}})
+        head = reg.push("rex", state, PushOptions{head, testing::robot(), "session", {}, {}, {}})
                    .version.id;
       }
       payload = reg.size().chunk_payload_bytes;
@@ -66,14 +67,14 @@ TEST_F(Dedup, HundredVersionsOfOnePercentChangesCostAtMostThreeFullVersions) {
     proto::BrainState state = testing::fresh_state("freenove-560", seed);
     reg.create_brain("rex", "freenove", "freenove-560", state.topology_fingerprint());
     std::string head =
-        reg.push("rex", state, PushOptions{"", testing::robot(), "fresh", {}, {}}).version.id;
+        reg.push("rex", state, PushOptions{"", testing::robot(), "fresh", {}, {}, {}}).version.id;
     const std::int64_t one_version = reg.size().chunk_payload_bytes;
     std::mt19937 rng(seed);
     std::vector<std::string> ids{head};
     for (int i = 0; i < 100; ++i) {
       testing::perturb_plastic_weights(state, plastic, 0.01, rng);
-      head =
-          reg.push("rex", state, PushOptions{head, testing::robot(), "session", {}, {}}).version.id;
+      head = reg.push("rex", state, PushOptions{head, testing::robot(), "session", {}, {}, {}})
+                 .version.id;
       ids.push_back(head);
     }
     const StoreSize size = reg.size();
@@ -98,9 +99,9 @@ TEST_F(Dedup, TwoBrainsWithTheSameStartShareTheirChunks) {
   const proto::BrainState state = testing::fresh_state();
   reg.create_brain("rex", "freenove", "freenove-560", state.topology_fingerprint());
   reg.create_brain("fido", "freenove", "freenove-560", state.topology_fingerprint());
-  reg.push("rex", state, PushOptions{"", testing::robot(), "", {}, {}});
+  reg.push("rex", state, PushOptions{"", testing::robot(), "", {}, {}, {}});
   const auto one = reg.size().chunk_payload_bytes;
-  reg.push("fido", state, PushOptions{"", testing::robot(), "", {}, {}});
+  reg.push("fido", state, PushOptions{"", testing::robot(), "", {}, {}, {}});
   // Chunks and manifest are shared; only fido's version row is new.
   EXPECT_EQ(reg.size().chunk_payload_bytes, one);
   EXPECT_EQ(reg.size().versions, 2);

@@ -61,7 +61,7 @@ void robot_round(BrainRegistry& reg, Acknowledged& ack, InFlight& in_flight, std
                0.001f * static_cast<float>(rng() % 1000));
       in_flight = {InFlight::kPush, ""};
       const auto pushed =
-          reg.push("rex", state, PushOptions{ack.head, testing::robot(), "session", {}, {}});
+          reg.push("rex", state, PushOptions{ack.head, testing::robot(), "session", {}, {}, {}});
       ack.versions[pushed.version.id] = state.SerializeAsString();
       ack.head = pushed.version.id;
       ++ack.head_moves;
@@ -164,8 +164,8 @@ TEST_F(PowerLoss, EveryAcknowledgedWriteSurvivesAPowerCutAtARandomPoint) {
     {
       BrainRegistry reg(path);
       reg.create_brain("rex", "freenove", "freenove-232", fresh_.topology_fingerprint());
-      ack.head =
-          reg.push("rex", fresh_, PushOptions{"", testing::robot(), "fresh", {}, {}}).version.id;
+      ack.head = reg.push("rex", fresh_, PushOptions{"", testing::robot(), "fresh", {}, {}, {}})
+                     .version.id;
       ack.versions[ack.head] = fresh_.SerializeAsString();
       ack.head_moves = 1;
     }

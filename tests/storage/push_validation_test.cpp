@@ -17,7 +17,7 @@ class PushValidation : public testing::StoreWithBrain {
   void expect_refused(const proto::BrainState& state, StorageErrorKind kind,
                       const std::string& word, const PushOptions* options = nullptr) {
     const StoreSize before = reg_->size();
-    PushOptions o{first_, testing::robot(), "session", {}, {}};
+    PushOptions o{first_, testing::robot(), "session", {}, {}, {}};
     try {
       reg_->push("rex", state, options ? *options : o);
       ADD_FAILURE() << "accepted a push that should fail with '" << word << "'";
@@ -45,7 +45,7 @@ TEST_F(PushValidation, ATensorNameTooLongForTheManifestIsRefused) {
   expect_refused(with_extra(std::string(70000, 'x')), StorageErrorKind::kTooLarge, "name");
   expect_refused(with_extra(std::string(257, 'x')), StorageErrorKind::kTooLarge, "name");
   const auto fine = reg_->push("rex", with_extra(std::string(256, 'x')),
-                               PushOptions{first_, testing::robot(), "", {}, {}});
+                               PushOptions{first_, testing::robot(), "", {}, {}, {}});
   EXPECT_EQ(reg_->checkout(fine.version.id).tensors_size(), state_.tensors_size() + 1);
 }
 
@@ -76,11 +76,11 @@ TEST_F(PushValidation, ANonFiniteValueIsRefusedNamingTheTensor) {
 }
 
 TEST_F(PushValidation, AnAuthorMessageOrSessionThatIsNotRightIsRefused) {
-  PushOptions no_author{first_, Author{AuthorKind::kRobot, ""}, "", {}, {}};
+  PushOptions no_author{first_, Author{AuthorKind::kRobot, ""}, "", {}, {}, {}};
   expect_refused(state_, StorageErrorKind::kInvalidArgument, "author", &no_author);
-  PushOptions long_message{first_, testing::robot(), std::string(5000, 'm'), {}, {}};
+  PushOptions long_message{first_, testing::robot(), std::string(5000, 'm'), {}, {}, {}};
   expect_refused(state_, StorageErrorKind::kTooLarge, "message", &long_message);
-  PushOptions no_session{first_, testing::robot(), "", 999, {}};
+  PushOptions no_session{first_, testing::robot(), "", 999, {}, {}};
   expect_refused(state_, StorageErrorKind::kNotFound, "session", &no_session);
 }
 
@@ -100,7 +100,7 @@ TEST_F(PushValidation, WithCoresCheckAStateABrainCannotRestoreIsRefused) {
   proto::BrainState next = state_;
   next.mutable_counters()->set_total_steps(3000);
   EXPECT_TRUE(
-      reg_->push("rex", next, PushOptions{first_, testing::robot(), "", {}, {}}).new_version);
+      reg_->push("rex", next, PushOptions{first_, testing::robot(), "", {}, {}, {}}).new_version);
 }
 
 }  // namespace

@@ -24,7 +24,8 @@ class Retention : public TempStore {
     std::string head = from;
     for (int i = 0; i < n; ++i) {
       testing::perturb_plastic_weights(state_, plastic_, 0.01, rng_);
-      head = reg_->push("rex", state_, PushOptions{head, testing::robot(), "", {}, {}}).version.id;
+      head =
+          reg_->push("rex", state_, PushOptions{head, testing::robot(), "", {}, {}, {}}).version.id;
       ids.push_back(head);
     }
     return ids;
@@ -140,7 +141,7 @@ TEST_F(Retention, DiffCountsChangedValuesPerTensor) {
   w->Set(static_cast<int>(plastic_[0]), w->Get(static_cast<int>(plastic_[0])) + 0.25f);
   w->Set(static_cast<int>(plastic_[1]), w->Get(static_cast<int>(plastic_[1])) - 0.5f);
   const std::string to =
-      reg_->push("rex", next, PushOptions{ids[0], testing::robot(), "", {}, {}}).version.id;
+      reg_->push("rex", next, PushOptions{ids[0], testing::robot(), "", {}, {}, {}}).version.id;
   for (const TensorDiff& d : reg_->diff(ids[0], to)) {
     if (d.name == "topology.weight") {
       EXPECT_EQ(d.changed, 2u);

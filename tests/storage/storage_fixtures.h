@@ -112,7 +112,7 @@ class StoreWithBrain : public TempStore {
     reg_.emplace(store_path(), options_with(clock_));
     state_ = fresh_state();
     reg_->create_brain("rex", "freenove", "freenove-560", state_.topology_fingerprint());
-    first_ = reg_->push("rex", state_, PushOptions{"", robot(), "fresh", {}, {}}).version.id;
+    first_ = reg_->push("rex", state_, PushOptions{"", robot(), "fresh", {}, {}, {}}).version.id;
   }
 
   FakeClock clock_;

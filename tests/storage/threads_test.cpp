@@ -33,7 +33,7 @@ TEST_F(Threads, ARegistryUsedFromTwoThreadsAtOnceRefusesTheSecond) {
   reg.create_brain("rex", "freenove", "freenove-560", state.topology_fingerprint());
   std::string pushed;
   std::thread first([&] {
-    pushed = reg.push("rex", state, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
+    pushed = reg.push("rex", state, PushOptions{"", testing::robot(), "", {}, {}, {}}).version.id;
   });
   {
     std::unique_lock lock(m);
@@ -69,7 +69,8 @@ TEST_F(Threads, ManyThreadsThroughAPoolPushReadAndAppendAtOnce) {
     auto reg = pool.acquire();
     const std::string brain = "rex-" + std::to_string(r);
     reg->create_brain(brain, "freenove", "freenove-560", fresh.topology_fingerprint());
-    first[r] = reg->push(brain, fresh, PushOptions{"", testing::robot(), "", {}, {}}).version.id;
+    first[r] =
+        reg->push(brain, fresh, PushOptions{"", testing::robot(), "", {}, {}, {}}).version.id;
     session[r] =
         reg->sessions().start(brain, "dog-" + std::to_string(r), SessionKind::kSim, first[r]);
   }
@@ -87,7 +88,7 @@ TEST_F(Threads, ManyThreadsThroughAPoolPushReadAndAppendAtOnce) {
           state.mutable_counters()->set_session_count(static_cast<unsigned>(r));
           const std::string head =
               pool.acquire()
-                  ->push(brain, state, PushOptions{heads[r], testing::robot(), "", {}, {}})
+                  ->push(brain, state, PushOptions{heads[r], testing::robot(), "", {}, {}, {}})
                   .version.id;
           heads[r] = head;
           if (pool.acquire()->checkout(head).SerializeAsString() != state.SerializeAsString())

@@ -52,8 +52,8 @@ TEST_F(Upgrade, NewVersionsGrowOnTopOfAMigratedStore) {
   BrainRegistry reg(store_path());
   proto::BrainState state = reg.checkout(kOldHead);
   state.mutable_counters()->set_total_steps(800);
-  const PushResult next =
-      reg.push("rex", state, PushOptions{kOldHead, testing::robot(), "after the upgrade", {}, {}});
+  const PushResult next = reg.push(
+      "rex", state, PushOptions{kOldHead, testing::robot(), "after the upgrade", {}, {}, {}});
   EXPECT_TRUE(next.new_version);
   EXPECT_EQ(reg.resolve("rex", "head~1"), kOldHead);
   EXPECT_EQ(reg.checkout(next.version.id).SerializeAsString(), state.SerializeAsString());
