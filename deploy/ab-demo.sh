@@ -3,7 +3,9 @@
 # arm C) through real robot sessions on a local flocke-server. It uses a server already
 # running at $FLOCKE_SERVER (default 127.0.0.1:7433) with the token of $FLOCKE_DATA, or
 # starts one on that data folder (on a free port) and stops it afterwards. Arguments go to
-# `flocke ab` (default: --seeds 3); set FLOCKE_BRAIN for another brain than "demo".
+# `flocke ab` (default: --seeds 3); set FLOCKE_BRAIN for another brain than "demo". Each run
+# passes --prepare, so on a reused data folder the head is trained two sessions further.
+# Ctrl-C reaches flocke ab too (it ends its session cleanly); the server is stopped after.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${FLOCKE_BIN:-$root/build/bin}

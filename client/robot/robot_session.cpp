@@ -285,6 +285,12 @@ RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOp
     result.ref = end.ref;
     result.frames_stored = end.frames_stored;
     result.kept_as_branch = o.push_branch.empty() && !end.ref.empty() && end.ref != "head";
+    if (o.autosave_every.count() > 0) {
+      const auto stats = stream->stats();
+      say(o.log, fmt::format("{} autosave(s) landed{}", stats.autosaves,
+                             stats.last_error.empty() ? std::string()
+                                                      : "; last problem: " + stats.last_error));
+    }
   } catch (const Error& e) {
     if (e.kind() != ErrorKind::kUnavailable) throw;
     result.spooled = true;
