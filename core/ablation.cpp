@@ -23,6 +23,14 @@ constexpr std::array kMechanisms{
     AblatableMechanism{"phototaxis", "the phototaxis PID and the light memory steer nothing"},
     AblatableMechanism{"run-and-tumble", "never tumbles towards the light"},
     AblatableMechanism{"vor", "the visual orienting reflex does not turn towards a seen ball"},
+    AblatableMechanism{"actor",
+                       "the decoder's gain is 0: the network's output commands nothing, so the "
+                       "motors get the CPG, the correction and the reflexes only"},
+    AblatableMechanism{"r-stdp",
+                       "R-STDP changes no weight (its learning rate is 0); the network still runs"},
+    AblatableMechanism{"cerebellum",
+                       "the cerebellum's motor correction is 0 (it still learns and brakes); the "
+                       "avoidance microzone is separate (avoidance-learning)"},
 };
 
 }  // namespace
@@ -41,6 +49,12 @@ void disable_mechanism(BrainConfig& config, std::string_view name) {
     config.run_and_tumble.tumble_min_brightness = std::numeric_limits<float>::infinity();
   } else if (name == "vor") {
     config.vor.max_output = 0.0f;
+  } else if (name == "actor") {
+    config.decoder.gain = 0.0f;
+  } else if (name == "r-stdp") {
+    config.rstdp.base_rate = 0.0f;
+  } else if (name == "cerebellum") {
+    config.cerebellum.mix_end = 0.0f;  // the correction's scale at full ramp
   } else {
     std::string known;
     for (const auto& m : kMechanisms) known += (known.empty() ? "" : ", ") + std::string(m.name);

@@ -1,6 +1,7 @@
 // Ablations: each switches its mechanism off, and only through the configuration; an
 // unknown name is an error that lists the known ones.
 #include "core/ablation.h"
+#include "core/synthetic_body.h"
 #include "proto/error.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace flocke {
 namespace {
@@ -85,6 +87,45 @@ float vor_steer(const VorSteeringConfig& config) {
 TEST(Ablation, WithoutTheVorASeenBallIsNotTurnedTo) {
   EXPECT_GT(vor_steer(BrainConfig{}.vor), 0.1f);
   EXPECT_EQ(vor_steer(without("vor").vor), 0.0f);
+}
+
+// A brain on the synthetic body for `steps` steps, under `config`.
+struct DrivenBrain {
+  explicit DrivenBrain(const BrainConfig& config, int steps = 1500) : brain(config) {
+    SyntheticBody body(7);
+    MotorCommand command;
+    for (int i = 0; i < steps; ++i) {
+      brain.step(body.sensors(), command);
+      body.apply(command);
+      for (float a : brain.actor()) largest_actor = std::max(largest_actor, std::abs(a));
+      largest_correction = std::max(largest_correction, brain.report().mean_abs_correction);
+    }
+  }
+  Brain brain;
+  float largest_actor = 0.0f;
+  float largest_correction = 0.0f;
+};
+
+TEST(Ablation, WithoutTheActorTheNetworkCommandsNothing) {
+  EXPECT_GT(DrivenBrain(BrainConfig{}).largest_actor, 0.01f);
+  EXPECT_EQ(DrivenBrain(without("actor")).largest_actor, 0.0f);
+}
+
+TEST(Ablation, WithoutRStdpNoWeightChanges) {
+  for (const char* arm : {"", "r-stdp"}) {
+    const BrainConfig config = *arm ? without(arm) : BrainConfig{};
+    const std::vector<float> before = Brain(config).network().weights();
+    const std::vector<float> after = DrivenBrain(config).brain.network().weights();
+    if (*arm)
+      EXPECT_EQ(after, before);
+    else
+      EXPECT_NE(after, before);
+  }
+}
+
+TEST(Ablation, WithoutTheCerebellumThereIsNoCorrection) {
+  EXPECT_GT(DrivenBrain(BrainConfig{}).largest_correction, 0.0f);
+  EXPECT_EQ(DrivenBrain(without("cerebellum")).largest_correction, 0.0f);
 }
 
 TEST(Ablation, EveryListedMechanismCanBeSwitchedOffAndSaysWhatThatMeans) {
