@@ -167,6 +167,7 @@ int run(const RunArgs& a) {
     o.loop = loop;
     o.log = log;
     const OfflineResult r = run_offline_session(*backend, o, stop);
+    if (r.session_dir.empty()) return 130;
     const auto summary =
         nlohmann::ordered_json::parse(std::ifstream(r.session_dir / "summary.json"));
     if (a.json)

@@ -6,10 +6,11 @@
 namespace flocke::robot {
 
 std::unique_ptr<RobotBackend> open_hardware_backend(const HardwareOptions& options) {
-  throw Error(ErrorKind::kUnavailable,
-              "this flocke-robot has no hardware backend yet (servos, IMU and sonar on " +
-                  options.i2c_device +
-                  " come with the Pi build); use --backend sim or --backend synthetic");
+  throw Error(
+      ErrorKind::kUnavailable,
+      "this flocke-robot has no hardware backend yet (servos, IMU and sonar on " +
+          options.i2c_device +
+          " come with the Pi build); use --backend synthetic, or sim where MuJoCo is built");
 }
 
 }  // namespace flocke::robot

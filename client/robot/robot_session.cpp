@@ -419,10 +419,17 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
     }
     throw;
   }
+  frames.close();
+  if (result.figures.steps == 0) {
+    // Stopped before its first step: no session to keep, the brain as it was.
+    std::filesystem::remove_all(result.session_dir);
+    result.session_dir.clear();
+    say(options.log, "stopped before the first step: no offline session kept");
+    return result;
+  }
   if (result.figures.end != LoopEnd::kStoppedAtOnce) backend.stand();
   brain.end_session();
   result.after = brain.counters();
-  frames.close();
   sync_file(result.session_dir / "frames.log");
 
   RobotSessionOptions described;
