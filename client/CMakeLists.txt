@@ -14,7 +14,8 @@ target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core flocke_bodie
 # flocke_robot: the robot's session (control loop, backends' interface, online and offline
 # sessions), without MuJoCo; flocke_robot_sim adds the MuJoCo backend where it is built.
 add_library(flocke_robot STATIC robot/control_loop.cpp robot/robot_session.cpp
-  robot/stop_signals.cpp robot/hardware_backend.cpp robot/ab_experiment.cpp)
+  robot/stop_signals.cpp robot/hardware_backend.cpp robot/ab_experiment.cpp
+  robot/session_length.cpp)
 target_link_libraries(flocke_robot PUBLIC flocke_client nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt)
 add_executable(flocke-robot flocke-robot/main.cpp)

@@ -13,6 +13,7 @@
 #include "client/lib/server_connection.h"
 #include "client/robot/hardware_backend.h"
 #include "client/robot/robot_session.h"
+#include "client/robot/session_length.h"
 #include "client/robot/stop_signals.h"
 #include "client/robot/synthetic_backend.h"
 #include "proto/names.h"
@@ -25,25 +26,7 @@ namespace {
 using namespace flocke;
 using namespace flocke::robot;
 
-constexpr long kMaxSteps = 10'000'000'000L;  // 1,600 days at 50 Hz
-
-// "60s", "2m", "1h", "90" (seconds) -> seconds; NaN for anything else.
-double parse_duration_s(const std::string& text) {
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return std::nan("");
-  }
-  const std::string unit = text.substr(used);
-  const double scale = unit.empty() || unit == "s" ? 1.0
-                       : unit == "m"               ? 60.0
-                       : unit == "h"               ? 3600.0
-                                                   : 0.0;
-  if (scale == 0.0 || !std::isfinite(value) || value <= 0.0) return std::nan("");
-  return value * scale;
-}
+constexpr long kMaxSteps = kMaxSessionSteps;
 
 // The body of an offline folder's brain: the one `flocke-robot pull` recorded in its origin,
 // checked against --body; freenove for a folder that never saw a server.
@@ -121,26 +104,7 @@ client::ConnectOptions connect_options(const RunArgs& a) {
 }
 
 int run(const RunArgs& a) {
-  if (!a.duration.empty() && a.steps > 0)
-    throw Error(ErrorKind::kInvalidArgument, "give --duration or --steps, not both");
-  long steps = a.steps > 0 ? a.steps : 3000;
-  if (!a.duration.empty()) {
-    const double seconds = parse_duration_s(a.duration);
-    if (!std::isfinite(seconds))
-      throw Error(ErrorKind::kInvalidArgument,
-                  "--duration '" + a.duration + "' is not a duration (60s, 2m, 1h)");
-    if (a.rate_hz <= 0.0)
-      throw Error(ErrorKind::kInvalidArgument,
-                  "--duration needs a --rate above 0 (with --rate 0 give --steps)");
-    const double wanted = seconds * a.rate_hz;
-    if (!(wanted >= 1.0 && wanted <= static_cast<double>(kMaxSteps))) {
-      throw Error(ErrorKind::kInvalidArgument,
-                  fmt::format("--duration {} at --rate {} is {:.3g} steps: a session is 1 to {} "
-                              "steps",
-                              a.duration, a.rate_hz, wanted, kMaxSteps));
-    }
-    steps = std::lround(wanted);
-  }
+  const long steps = session_steps(a.steps, a.duration, a.rate_hz);
   if (!a.branch.empty() && (!is_valid_ref_name(a.branch) || a.branch == "head")) {
     throw Error(ErrorKind::kInvalidArgument,
                 "--branch '" + a.branch +

@@ -5,6 +5,7 @@
 #include "client/flocke-robot/sim_backend.h"
 #include "client/flocke/cli_context.h"
 #include "client/robot/ab_experiment.h"
+#include "client/robot/session_length.h"
 #include "client/robot/stop_signals.h"
 
 namespace flocke::cli {
@@ -13,8 +14,8 @@ void add_ab_command(CLI::App& app, CliContext& ctx) {
   auto* c = app.add_subcommand(
       "ab", "the persistence experiment: fresh (A), trained head (B), fresh + B's gate (C)");
   struct Args {
-    std::string brain, body = "freenove", scene = "flat";
-    long steps = 3000;
+    std::string brain, body = "freenove", scene = "flat", duration;
+    long steps = 0;
     double rate_hz = 0.0;
     int seeds = 1;
     std::uint64_t seed = 1;
@@ -26,12 +27,19 @@ void add_ab_command(CLI::App& app, CliContext& ctx) {
   c->add_option("--brain", a->brain, "the brain (made by --prepare if new)")->required();
   c->add_option("--body", a->body, "freenove or go2, for a new brain")->capture_default_str();
   c->add_option("--scene", a->scene, "flat, wall, light or ball")->capture_default_str();
-  c->add_option("--steps", a->steps, "control steps per arm")
-      ->capture_default_str()
+  c->add_option("--steps", a->steps, "control steps per arm (default 3000)")
       ->check(CLI::Range(1L, 10'000'000L));
+  c->add_option("--duration", a->duration, "wall-clock length of each arm at --rate: 60s, 2m");
   c->add_option("--rate", a->rate_hz, "steps per second; 0 = as fast as possible")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 100000.0));
+      ->check(CLI::Validator(
+          [](std::string& t) -> std::string {
+            const double r = std::strtod(t.c_str(), nullptr);  // NaN fails both comparisons
+            return r == 0.0 || (r >= robot::kMinRateHz && r <= 100000.0)
+                       ? ""
+                       : "must be 0 or 0.1 to 100000";
+          },
+          "HZ"));
   c->add_option("--seeds", a->seeds, "runs per arm (mean ± sd)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -50,7 +58,7 @@ void add_ab_command(CLI::App& app, CliContext& ctx) {
     o.connect = ctx.connect_options();
     o.brain = a->brain;
     o.body = a->body;
-    o.loop.steps = a->steps;
+    o.loop.steps = robot::session_steps(a->steps, a->duration, a->rate_hz);
     o.loop.rate_hz = a->rate_hz;
     o.seeds = a->seeds;
     o.first_seed = a->seed;
@@ -70,7 +78,7 @@ void add_ab_command(CLI::App& app, CliContext& ctx) {
       fmt::print("{}\n", robot::ab_json(result).dump());
     } else {
       fmt::print("brain '{}', B from version {}; {} steps per arm, {} seed(s); branches ab/{}/\n",
-                 a->brain, result.head_version.substr(0, 12), a->steps, a->seeds, result.run);
+                 a->brain, result.head_version.substr(0, 12), o.loop.steps, a->seeds, result.run);
       fmt::print("{}", robot::ab_table(result));
     }
     if (!result.error.empty())

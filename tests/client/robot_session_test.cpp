@@ -583,5 +583,27 @@ TEST_F(RobotSession, TheAbExperimentRunsOnAnEmptyServer) {
   }
 }
 
+// flocke ab at a real pace: --duration at --rate gives each arm its steps; and what people
+// type wrong is refused before anything runs.
+TEST_F(RobotSession, TheAbExperimentTakesADurationAtARate) {
+  const auto r = flocke({"--json", "ab", "--brain", "paced", "--prepare", "--prepare-sessions", "1",
+                         "--prepare-steps", "200", "--duration", "1s", "--rate", "300"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto table = nlohmann::json::parse(r.out);
+  for (const char* arm : {"A", "B", "C"}) {
+    EXPECT_EQ(table[arm]["steps"], 300) << arm;
+    EXPECT_GE(table[arm]["seconds"].get<double>(), 0.95) << arm;  // paced, not as fast as possible
+  }
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"ab", "--brain", "paced", "--rate", "nan"},
+        {"ab", "--brain", "paced", "--duration", "soon", "--rate", "50"},
+        {"ab", "--brain", "paced", "--duration", "10s"},
+        {"ab", "--brain", "paced", "--seeds", "0"}}) {
+    const auto refused = flocke(bad);
+    EXPECT_NE(refused.status, 0) << bad.back();
+    EXPECT_FALSE(refused.err.empty()) << bad.back();
+  }
+}
+
 }  // namespace
 }  // namespace flocke::testing
