@@ -45,7 +45,12 @@ std::string offline_body(const std::filesystem::path& dir, const std::string& as
 }
 
 struct RunArgs {
-  std::string server, token, brain, backend = "sim", body, scene = "flat", duration, offline;
+#ifdef FLOCKE_HAVE_MUJOCO
+  std::string backend = "sim";
+#else
+  std::string backend = "hardware";  // the Pi's build has no simulator
+#endif
+  std::string server, token, brain, body, scene = "flat", duration, offline;
   std::string spool = "flocke-spool", branch, start;
   long steps = 0;
   double rate_hz = 50.0;
