@@ -5,7 +5,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp lib/server_connection.cpp
-  lib/session_stream.cpp lib/session_brain.cpp lib/session_replay.cpp)
+  lib/session_stream.cpp lib/session_brain.cpp lib/session_replay.cpp lib/small_file.cpp)
 flocke_link_folder(client)
 target_include_directories(flocke_client PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core flocke_bodies

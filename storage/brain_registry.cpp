@@ -477,6 +477,13 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
   PushResult result{info, "head", created};
   const std::string why =
       options.message.empty() ? std::string("push") : "push: " + options.message;
+  // A push that lost its ref's race, kept under branch_on_conflict.
+  const auto keep_aside = [&] {
+    const auto kept = impl_->ref_target(id, options.branch_on_conflict);
+    impl_->move_ref_locked(id, brain, options.branch_on_conflict, kept.value_or(""), info.id,
+                           options.author.name, why);
+    result.ref = options.branch_on_conflict;
+  };
   if (!options.branch.empty()) {
     // A named branch moves like head does: from the push's parent (or from nothing, a new
     // branch) and never over another writer's push; a retry finds it there already.
@@ -490,10 +497,7 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
                   " refused: it is at " + *target + ", the push was based on " +
                   (options.parent.empty() ? std::string("nothing") : options.parent));
         }
-        const auto kept = impl_->ref_target(id, options.branch_on_conflict);
-        impl_->move_ref_locked(id, brain, options.branch_on_conflict, kept.value_or(""), info.id,
-                               options.author.name, why);
-        result.ref = options.branch_on_conflict;
+        keep_aside();
         tx.commit();
         return result;
       }
@@ -526,10 +530,7 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
     // The ref it landed on, while it still names it; empty once that ref has moved on.
     result.ref = impl_->ref_target(id, *landed_on) == info.id ? *landed_on : std::string();
   } else if (!options.branch_on_conflict.empty()) {
-    const auto branch = impl_->ref_target(id, options.branch_on_conflict);
-    impl_->move_ref_locked(id, brain, options.branch_on_conflict, branch.value_or(""), info.id,
-                           options.author.name, why);
-    result.ref = options.branch_on_conflict;
+    keep_aside();
   } else {
     throw StorageError(StorageErrorKind::kConflict,
                        "push to brain " + in_quotes(brain) + " refused: head is at " +

@@ -26,8 +26,6 @@ namespace {
 using namespace flocke;
 using namespace flocke::robot;
 
-constexpr long kMaxSteps = kMaxSessionSteps;
-
 // The body of an offline folder's brain: the one `flocke-robot pull` recorded in its origin,
 // checked against --body; freenove for a folder that never saw a server.
 std::string offline_body(const std::filesystem::path& dir, const std::string& asked) {
@@ -137,8 +135,7 @@ int run(const RunArgs& a) {
     o.log = log;
     const OfflineResult r = run_offline_session(*backend, o, stop);
     if (r.session_dir.empty()) return 130;
-    const auto summary =
-        nlohmann::ordered_json::parse(std::ifstream(r.session_dir / "summary.json"));
+    const auto& summary = r.summary;
     if (a.json)
       fmt::print("{}\n", summary.dump());
     else
@@ -215,7 +212,7 @@ int main(int argc, char** argv) {
   app.add_option("--scene", a.scene, "sim scene: flat, wall, light, ball")->capture_default_str();
   app.add_option("--duration", a.duration, "wall-clock length at --rate: 60s, 2m, 1h");
   app.add_option("--steps", a.steps, "control steps (default 3000)")
-      ->check(CLI::Range(1L, kMaxSteps));
+      ->check(CLI::Range(1L, kMaxSessionSteps));
   app.add_option("--rate", a.rate_hz, "control steps per second; 0 = as fast as possible")
       ->capture_default_str()
       ->check(CLI::Validator(

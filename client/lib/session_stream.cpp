@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "client/lib/brain_file.h"
+#include "client/lib/small_file.h"
 #include "proto/framing.h"
 
 namespace flocke::client {
@@ -32,30 +33,6 @@ namespace {
 constexpr auto kAckPoll = std::chrono::milliseconds(20);
 
 Error io_error(const std::string& message) { return Error(ErrorKind::kIo, message); }
-
-void write_small_file(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path temp = path.string() + ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.flush()) throw io_error("cannot write " + temp.string());
-  }
-  const int fd = ::open(temp.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
-  std::filesystem::rename(temp, path);
-  sync_folder(path.parent_path());
-}
-
-std::string read_small_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorKind::kNotFound, "no " + path.string());
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 }  // namespace
 
@@ -587,23 +564,21 @@ void SessionStream::add(const proto::Frame& frame) {
     std::lock_guard lock(sender_->mutex);
     ++sender_->stats.frames_added;
   }
-  if (pending_.frames_size() >= options_.frames_per_batch) {
-    auto batch = std::make_shared<proto::FrameBatch>(std::move(pending_));
-    pending_ = proto::FrameBatch();
-    std::lock_guard lock(sender_->mutex);
-    sender_->incoming.push_back(std::move(batch));
-    sender_->wake.notify_all();
-  }
+  if (pending_.frames_size() >= options_.frames_per_batch) hand_over_pending();
+}
+
+void SessionStream::hand_over_pending() {
+  if (pending_.frames_size() == 0) return;
+  auto batch = std::make_shared<proto::FrameBatch>(std::move(pending_));
+  pending_ = proto::FrameBatch();
+  std::lock_guard lock(sender_->mutex);
+  sender_->incoming.push_back(std::move(batch));
+  sender_->wake.notify_all();
 }
 
 SessionEnd SessionStream::finish(const proto::BrainState& learned, const std::string& summary_json,
                                  std::chrono::milliseconds deadline, bool aborted) {
-  if (pending_.frames_size() > 0) {
-    auto batch = std::make_shared<proto::FrameBatch>(std::move(pending_));
-    pending_ = proto::FrameBatch();
-    std::lock_guard lock(sender_->mutex);
-    sender_->incoming.push_back(std::move(batch));
-  }
+  hand_over_pending();
   // The end goes to the spool first, so a restart before the server is back keeps it; a
   // spool that cannot take it (a full disk) does not keep the end from the server.
   const std::string summary = summary_json.empty() ? "{}" : summary_json;
@@ -639,12 +614,9 @@ SessionEnd SessionStream::abandon(const std::string& reason, std::chrono::millis
   if (has_spooled_end())
     throw Error(ErrorKind::kInvalidArgument,
                 "session " + std::to_string(id_) + " has a spooled end: finish it instead");
+  hand_over_pending();
   {
     std::lock_guard lock(sender_->mutex);
-    if (pending_.frames_size() > 0) {
-      sender_->incoming.push_back(std::make_shared<proto::FrameBatch>(std::move(pending_)));
-      pending_ = proto::FrameBatch();
-    }
     Sender::End end;
     end.summary_json = nlohmann::json({{"reason", reason}}).dump();
     end.aborted = true;

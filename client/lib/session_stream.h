@@ -109,6 +109,8 @@ class SessionStream {
   SessionStream(const SessionOptions& options, std::int64_t id, std::string start_version,
                 std::filesystem::path folder);
   SessionEnd wait_for_end(std::chrono::milliseconds deadline);
+  // The frames of a batch not yet full, to the sender.
+  void hand_over_pending();
 
   SessionOptions options_;
   std::int64_t id_;

@@ -17,21 +17,19 @@ void say(const AbOptions& o, const std::string& line) {
   if (o.log) o.log(line);
 }
 
-proto::Response call(client::ServerConnection& c, const proto::Request& r) { return c.call(r); }
-
 // The brain, created for --prepare if it does not exist; returns its body.
 std::string ensure_brain(client::ServerConnection& c, const AbOptions& o) {
   proto::Request show;
   show.mutable_show_brain()->set_name(o.brain);
   try {
-    return call(c, show).brain().body();
+    return c.call(show).brain().body();
   } catch (const Error& e) {
     if (e.kind() != ErrorKind::kNotFound || !o.prepare) throw;
   }
   proto::Request create;
   create.mutable_create_brain()->set_name(o.brain);
   create.mutable_create_brain()->set_body(o.body);
-  call(c, create);
+  c.call(create);
   say(o, fmt::format("created brain '{}' ({} body)", o.brain, o.body));
   return o.body;
 }
@@ -125,7 +123,7 @@ AbResult run_ab_experiment(const AbOptions& o, const BackendFactory& backend, St
   // B's start, for every seed: the head now.
   proto::Request pull;
   pull.mutable_pull()->set_brain(o.brain);
-  const proto::Pulled head = call(*connection, pull).pulled();
+  const proto::Pulled head = connection->call(pull).pulled();
   result.head_version = head.version().id();
   RobotSessionOptions base = session_options(o, body);
   const Brain trained = client::make_session_brain(base.brain_spec, &head.state());
@@ -159,7 +157,7 @@ AbResult run_ab_experiment(const AbOptions& o, const BackendFactory& backend, St
         p->set_branch(s.push_branch);
         p->set_message(fmt::format("fresh brain (seed {}) with the gate and CPG phase of {}", seed,
                                    result.head_version.substr(0, 12)));
-        s.start_spec = call(*connection, push).pushed().version().id();
+        s.start_spec = connection->call(push).pushed().version().id();
       }
       auto b = backend(body, s.loop.steps, seed);
       RobotSessionResult r;

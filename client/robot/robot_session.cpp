@@ -26,6 +26,7 @@
 #include "client/lib/brain_file.h"
 #include "client/lib/frame_file.h"
 #include "client/lib/session_stream.h"
+#include "client/lib/small_file.h"
 #include "core/brain_state.h"
 
 namespace flocke::robot {
@@ -44,36 +45,6 @@ std::string_view end_name(LoopEnd end) {
 
 void say(const std::function<void(const std::string&)>& log, const std::string& line) {
   if (log) log(line);
-}
-
-// fsync of a file written and closed elsewhere (a telemetry file, a small text file).
-void sync_file(const std::filesystem::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    const int error = errno;
-    if (fd >= 0) ::close(fd);
-    throw Error(ErrorKind::kIo, "cannot sync " + path.string() + ": " + std::strerror(error));
-  }
-  ::close(fd);
-}
-
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path temp = path.string() + ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.flush()) throw Error(ErrorKind::kIo, "cannot write " + temp.string());
-  }
-  sync_file(temp);  // the bytes before the name: never an empty file after a power cut
-  std::filesystem::rename(temp, path);
-  sync_folder(path.parent_path());
 }
 
 std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
@@ -401,7 +372,7 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   meta["preset"] = brain.config().preset;
   meta["cpg"] = std::string(cpg_kind_name(brain.config().cpg));
   meta["kind"] = std::string(backend.kind());
-  write_text(result.session_dir / "meta.json", meta.dump(2) + "\n");
+  client::write_small_file(result.session_dir / "meta.json", meta.dump(2) + "\n");
   // The start itself, so sync finds the version it was by content, whatever happened since.
   if (start) write_brain_file(result.session_dir / "start.pb", *start);
 
@@ -430,7 +401,7 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   if (result.figures.end != LoopEnd::kStoppedAtOnce) backend.stand();
   brain.end_session();
   result.after = brain.counters();
-  sync_file(result.session_dir / "frames.log");
+  client::sync_file(result.session_dir / "frames.log");
 
   RobotSessionOptions described;
   described.fresh = fresh;
@@ -438,11 +409,12 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   described.brain_spec.preset = brain.config().preset;
   described.brain_spec.cpg = brain.config().cpg;
   described.loop = options.loop;
-  const auto summary =
+  result.summary =
       session_summary(result.figures, described, "file", result.prior, result.after, backend);
+  const auto& summary = result.summary;
   const proto::BrainState end = save_brain_state(brain);
   // end.pb last of the session's files: a session with it is whole.
-  write_text(result.session_dir / "summary.json", summary.dump() + "\n");
+  client::write_small_file(result.session_dir / "summary.json", summary.dump() + "\n");
   write_brain_file(result.session_dir / "end.pb", end);
   write_brain_file(brain_path, end);  // the next offline session starts from here
   say(options.log,
@@ -470,7 +442,8 @@ std::string pull_for_offline(const client::ConnectOptions& connect, const std::s
   std::filesystem::create_directories(dir);
   write_brain_file(dir / "origin.pb", pulled.state());
   write_brain_file(dir / "brain.pb", pulled.state());
-  write_text(dir / "origin", brain + "\n" + pulled.version().id() + "\n" + body + "\n");
+  client::write_small_file(dir / "origin",
+                           brain + "\n" + pulled.version().id() + "\n" + body + "\n");
   return pulled.version().id();
 }
 
@@ -490,7 +463,7 @@ std::string start_version_of(const std::filesystem::path& dir,
   for (std::size_t i = index; i-- > 0;) {
     if (std::filesystem::exists(sessions[i] / "synced") &&
         same_state(start, sessions[i] / "end.pb"))
-      return first_line(read_text(sessions[i] / "synced"));
+      return first_line(client::read_small_file(sessions[i] / "synced"));
   }
   if (!origin_version.empty() && same_state(start, dir / "origin.pb")) return origin_version;
   return "";
@@ -529,7 +502,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
 
   std::string origin_version;
   if (std::filesystem::exists(dir / "origin")) {
-    std::istringstream origin(read_text(dir / "origin"));
+    std::istringstream origin(client::read_small_file(dir / "origin"));
     std::string origin_brain;
     std::getline(origin, origin_brain);
     std::getline(origin, origin_version);
@@ -552,7 +525,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
     // A sync killed mid-upload: if the server has the whole session, it is recorded as
     // uploaded; else that partial session ends as aborted and the upload starts again.
     if (std::filesystem::exists(folder / "uploading")) {
-      const std::string text = first_line(read_text(folder / "uploading"));
+      const std::string text = first_line(client::read_small_file(folder / "uploading"));
       std::int64_t earlier = 0;
       if (std::from_chars(text.data(), text.data() + text.size(), earlier).ec == std::errc() &&
           earlier > 0) {
@@ -561,7 +534,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
         try {
           const proto::Session s = connection->call(show).session();
           if (s.status() == "ended" && !s.end_version().empty()) {
-            write_text(folder / "synced", s.end_version() + "\n");
+            client::write_small_file(folder / "synced", s.end_version() + "\n");
             std::filesystem::remove(folder / "uploading");
             ++report.already;
             continue;
@@ -572,7 +545,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
         }
       }
     }
-    const auto meta = nlohmann::json::parse(read_text(folder / "meta.json"));
+    const auto meta = nlohmann::json::parse(client::read_small_file(folder / "meta.json"));
     const bool fresh = meta.value("start", "") == "fresh";
     const std::string start =
         fresh ? std::string() : start_version_of(dir, sessions, i, origin_version);
@@ -589,15 +562,15 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
     so.spool_dir = dir / "spool";
     so.fresh = fresh;
     auto stream = client::SessionStream::start(so, nullptr, start);
-    write_text(folder / "uploading", std::to_string(stream->id()) + "\n");
+    client::write_small_file(folder / "uploading", std::to_string(stream->id()) + "\n");
     for (const auto& batch : read_frame_file(folder / "frames.log"))
       for (const auto& frame : batch.frames()) stream->add(frame);
-    auto summary = nlohmann::ordered_json::parse(read_text(folder / "summary.json"));
+    auto summary = nlohmann::ordered_json::parse(client::read_small_file(folder / "summary.json"));
     summary["start"] = fresh ? std::string("fresh") : start;
     summary["offline"] = folder.filename().string();
     const auto end = stream->finish(read_brain_file(folder / "end.pb"), summary.dump(),
                                     std::chrono::minutes(30));
-    write_text(folder / "synced", end.version + "\n");
+    client::write_small_file(folder / "synced", end.version + "\n");
     std::filesystem::remove(folder / "uploading");
     ++report.uploaded;
     report.session_ids.push_back(stream->id());

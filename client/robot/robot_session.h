@@ -74,9 +74,10 @@ struct OfflineOptions {
 };
 
 struct OfflineResult {
-  std::filesystem::path session_dir;
+  std::filesystem::path session_dir;  // empty: stopped before the first step, nothing kept
   SessionFigures figures;
   BrainCounters prior, after;
+  nlohmann::ordered_json summary;  // as written to the session's summary.json
 };
 
 // A session with no server: the brain from dir/brain.pb (fresh if there is none), frames
