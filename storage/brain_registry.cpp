@@ -477,10 +477,12 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
   PushResult result{info, "head", created};
   const std::string why =
       options.message.empty() ? std::string("push") : "push: " + options.message;
-  // A push that lost its ref's race, kept under branch_on_conflict.
+  // A push that lost its ref's race, kept under branch_on_conflict. (A named copy of the id:
+  // clang before 16 cannot capture a structured binding.)
+  const std::string pushed_id = info.id;
   const auto keep_aside = [&] {
     const auto kept = impl_->ref_target(id, options.branch_on_conflict);
-    impl_->move_ref_locked(id, brain, options.branch_on_conflict, kept.value_or(""), info.id,
+    impl_->move_ref_locked(id, brain, options.branch_on_conflict, kept.value_or(""), pushed_id,
                            options.author.name, why);
     result.ref = options.branch_on_conflict;
   };
