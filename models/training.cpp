@@ -260,6 +260,10 @@ void SceneRunner::actuate(const MotorCommand& command) {
 bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepReport& report) {
   da_sum_ += report.dopamine;
   correction_sum_ += report.mean_abs_correction;
+  if (2 * step >= config_.steps) {
+    actor_part_sum_ += report.mean_abs_actor_part;
+    command_sum_ += report.mean_abs_command;
+  }
   summary_.peak_firing_rate = std::max(summary_.peak_firing_rate, report.firing_fraction);
   summary_.distance_m += sensors.forward_progress_m;
 
@@ -304,6 +308,7 @@ TrainingSummary SceneRunner::summary() const {
   const double steps = static_cast<double>(s.steps);
   s.mean_da = s.steps > 0 ? da_sum_ / steps : 0.0;
   s.mean_correction = s.steps > 0 ? correction_sum_ / steps : 0.0;
+  s.actor_share = command_sum_ > 0.0 ? actor_part_sum_ / command_sum_ : 0.0;
   const double physics_s = std::chrono::duration<double>(physics_time_).count();
   s.physics_steps_per_second = physics_s > 0.0 ? steps / physics_s : 0.0;
   const auto& wall = tasks_->wall;

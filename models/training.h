@@ -70,6 +70,9 @@ struct TrainingSummary {
   double mean_da = 0.0;
   float peak_firing_rate = 0.0f;
   double mean_correction = 0.0;
+  // The actor's share of the motor command over the second half of the run (at the
+  // competence it has earned by then): sum of mean |(1 - w) actor| over sum of mean |u|.
+  double actor_share = 0.0;
   int targets_reached = 0;  // light waypoints
   // Light scene: the largest |heading| to the lamp after the first 2,000 steps (10 s to
   // start walking and turn to it), degrees; < 0 without a light or in a shorter run.
@@ -124,6 +127,7 @@ class SceneRunner {
   int fallen_steps_ = 0, stuck_steps_ = 0, pause_steps_ = 0;
   long streak_ = 0;
   double da_sum_ = 0.0, correction_sum_ = 0.0;
+  double actor_part_sum_ = 0.0, command_sum_ = 0.0;  // second half of the run
   Clock::duration physics_time_{};  // reading sensors, applying commands and stepping MuJoCo
 };
 

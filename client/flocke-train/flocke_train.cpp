@@ -73,6 +73,7 @@ nlohmann::ordered_json json_summary(const TrainingSummary& s,
   j["min_ball_distance_m"] = rounded(s.min_ball_distance_m, 4);
   j["curriculum_stage"] = s.curriculum_stage;
   j["mean_correction"] = rounded(s.mean_correction, 5);
+  j["actor_share"] = rounded(s.actor_share, 3);
   j["steps"] = s.steps;
   j["resets"] = s.resets;
   j["steps_per_second"] = rounded(s.steps_per_second, 1);
@@ -261,10 +262,10 @@ int main(int argc, char** argv) {
       fmt::print("  distance {:.2f} m, falls {}, longest upright streak {}, resets {}\n",
                  summary.distance_m, summary.falls, summary.upright_streak, summary.resets);
       fmt::print(
-          "  competence {:.3f}, CPG weight {:.1f}%, mean DA {:.3f}, peak firing {:.3f}, mean "
-          "|corr| {:.4f}\n",
-          summary.competence, 100.0f * summary.cpg_weight, summary.mean_da,
-          summary.peak_firing_rate, summary.mean_correction);
+          "  competence {:.3f}, CPG weight {:.1f}%, actor share {:.1f}% (second half), mean DA "
+          "{:.3f}, peak firing {:.3f}, mean |corr| {:.4f}\n",
+          summary.competence, 100.0f * summary.cpg_weight, 100.0 * summary.actor_share,
+          summary.mean_da, summary.peak_firing_rate, summary.mean_correction);
       if (summary.gait) {
         const auto& g = *summary.gait;
         fmt::print(

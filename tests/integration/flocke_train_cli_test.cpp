@@ -71,6 +71,18 @@ class FlockeTrain : public ::testing::Test {
   std::filesystem::path folder_;
 };
 
+// actor_share is the actor's part of the command: some with the network on, none without.
+TEST_F(FlockeTrain, ActorShareIsTheNetworksPartOfTheCommandAndZeroWithoutTheActor) {
+  const ProgramRun with = run("--steps 3000 --seed 1 --json");
+  const ProgramRun without = run("--steps 3000 --seed 1 --json --without actor");
+  ASSERT_EQ(with.exit_code, 0) << with.err;
+  ASSERT_EQ(without.exit_code, 0) << without.err;
+  const double share = nlohmann::json::parse(with.out).at("actor_share").get<double>();
+  EXPECT_GT(share, 0.0);
+  EXPECT_LT(share, 1.0);
+  EXPECT_EQ(nlohmann::json::parse(without.out).at("actor_share").get<double>(), 0.0);
+}
+
 TEST_F(FlockeTrain, JsonSummaryIsOneObjectWithEveryKeyTheIssueNames) {
   const ProgramRun r = run("--scene wall --steps 400 --seed 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -78,7 +90,7 @@ TEST_F(FlockeTrain, JsonSummaryIsOneObjectWithEveryKeyTheIssueNames) {
   for (const char* key :
        {"distance_m", "falls", "upright_streak", "competence", "cpg_weight", "mean_da",
         "peak_firing_rate", "targets_reached", "wall_hits", "tumble_events", "min_ball_distance_m",
-        "curriculum_stage", "mean_correction", "steps", "steps_per_second",
+        "curriculum_stage", "mean_correction", "actor_share", "steps", "steps_per_second",
         "physics_steps_per_second"}) {
     EXPECT_TRUE(summary.contains(key)) << key;
   }
