@@ -24,10 +24,12 @@ constexpr std::array kMechanisms{
     AblatableMechanism{"run-and-tumble", "never tumbles towards the light"},
     AblatableMechanism{"vor", "the visual orienting reflex does not turn towards a seen ball"},
     AblatableMechanism{"actor",
-                       "the decoder's gain is 0: the network's output commands nothing, so the "
-                       "motors get the CPG, the correction and the reflexes only"},
-    AblatableMechanism{"r-stdp",
-                       "R-STDP changes no weight (its learning rate is 0); the network still runs"},
+                       "the readout's gain is 0: the network commands nothing, so the motors get "
+                       "the CPG, the correction and the reflexes only (and competence stays low)"},
+    AblatableMechanism{
+        "r-stdp",
+        "R-STDP changes no weight (its learning rate is 0; the readout's motor imitation "
+        "stays); the network still runs"},
     AblatableMechanism{"cerebellum",
                        "the cerebellum's motor correction is 0 (it still learns and brakes); the "
                        "avoidance microzone is separate (avoidance-learning)"},

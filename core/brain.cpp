@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/config_check.h"
 #include "proto/error.h"
@@ -88,7 +89,7 @@ Brain::Brain(const BrainConfig& config, Topology topology, Random random)
     : config_(validated(config)),
       random_(random),
       network_(std::move(topology), config_.network),
-      decoder_(config_.decoder),
+      decoder_(config_.decoder, network_.topology()),
       cerebellum_(config_.cerebellum, network_.topology().range(Population::kGranule).size,
                   random_),
       olive_(config_.olive, config_.standing_height_m),
@@ -230,6 +231,14 @@ void Brain::step_cpg(const CpgDrive& drive, float dt_s) {
   }
 }
 
+void Brain::cpg_brainstem_gain(const CpgDrive& drive, JointArray& gain) const {
+  switch (config_.cpg) {
+    case CpgKind::kSine: spinal_cpg_.brainstem_gain(drive, gain); break;
+    case CpgKind::kFreenove: freenove_cpg_.brainstem_gain(drive, gain); break;
+    case CpgKind::kMogli: mogli_cpg_.brainstem_gain(drive, gain); break;
+  }
+}
+
 // One control step as its pipeline (DESIGN.md "The brain's step"); each stage reads the
 // neuromodulator levels as the previous step left them, and only learning changes them.
 void Brain::step(const Sensors& raw, MotorCommand& command) {
@@ -270,9 +279,7 @@ Brain::BrainstemOutput Brain::step_brainstem(const Sensors& s) {
 void Brain::step_network(const Sensors& s) {
   drive_network(s);
   network_.run_step(neuromodulators_.state().norepinephrine, random_);
-  const int output = network_.topology().range(Population::kOutput).begin;
-  decoder_.decode(network_.step_spike_count().data() + output, config_.network.substeps_per_step,
-                  actor_);
+  decoder_.decode(network_.step_spike_count().data(), config_.network.substeps_per_step, actor_);
 }
 
 // The olive's error signals, and the cerebellum on this step's granule activity.
@@ -296,8 +303,26 @@ Brain::MotorOutput Brain::step_motor(const Sensors& s, const BrainstemOutput& br
   drive.reverse = brainstem.obstacle.reverse;
   drive.maturity_limit = gate_.competence();
   step_cpg(drive, s.dt_s);
+  // Steering and reflex inhibition stay the brainstem's: they scale the network's pattern
+  // as they scale the CPG's, and the readout imitates the CPG's pattern without them (a
+  // silent teacher, a pivoting leg's 0, teaches nothing).
+  cpg_brainstem_gain(drive, brainstem_gain_);
+  for (int j = 0; j < kMotorCount; ++j) {
+    const float g = brainstem_gain_[j];
+    actor_[j] = std::clamp(actor_[j] * g, -1.0f, 1.0f);
+    imitation_target_[j] = g > 0.05f ? cpg_output_[j] / g : decoder_.state().readout[j];
+  }
   reflex_ = posture_.update(s);
-  gate_.update(s.upright, s.fallen);
+  float actor_dot_cpg = 0.0f, cpg_dot_cpg = 0.0f;
+  for (int j = 0; j < kMotorCount; ++j) {
+    actor_dot_cpg += actor_[j] * cpg_output_[j];
+    cpg_dot_cpg += cpg_output_[j] * cpg_output_[j];
+  }
+  // A CPG at rest (stopped by the obstacle reflex) says nothing about the actor's skill.
+  const float projection = cpg_dot_cpg > kMotorCount * 1e-4f
+                               ? actor_dot_cpg / cpg_dot_cpg
+                               : std::numeric_limits<float>::quiet_NaN();
+  gate_.update(s.upright, s.fallen, s.forward_velocity_m_s, projection);
   MotorOutput out{gate_.cpg_weight(), drive.inhibition};
   blend_motor_command(config_.blend, out.cpg_weight, cpg_output_, actor_, cerebellum_.correction(),
                       reflex_, command);
@@ -329,6 +354,14 @@ Brain::LearningOutput Brain::step_learning(const Sensors& s) {
   out.synapses_changed = apply_rstdp(network_, out.modulation_reward, out.prediction_error,
                                      neuromodulators_.state().acetylcholine, config_.rstdp)
                              .synapses_changed;
+  // Motor imitation while the CPG still holds the gait: share 1 at the fresh CPG weight,
+  // 0 at the floor, so a competent actor is shaped by reward alone.
+  const auto& g = config_.gate;
+  const float hand_over =
+      g.cpg_weight_start > g.cpg_weight_floor
+          ? (gate_.cpg_weight() - g.cpg_weight_floor) / (g.cpg_weight_start - g.cpg_weight_floor)
+          : 0.0f;
+  decoder_.learn(imitation_target_, hand_over);
   if (config_.cpg == CpgKind::kMogli) mogli_cpg_.learn(out.modulation_reward);
   return out;
 }

@@ -221,6 +221,7 @@ class Brain {
   void drive_network(const Sensors& sensors);
   float gait_amplitude(float obstacle_amplitude) const;
   void step_cpg(const CpgDrive& drive, float dt_s);
+  void cpg_brainstem_gain(const CpgDrive& drive, JointArray& gain) const;
 
   BrainConfig config_;
   Random random_;
@@ -252,6 +253,9 @@ class Brain {
   Sensors sensors_{};  // this step's readings as admitted by the sensor guard
   InputChannels channels_{};
   JointArray actor_{}, cpg_output_{}, reflex_{};
+  // The brainstem's scaling of the gait this step (steering, inhibition), and the CPG's
+  // pattern without it: what the readout imitates.
+  JointArray brainstem_gain_{}, imitation_target_{};
 };
 
 }  // namespace flocke

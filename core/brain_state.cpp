@@ -238,6 +238,8 @@ template <typename V, typename S>
 void visit_gate(V& v, S& s) {
   v("gate.competence", s.competence);
   v("gate.stable_streak", s.stable_streak);
+  v.optional("gate.velocity_ema_m_s", s.velocity_ema_m_s);
+  v.optional("gate.actor_skill", s.actor_skill);
 }
 
 template <typename V, typename S>
@@ -252,8 +254,12 @@ void visit_neuromodulators(V& v, S& s) {
 
 template <typename V, typename S>
 void visit_decoder(V& v, S& s) {
-  v("decoder.rate", s.rate);
-  v("decoder.baseline", s.baseline);
+  // Optional: a brain saved before the learnt readout had a rate-deviation decoder, whose
+  // tensors (decoder.*) are ignored; its readout starts fresh and learns again.
+  v.optional("readout.rate", s.rate);
+  v.optional("readout.mean_rate", s.mean_rate);
+  v.optional("readout.weight", s.weight);
+  v.optional("readout.bias", s.bias);
 }
 
 template <typename V, typename S>
@@ -403,6 +409,7 @@ void check_ranges(Brain& brain) {
   expect_range(gate.competence >= 0.0f && gate.competence <= 1.0f, "gate.competence");
   expect_range(gate.stable_streak >= 0 && gate.stable_streak <= brain.config().gate.ramp_steps,
                "gate.stable_streak");
+  expect_range(gate.actor_skill >= 0.0f && gate.actor_skill <= 1.0f, "gate.actor_skill");
   const auto& mod = brain.neuromodulators().state();
   for (float level : {mod.dopamine, mod.serotonin, mod.norepinephrine, mod.acetylcholine}) {
     expect_range(level >= 0.0f && level <= 1.0f, "neuromodulators");

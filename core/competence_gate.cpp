@@ -8,15 +8,29 @@
 
 namespace flocke {
 
-void CompetenceGate::update(float upright, bool fallen) {
+void CompetenceGate::update(float upright, bool fallen, float forward_velocity_m_s,
+                            float actor_projection) {
   auto& s = state_;
+  const bool speed_known = std::isfinite(forward_velocity_m_s);
+  if (speed_known) {
+    s.velocity_ema_m_s += config_.velocity_smoothing * (forward_velocity_m_s - s.velocity_ema_m_s);
+  }
+  if (std::isfinite(actor_projection)) {
+    s.actor_skill +=
+        config_.skill_smoothing *
+        (std::clamp(actor_projection / config_.actor_skill_full, 0.0f, 1.0f) - s.actor_skill);
+  }
   const bool stable = !fallen && upright > config_.upright_threshold;
   if (stable) {
     s.stable_streak = std::min(s.stable_streak + 1, config_.ramp_steps);
   } else {
     s.stable_streak = std::max(0, s.stable_streak - config_.streak_loss_per_fall);
   }
-  const float target = static_cast<float>(s.stable_streak) / static_cast<float>(config_.ramp_steps);
+  const float moving =
+      speed_known ? std::clamp(s.velocity_ema_m_s / config_.moving_speed_m_s, 0.0f, 1.0f) : 1.0f;
+  const float target =
+      std::min({static_cast<float>(s.stable_streak) / static_cast<float>(config_.ramp_steps),
+                moving, s.actor_skill});
   s.competence += config_.tracking_rate * (target - s.competence);
   if (fallen) s.competence -= config_.competence_loss_per_fall;
   s.competence = std::clamp(s.competence, 0.0f, 1.0f);
@@ -46,6 +60,10 @@ void CompetenceGateConfig::validate() const {
       .non_negative("upright_threshold", upright_threshold)
       .at_least("streak_loss_per_fall", streak_loss_per_fall, 0)
       .in_range("competence_loss_per_fall", competence_loss_per_fall, 0, 1)
+      .positive("moving_speed_m_s", moving_speed_m_s)
+      .in_range("velocity_smoothing", velocity_smoothing, 0, 1)
+      .positive("actor_skill_full", actor_skill_full)
+      .in_range("skill_smoothing", skill_smoothing, 0, 1)
       .in_range("cpg_weight_start", cpg_weight_start, 0, 1)
       .finite_non_negative("cpg_weight_slope", cpg_weight_slope)
       .in_range("cpg_weight_floor", cpg_weight_floor, 0, 1)

@@ -15,6 +15,15 @@ struct CompetenceGateConfig {
   float upright_threshold = 0.5f;  // stable = upright above this and not fallen
   int streak_loss_per_fall = 5;    // a fallen step costs this many stable steps
   float competence_loss_per_fall = 0.003f;
+  // Competence judges the actor (decision 10a): its target is the least of the stable
+  // streak's ramp, how well the body moves (forward speed EMA / moving_speed_m_s) and the
+  // actor's skill (its in-phase projection on the CPG's command / actor_skill_full), so a
+  // silenced actor or a robot standing still never becomes competent. A body that cannot
+  // measure its speed (hardware: NaN) is judged on the streak and the skill.
+  float moving_speed_m_s = 0.02f;
+  float velocity_smoothing = 0.01f;  // speed EMA weight of the new step
+  float actor_skill_full = 0.7f;
+  float skill_smoothing = 0.01f;
   // w = max(floor, start - slope * competence): 90 % CPG fresh, 40 % at full competence.
   float cpg_weight_start = 0.90f;
   float cpg_weight_slope = 0.50f;
@@ -27,13 +36,17 @@ struct CompetenceGateConfig {
 struct CompetenceGateState {
   float competence = 0.0f;
   int stable_streak = 0;
+  float velocity_ema_m_s = 0.0f;
+  float actor_skill = 0.0f;  // EMA of the actor's projection on the CPG, in [0, 1]
 };
 
 class CompetenceGate {
  public:
   explicit CompetenceGate(const CompetenceGateConfig& config = {}) : config_(config) {}
 
-  void update(float upright, bool fallen);
+  // `forward_velocity_m_s` may be NaN (not measured); `actor_projection` is
+  // <actor, cpg> / <cpg, cpg> this step, or NaN when the CPG commands nothing.
+  void update(float upright, bool fallen, float forward_velocity_m_s, float actor_projection);
   float competence() const { return state_.competence; }
   float cpg_weight() const;
 

@@ -44,6 +44,19 @@ FootPointMm FreenoveCpg::foot_target(int leg, const CpgDrive& drive) const {
   return p;
 }
 
+// The stride and lift scale with the intensity and the stride with the side's steering;
+// through the IK the joints follow them only roughly, so this is the gain of the stride.
+void FreenoveCpg::brainstem_gain(const CpgDrive& drive, JointArray& gain) const {
+  const float intensity =
+      std::max(0.0f, drive.amplitude_scale) * std::clamp(drive.inhibition, 0.0f, 1.0f);
+  const float steer = std::clamp(drive.steer, -config_.max_steer, config_.max_steer);
+  for (int leg = 0; leg < kLegCount; ++leg) {
+    const float side = 1.0f - side_sign(leg) * steer;
+    for (int kind = 0; kind < kJointsPerLeg; ++kind)
+      gain[joint_index(leg, kind)] = intensity * side;
+  }
+}
+
 void FreenoveCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
   const FreenoveCpgConfig& c = config_;
   const float direction = drive.reverse ? -1.0f : 1.0f;

@@ -42,6 +42,9 @@ class FreenoveCpg {
   // Advances the phase by dt_s (the caller's control period) and writes the 12 joint
   // commands, each in [-1, 1].
   void step(const CpgDrive& drive, float dt_s, JointArray& out);
+  // Per joint, how the brainstem's steering and inhibition in `drive` scale this CPG's
+  // pattern against walking straight uninhibited (the brain scales the actor alike).
+  void brainstem_gain(const CpgDrive& drive, JointArray& gain) const;
 
   // The foot target of a leg at the current phase: x = S I (1 -+ s) cos psi + 10 (the
   // outside stride is longer: right legs 1 + s, left 1 - s), y = min(h, L I sin psi + h)

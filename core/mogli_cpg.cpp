@@ -222,16 +222,26 @@ void MogliCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
   track_phase(dt_s);
 
   const float gain = output_gain();
+  JointArray brainstem;
+  brainstem_gain(drive, brainstem);
+  for (int leg = 0; leg < kLegCount; ++leg) {
+    for (int kind = 0; kind < kJointsPerLeg; ++kind) {
+      const int j = joint_index(leg, kind);
+      const float u = s.output_ema[j] * gain * c.joint_factor[kind] * brainstem[j];
+      out[j] = std::clamp(u, -1.0f, 1.0f);
+    }
+  }
+}
+
+void MogliCpg::brainstem_gain(const CpgDrive& drive, JointArray& gain) const {
+  const MogliCpgConfig& c = config_;
   const float steer = std::clamp(drive.steer, -c.max_steer, c.max_steer);
   const float inhibition = std::clamp(drive.inhibition, 0.0f, 1.0f);
   for (int leg = 0; leg < kLegCount; ++leg) {
     const float side =
         is_left_leg(leg) ? 1.0f - c.steer_amplitude * steer : 1.0f + c.steer_amplitude * steer;
-    for (int kind = 0; kind < kJointsPerLeg; ++kind) {
-      const int j = joint_index(leg, kind);
-      const float u = s.output_ema[j] * gain * c.joint_factor[kind] * side * inhibition;
-      out[j] = std::clamp(u, -1.0f, 1.0f);
-    }
+    for (int kind = 0; kind < kJointsPerLeg; ++kind)
+      gain[joint_index(leg, kind)] = side * inhibition;
   }
 }
 

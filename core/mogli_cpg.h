@@ -142,6 +142,9 @@ class MogliCpg {
 
   // One control step of dt_s seconds; out is in MotorCommand units, clipped to +-1.
   void step(const CpgDrive& drive, float dt_s, JointArray& out);
+  // Per joint, how the brainstem's steering and inhibition in `drive` scale this CPG's
+  // pattern against walking straight uninhibited (the brain scales the actor alike).
+  void brainstem_gain(const CpgDrive& drive, JointArray& gain) const;
 
   // Coupling R-STDP: apply the eligibility with a reward/prediction-error modulation.
   void learn(float modulation);

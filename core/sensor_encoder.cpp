@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/config_check.h"
 
@@ -10,6 +11,16 @@ namespace flocke {
 namespace {
 constexpr float kPi = 3.14159265f;
 constexpr float kDegPerRad = 180.0f / kPi;
+
+// cos and sin of each phase channel's preferred phase, 2 pi k / 16.
+const std::array<std::pair<float, float>, kCpgPhaseChannelCount> kPreferredPhase = [] {
+  std::array<std::pair<float, float>, kCpgPhaseChannelCount> table{};
+  for (int k = 0; k < kCpgPhaseChannelCount; ++k) {
+    const float preferred_rad = 2.0f * kPi * static_cast<float>(k) / kCpgPhaseChannelCount;
+    table[static_cast<std::size_t>(k)] = {std::cos(preferred_rad), std::sin(preferred_rad)};
+  }
+  return table;
+}();
 }  // namespace
 
 void encode_sensors(const Sensors& sensors, float cpg_phase_rad, InputChannels& channels) {
@@ -17,8 +28,16 @@ void encode_sensors(const Sensors& sensors, float cpg_phase_rad, InputChannels& 
   for (int j = 0; j < kMotorCount; ++j) {
     channels[kJointChannels + j] = std::clamp(0.5f + sensors.joint_angle_rad[j] / kPi, 0.0f, 1.0f);
   }
-  channels[kCpgPhaseSin] = std::sin(cpg_phase_rad);
-  channels[kCpgPhaseCos] = std::cos(cpg_phase_rad);
+  const float sin_phase = std::sin(cpg_phase_rad);
+  const float cos_phase = std::cos(cpg_phase_rad);
+  channels[kCpgPhaseSin] = sin_phase;
+  channels[kCpgPhaseCos] = cos_phase;
+  for (int k = 0; k < kCpgPhaseChannelCount; ++k) {
+    // cos(phase - preferred) from the preferred phase's table entry.
+    const auto& [cos_k, sin_k] = kPreferredPhase[static_cast<std::size_t>(k)];
+    const float c = std::max(0.0f, cos_phase * cos_k + sin_phase * sin_k);
+    channels[kCpgPhasePopulation + k] = (c * c) * (c * c);
+  }
   channels[kPitchChannel] = std::clamp(sensors.pitch_rad * kDegPerRad / 180.0f + 0.5f, 0.0f, 1.0f);
   channels[kRollChannel] = std::clamp(sensors.roll_rad * kDegPerRad / 180.0f + 0.5f, 0.0f, 1.0f);
   channels[kYawChannel] = std::clamp(sensors.yaw_rad * kDegPerRad / 360.0f + 0.5f, 0.0f, 1.0f);

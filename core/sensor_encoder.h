@@ -27,10 +27,15 @@ enum InputChannel : int {
   kBallSalienceChannel = 22,  // 1 - d / 15 while the ball is visible
   kBallLeftChannel = 23,
   kBallRightChannel = 24,
-  kFirstPaddingChannel = 25,  // 25-47 stay zero
+  // 25-40: the CPG phase as a population code, channel k tuned to phase 2 pi k / 16
+  // (max(0, cos(phase - preferred))^4), so granule cells and the motor readout see where in
+  // the step cycle the body is, not only its sine and cosine.
+  kCpgPhasePopulation = 25,
+  kFirstPaddingChannel = 41,  // 41-47 stay zero
 };
+inline constexpr int kCpgPhaseChannelCount = kFirstPaddingChannel - kCpgPhasePopulation;
 inline constexpr int kFirstEnvironmentChannel = kUltrasonicChannel;
-inline constexpr int kEnvironmentChannelEnd = kFirstPaddingChannel;
+inline constexpr int kEnvironmentChannelEnd = kCpgPhasePopulation;
 
 struct SensorEncoderConfig {
   float current_per_unit = 2.0f;  // I = 2 v (monotonic, so a silent channel is silent)

@@ -29,6 +29,30 @@ float SpinalCpg::amplitude(const CpgDrive& drive) const {
   return base * arousal * std::max(0.0f, drive.amplitude_scale);
 }
 
+// Inhibition shortens both strides and steering makes them differ by 2 |steer|: the
+// outside stride grows up to the full one, beyond that the inside one shortens (a stride
+// longer than full does not turn this body), down to pivoting on the inside legs (stepping
+// them backwards turns it the wrong way).
+SpinalCpg::Strides SpinalCpg::stride_lengths(const CpgDrive& drive) const {
+  const float steer = std::clamp(drive.steer, -config_.max_steer, config_.max_steer);
+  const float inhibition = std::clamp(drive.inhibition, 0.0f, 1.0f);
+  Strides strides;
+  strides.steer = steer;
+  strides.outer = std::min(1.0f, inhibition + std::abs(steer));
+  strides.inner = std::max(0.0f, strides.outer - 2.0f * std::abs(steer));
+  return strides;
+}
+
+void SpinalCpg::brainstem_gain(const CpgDrive& drive, JointArray& gain) const {
+  const Strides strides = stride_lengths(drive);
+  const float inhibition = std::clamp(drive.inhibition, 0.0f, 1.0f);
+  for (int leg = 0; leg < kLegCount; ++leg) {
+    gain[joint_index(leg, kYaw)] = inhibition;
+    gain[joint_index(leg, kPitch)] = strides.of(leg);
+    gain[joint_index(leg, kKnee)] = strides.of(leg);
+  }
+}
+
 void SpinalCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
   const SpinalCpgConfig& c = config_;
   const float direction = drive.reverse ? -1.0f : 1.0f;
@@ -36,20 +60,14 @@ void SpinalCpg::step(const CpgDrive& drive, float dt_s, JointArray& out) {
                                 direction * kTwoPi * c.frequency_hz * drive.frequency_scale * dt_s);
 
   const float a = amplitude(drive);
-  const float steer = std::clamp(drive.steer, -c.max_steer, c.max_steer);
   const float inhibition = std::clamp(drive.inhibition, 0.0f, 1.0f);
-  // Inhibition shortens both strides and steering makes them differ by 2 |steer|: the
-  // outside stride grows up to the full one, beyond that the inside one shortens (a
-  // stride longer than full does not turn this body), down to pivoting on the inside legs
-  // (stepping them backwards turns it the wrong way).
-  const float outer_stride = std::min(1.0f, inhibition + std::abs(steer));
-  const float inner_stride = std::max(0.0f, outer_stride - 2.0f * std::abs(steer));
+  const Strides strides = stride_lengths(drive);
   for (int leg = 0; leg < kLegCount; ++leg) {
     const float psi = state_.phase_rad + kTwoPi * c.phase_offset_cycles[leg];
     const float s = std::sin(psi);
     const float co = std::cos(psi);
     // The reference lengthens the left stride for its + = right steering; ours is + = left.
-    const float stride = side_sign(leg) * steer < 0.0f ? outer_stride : inner_stride;
+    const float stride = strides.of(leg);
     // Rearward half (pitch < 0) is the stance push.
     const float excursion = s > 0.0f ? c.stance_gain : c.swing_gain;
     out[joint_index(leg, kYaw)] =

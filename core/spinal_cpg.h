@@ -57,10 +57,20 @@ class SpinalCpg {
   // reference's hip + swings the foot back (its sim's +y pitch axis), and its knee sign
   // would lift the foot on the backward swing; ours lifts it on the forward swing.
   void step(const CpgDrive& drive, float dt_s, JointArray& out);
+  // Per joint, how the brainstem's steering and inhibition in `drive` scale this CPG's
+  // pattern against walking straight uninhibited (the brain scales the actor alike).
+  void brainstem_gain(const CpgDrive& drive, JointArray& gain) const;
 
   // A = (0.5 + 0.3 maturity)(0.7 + 0.6 NE) amp_scale for this drive now, maturity capped
   // by drive.maturity_limit; the inhibition acts on the strides, not on A.
   float amplitude(const CpgDrive& drive) const;
+  // Each side's stride under the drive's steering and inhibition, 0..1 of the full one.
+  struct Strides {
+    float steer = 0.0f, outer = 1.0f, inner = 1.0f;
+    // The reference lengthens the left stride for its + = right steering; ours is + = left.
+    float of(int leg) const { return side_sign(leg) * steer < 0.0f ? outer : inner; }
+  };
+  Strides stride_lengths(const CpgDrive& drive) const;
   float phase_rad() const { return state_.phase_rad; }
 
   const SpinalCpgConfig& config() const { return config_; }

@@ -24,8 +24,22 @@ BodyDescription freenove_description() {
   d.joint_home.fill(0.0f);
   d.mass_kg = 0.572f;
   // The reference's 0.05 N m per deg/s spun the walking Freenove at -15 deg/s for a -1.5
-  // deg/s profile; a tenth of it gives about the profile's rate.
-  d.drift_torque_per_deg_s = 0.005f;
+  // deg/s profile. Calibrated on the gait below (amplitude 0.33, carried by the actor):
+  // 0.012 turns it at -1.6 to -1.7 deg/s walking straight (0.005, the value for the old
+  // gait, turns it at -0.1: stiction holds a smaller gait's feet).
+  d.drift_torque_per_deg_s = 0.012f;
+  // At the reference's 0.5 -> 0.8 the Freenove walks tilted 15 degrees on average with dips
+  // past 22 (upright < 0.5); the published blend shrank it to 0.4 x 0.8 at full competence.
+  // With the actor imitating the CPG the command keeps the CPG's size, so this is the
+  // gait's own, a constant 0.33: every wall trial turns away (3 seeds; at 0.25 -> 0.3 it
+  // hovered at the wall until it touched it) and under the hardware drift profile it steers
+  // to the light within 37-38 degrees (46 at 0.4; issue 13).
+  d.sine_cpg_amplitude_start = 0.33f;
+  d.sine_cpg_amplitude_mature = 0.33f;
+  // Likewise the Mogli oscillator's: at 3 -> 8 it fell 0-5 times in 8,000 steps (3 seeds),
+  // at 1.5 -> 4 never.
+  d.mogli_gain_start = 1.5f;
+  d.mogli_gain_mature = 4.0f;
   d.stand_height_m = 0.110f;
   d.fall_height_m = 0.066f;  // 60 % of standing, as the reference's 0.054 of 0.089
   return d;
@@ -40,6 +54,10 @@ BodyDescription go2_description() {
   BodyDescription d;
   d.name = "go2";
   d.brain_preset = "go2";
+  // At the reference's 0.5 -> 0.8 the Go2 carried by an imitating actor falls once in each
+  // 8,000-step ball run (3 seeds); at 0.4 -> 0.6 none does (issue 13).
+  d.sine_cpg_amplitude_start = 0.40f;
+  d.sine_cpg_amplitude_mature = 0.60f;
   d.file = "bodies/go2.xml";
   static constexpr const char* kLegs[] = {"FL", "FR", "RL", "RR"};
   static constexpr const char* kKinds[] = {"hip", "thigh", "calf"};

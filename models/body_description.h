@@ -46,6 +46,14 @@ struct BodyDescription {
   float fall_vertical = 0.3f;   // ... or when the body's z axis has R_zz below this
 
   std::string brain_preset = "freenove-560";  // the topology a fresh brain gets (brain_defaults.h)
+  // The sine CPG's amplitude ramp on this body (SpinalCpgConfig amplitude_start/mature; the
+  // reference's 0.5 -> 0.8 where unset). An actor that carries the gait keeps the command
+  // at the CPG's amplitude as the CPG weight falls, so the ramp is the gait's own size.
+  float sine_cpg_amplitude_start = 0.50f;
+  float sine_cpg_amplitude_mature = 0.80f;
+  // The Mogli oscillator's output gain ramp on this body (MogliCpgConfig gain_start/mature).
+  float mogli_gain_start = 3.0f;
+  float mogli_gain_mature = 8.0f;
 };
 
 BodyDescription freenove_description();

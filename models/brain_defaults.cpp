@@ -13,6 +13,10 @@ BrainConfig default_brain_config(const BodyDescription& body, const BrainChoice&
   config.cpg = choice.cpg;
   config.body_mass_kg = body.mass_kg;
   config.standing_height_m = body.stand_height_m;
+  config.spinal_cpg.amplitude_start = body.sine_cpg_amplitude_start;
+  config.spinal_cpg.amplitude_mature = body.sine_cpg_amplitude_mature;
+  config.mogli_cpg.gain_start = body.mogli_gain_start;
+  config.mogli_cpg.gain_mature = body.mogli_gain_mature;
   return config;
 }
 

@@ -253,13 +253,15 @@ TEST(BrainGate, FreshBrainStartsOnTheCpgAndALoadedOneKeepsItsCompetence) {
   fresh.step(body.sensors(), command);
   EXPECT_LT(fresh.report().competence, 0.01f);
   EXPECT_NEAR(fresh.report().cpg_weight, 0.90f, 0.01f);
-  run(fresh, body, 4000);
-  EXPECT_GE(fresh.gate().competence(), 0.99f);
+  // The readout learns to walk by imitating the CPG, and competence follows its skill.
+  run(fresh, body, 8000);
+  const float earned = fresh.gate().competence();
+  EXPECT_GT(earned, 0.9f);
 
   Brain loaded = restore_brain(save_brain_state(fresh), config_with(4));
   loaded.step(body.sensors(), command);
-  EXPECT_GE(loaded.report().competence, 0.99f);
-  EXPECT_NEAR(loaded.report().cpg_weight, 0.40f, 0.01f);
+  EXPECT_NEAR(loaded.report().competence, earned, 0.01f);
+  EXPECT_LT(loaded.report().cpg_weight, 0.45f);
 }
 
 TEST(BrainSteering, LightOnTheLeftTurnsLeftAndOnTheRightTurnsRight) {

@@ -4,8 +4,20 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace flocke {
 namespace {
+
+constexpr float kWalking = 0.05f;  // m/s, above the default moving speed
+constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+
+// `steps` of the same reading; returns the competence.
+float run(CompetenceGate& gate, int steps, float upright, bool fallen, float speed,
+          float projection) {
+  for (int step = 0; step < steps; ++step) gate.update(upright, fallen, speed, projection);
+  return gate.competence();
+}
 
 TEST(CompetenceGate, FreshBrainGivesTheCpgNinetyPercent) {
   CompetenceGate gate;
@@ -18,7 +30,7 @@ TEST(CompetenceGate, SustainedStableMotionEarnsFullCompetenceWithinAFewThousandS
   int steps_to_099 = -1;
   float previous_weight = gate.cpg_weight();
   for (int step = 1; step <= 5000; ++step) {
-    gate.update(0.95f, false);
+    gate.update(0.95f, false, kWalking, 1.0f);
     ASSERT_LE(gate.cpg_weight(), previous_weight);  // monotonic hand-over
     previous_weight = gate.cpg_weight();
     if (steps_to_099 < 0 && gate.competence() >= 0.99f) steps_to_099 = step;
@@ -30,17 +42,49 @@ TEST(CompetenceGate, SustainedStableMotionEarnsFullCompetenceWithinAFewThousandS
 
 TEST(CompetenceGate, FallsGiveControlBackToTheCpg) {
   CompetenceGate gate;
-  for (int step = 0; step < 4000; ++step) gate.update(1.0f, false);
+  run(gate, 4000, 1.0f, false, kWalking, 1.0f);
   ASSERT_NEAR(gate.cpg_weight(), 0.40f, 1e-4f);
-  for (int step = 0; step < 500; ++step) gate.update(0.1f, true);
+  run(gate, 500, 0.1f, true, 0.0f, 1.0f);
   EXPECT_GT(gate.cpg_weight(), 0.85f);
   EXPECT_LT(gate.competence(), 0.1f);
 }
 
 TEST(CompetenceGate, TiltedButNotFallenIsNotStable) {
   CompetenceGate gate;
-  for (int step = 0; step < 3000; ++step) gate.update(0.3f, false);
-  EXPECT_FLOAT_EQ(gate.competence(), 0.0f);
+  EXPECT_FLOAT_EQ(run(gate, 3000, 0.3f, false, kWalking, 1.0f), 0.0f);
+}
+
+TEST(CompetenceGate, ASilencedActorNeverBecomesCompetent) {
+  CompetenceGate gate;
+  EXPECT_FLOAT_EQ(run(gate, 10000, 0.95f, false, kWalking, 0.0f), 0.0f);
+  EXPECT_FLOAT_EQ(gate.cpg_weight(), 0.90f);
+}
+
+TEST(CompetenceGate, ARobotStandingStillNeverBecomesCompetent) {
+  CompetenceGate gate;
+  EXPECT_FLOAT_EQ(run(gate, 10000, 1.0f, false, 0.0f, 1.0f), 0.0f);
+}
+
+TEST(CompetenceGate, CompetenceFollowsTheActorsSkill) {
+  CompetenceGate half;
+  const float projection = 0.5f * CompetenceGateConfig{}.actor_skill_full;
+  EXPECT_NEAR(run(half, 10000, 1.0f, false, kWalking, projection), 0.5f, 0.02f);
+  CompetenceGate slow;  // half the moving speed: half competent
+  EXPECT_NEAR(run(slow, 10000, 1.0f, false, 0.5f * CompetenceGateConfig{}.moving_speed_m_s, 1.0f),
+              0.5f, 0.02f);
+}
+
+TEST(CompetenceGate, AnUnmeasuredSpeedIsJudgedOnStreakAndSkill) {
+  CompetenceGate gate;  // hardware: no velocity sensor
+  EXPECT_GT(run(gate, 5000, 1.0f, false, kUnknown, 1.0f), 0.99f);
+}
+
+TEST(CompetenceGate, ACpgAtRestLeavesTheSkillAsItWas) {
+  CompetenceGate gate;
+  run(gate, 5000, 1.0f, false, kWalking, 1.0f);
+  const float skill = gate.state().actor_skill;
+  run(gate, 500, 1.0f, false, kWalking, kUnknown);  // the obstacle reflex stopped the CPG
+  EXPECT_FLOAT_EQ(gate.state().actor_skill, skill);
 }
 
 TEST(MotorBlend, AdditiveBlendMixesCpgAndActorAndAddsCorrectionAndReflex) {

@@ -112,7 +112,8 @@ Part<CompetenceGateConfig> gate_part() {
   using C = CompetenceGateConfig;
   return {"gate",
           {F(tracking_rate), F(upright_threshold), F(competence_loss_per_fall), F(cpg_weight_start),
-           F(cpg_weight_slope), F(cpg_weight_floor)},
+           F(cpg_weight_slope), F(cpg_weight_floor), F(moving_speed_m_s), F(velocity_smoothing),
+           F(actor_skill_full), F(skill_smoothing)},
           {I(ramp_steps), I(streak_loss_per_fall)},
           0};
 }
@@ -177,7 +178,8 @@ Part<MogliCpgConfig> mogli_cpg_part() {
 Part<MotorDecoderConfig> decoder_part() {
   using C = MotorDecoderConfig;
   return {"decoder",
-          {F(rate_smoothing), F(baseline_smoothing), F(gain)},
+          {F(rate_smoothing), F(mean_smoothing), F(gain), F(imitation_rate), F(imitation_floor),
+           F(weight_limit)},
           {},
           0};
 }
@@ -525,6 +527,7 @@ TEST(ConfigValidate, EachKindOfRuleRefusesARepresentativeBadValue) {
       BAD(MotorDecoderConfig, rate_smoothing = 1.5f,
           "decoder.rate_smoothing = 1.5: must be in [0, 1]"),
       BAD(MotorDecoderConfig, gain = -2, "decoder.gain = -2: must be >= 0"),
+      BAD(MotorDecoderConfig, weight_limit = 0, "decoder.weight_limit = 0: must be > 0"),
 
       BAD(NeuromodulatorConfig, reward_scale = 0, "neuromodulators.reward_scale = 0: must be > 0"),
       BAD(NeuromodulatorConfig, arousal_smoothing = -0.1f,

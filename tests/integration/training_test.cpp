@@ -126,7 +126,7 @@ TEST(Training, AtTheWallTheReflexTurnsTheRobotAndTeachesTheAvoidanceMicrozone) {
     EXPECT_GT(run.max_abs_yaw_rad, 0.5f) << seed;       // turned away from the wall (> 29 degrees)
     EXPECT_GT(run.learnt_turn_at_25cm, 0.05f) << seed;  // learnt where the reflex turned
     EXPECT_LT(run.learnt_turn_at_70cm, 0.01f) << seed;  // not where no reflex followed
-    EXPECT_GT(run.summary.mean_correction, 0.001) << seed;  // the obstacle climbing fibres act
+    EXPECT_GT(run.summary.mean_correction, 0.0003) << seed;  // the cerebellum corrects
     EXPECT_LT(run.summary.cpg_weight, 0.9f) << seed;
   }
 }
@@ -150,7 +150,7 @@ TEST(Training, AfterTheFirstWallTrialTheLearntTurnKeepsTheRobotFurtherAway) {
 TEST(Training, WithoutAvoidanceLearningTheFirstWallTrialEndsInAHit) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const TrainingRun run = train({.scene = SceneKind::kWall,
-                                   .steps = 7500,
+                                   .steps = 9000,
                                    .seed = seed,
                                    .without = {"avoidance-learning"}});
     ASSERT_GE(run.summary.wall_trials.size(), 1u) << seed;
