@@ -21,6 +21,12 @@ struct GaitMetrics {
   int cycles = 0;                      // FL hip cycles found
 };
 
+// A span of control steps, [from_step, to_step).
+struct GaitWindow {
+  long from_step = 0;
+  long to_step = 0;
+};
+
 // `joints` holds one JointArray of anatomical joint angles per control step of `dt_s`.
 // Needs at least 64 steps; returns zeros below that.
 GaitMetrics analyze_gait(const std::vector<JointArray>& joints, double dt_s);

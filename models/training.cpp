@@ -326,6 +326,11 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   std::vector<JointArray> gait_trace;
   if (config.analyze_gait)
     gait_trace.reserve(static_cast<std::size_t>(std::min(config.steps, config.gait_window)));
+  std::vector<std::vector<JointArray>> window_traces(config.gait_windows.size());
+  for (std::size_t w = 0; w < window_traces.size(); ++w) {
+    const GaitWindow& span = config.gait_windows[w];
+    window_traces[w].reserve(static_cast<std::size_t>(std::max(0L, span.to_step - span.from_step)));
+  }
   const auto start = Clock::now();
   for (long step = 0; step < config.steps; ++step) {
     scene.sense(step, sensors);
@@ -333,6 +338,11 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
     scene.actuate(command);
     if (config.analyze_gait && step >= config.steps - config.gait_window)
       gait_trace.push_back(sensors.joint_angle_rad);
+    for (std::size_t w = 0; w < window_traces.size(); ++w) {
+      const GaitWindow& span = config.gait_windows[w];
+      if (step >= span.from_step && step < span.to_step)
+        window_traces[w].push_back(sensors.joint_angle_rad);
+    }
     const bool reset = scene.settle(step, sensors, brain.report());
     if (reset) brain.reset_episode();
     if (config.observer) config.observer(step, sensors, command, brain, body, reset);
@@ -348,6 +358,8 @@ TrainingSummary run_training(Brain& brain, MujocoBody& body, const TrainingConfi
   summary.cpg_weight = brain.gate().cpg_weight();
   summary.tumble_events = brain.run_and_tumble().tumble_count() - tumbles_before;
   if (config.analyze_gait) summary.gait = analyze_gait(gait_trace, sensors.dt_s);
+  for (const auto& trace : window_traces)
+    summary.window_gaits.push_back(analyze_gait(trace, sensors.dt_s));
   return summary;
 }
 

@@ -49,6 +49,9 @@ struct TrainingConfig {
   StepObserver observer;      // optional, per step
   bool analyze_gait = false;  // gait metrics over the last gait_window steps
   long gait_window = 8192;
+  // Gait metrics over chosen spans of steps [from, to), each at least 64 steps (the
+  // paper's Table 6 compares early 1,000-5,000 with late 35,000-49,000).
+  std::vector<GaitWindow> gait_windows;
 };
 
 // One wall trial: from a start facing the wall to a hit, an avoidance or another reset.
@@ -90,6 +93,7 @@ struct TrainingSummary {
   // flocke-train --bench's physics-only replay, but close to it.
   double physics_steps_per_second = 0.0;
   std::optional<GaitMetrics> gait;
+  std::vector<GaitMetrics> window_gaits;  // one per TrainingConfig::gait_windows
 };
 
 // One control step of a scene as three stages around the brain's step, for loops that own

@@ -48,9 +48,57 @@ double rounded(double value, int digits) {
   return std::isfinite(value) ? std::round(value * scale) / scale : value;
 }
 
+void add_gait(nlohmann::ordered_json& j, const flocke::GaitMetrics& g) {
+  j["lr_correlation"] = rounded(g.lr_correlation, 4);
+  j["diagonal_correlation"] = rounded(g.diagonal_correlation, 4);
+  j["spectral_entropy_bits"] = rounded(g.spectral_entropy_bits, 4);
+  j["fundamental_energy"] = rounded(g.fundamental_energy, 4);
+  j["gait_frequency_hz"] = rounded(g.gait_frequency_hz, 4);
+  j["periodicity_deviation"] = rounded(g.periodicity_deviation, 4);
+  j["joint_variance"] = rounded(g.joint_variance, 6);
+  j["diagonal_asymmetry"] = rounded(g.diagonal_asymmetry, 5);
+}
+
+void print_gait(const std::string& label, const flocke::GaitMetrics& g) {
+  fmt::print(
+      "  {}: L/R r {:+.2f}, diagonal r {:+.2f}, {:.2f} Hz, spectral entropy {:.2f} bits, "
+      "fundamental {:.1f}%,\n"
+      "        periodicity CV {:.3f}, joint variance {:.4f}, diagonal asymmetry {:.4f}\n",
+      label, g.lr_correlation, g.diagonal_correlation, g.gait_frequency_hz, g.spectral_entropy_bits,
+      100.0 * g.fundamental_energy, g.periodicity_deviation, g.joint_variance,
+      g.diagonal_asymmetry);
+}
+
+// "FROM:TO" as a span of steps, or an error a person can act on.
+flocke::GaitWindow parse_gait_window(const std::string& text, long steps) {
+  const auto colon = text.find(':');
+  long from = -1, to = -1;
+  try {
+    if (colon != std::string::npos) {
+      std::size_t used = 0;
+      from = std::stol(text.substr(0, colon), &used);
+      if (used != colon) from = -1;
+      to = std::stol(text.substr(colon + 1), &used);
+      if (used != text.size() - colon - 1) to = -1;
+    }
+  } catch (const std::exception&) {
+    from = to = -1;
+  }
+  if (from < 0 || to < 0)
+    throw std::invalid_argument("--gait-window '" + text +
+                                "': give FROM:TO in steps, e.g. 1000:5000");
+  if (to - from < 64 || to > steps) {
+    throw std::invalid_argument(fmt::format(
+        "--gait-window '{}': the span must hold at least 64 steps and end by --steps ({})", text,
+        steps));
+  }
+  return {from, to};
+}
+
 // The run's summary as one JSON object, keys in this order.
 nlohmann::ordered_json json_summary(const TrainingSummary& s,
-                                    const std::vector<std::string>& without) {
+                                    const std::vector<std::string>& without,
+                                    const std::vector<flocke::GaitWindow>& windows) {
   nlohmann::ordered_json j;
   j["distance_m"] = rounded(s.distance_m, 4);
   j["falls"] = s.falls;
@@ -79,16 +127,15 @@ nlohmann::ordered_json json_summary(const TrainingSummary& s,
   j["steps_per_second"] = rounded(s.steps_per_second, 1);
   j["physics_steps_per_second"] = rounded(s.physics_steps_per_second, 1);
   j["without"] = without;
-  if (s.gait) {
-    const auto& g = *s.gait;
-    j["lr_correlation"] = rounded(g.lr_correlation, 4);
-    j["diagonal_correlation"] = rounded(g.diagonal_correlation, 4);
-    j["spectral_entropy_bits"] = rounded(g.spectral_entropy_bits, 4);
-    j["fundamental_energy"] = rounded(g.fundamental_energy, 4);
-    j["gait_frequency_hz"] = rounded(g.gait_frequency_hz, 4);
-    j["periodicity_deviation"] = rounded(g.periodicity_deviation, 4);
-    j["joint_variance"] = rounded(g.joint_variance, 6);
-    j["diagonal_asymmetry"] = rounded(g.diagonal_asymmetry, 5);
+  if (s.gait) add_gait(j, *s.gait);
+  if (!windows.empty()) {
+    j["gait_windows"] = nlohmann::ordered_json::array();
+    for (std::size_t w = 0; w < windows.size() && w < s.window_gaits.size(); ++w) {
+      nlohmann::ordered_json window{{"from_step", windows[w].from_step},
+                                    {"to_step", windows[w].to_step}};
+      add_gait(window, s.window_gaits[w]);
+      j["gait_windows"].push_back(window);
+    }
   }
   return j;
 }
@@ -150,7 +197,7 @@ int main(int argc, char** argv) {
   bool json = false, bench = false, gait = false;
   int bench_rounds = 5;
   double light_bearing_deg = 0.0;
-  std::vector<std::string> without;
+  std::vector<std::string> without, gait_windows;
   app.add_option("--body", body_name, "body: freenove, go2")->capture_default_str();
   app.add_option("--scene", scene, "scene: flat, wall, light, ball")->capture_default_str();
   app.add_option("--steps", steps, "control steps of 5 ms")
@@ -175,6 +222,9 @@ int main(int argc, char** argv) {
   app.add_option("--telemetry", telemetry_path,
                  "write every step's Frame to this file (FrameBatch records)");
   app.add_flag("--gait", gait, "add gait analysis of the last 8,192 steps to the summary");
+  app.add_option("--gait-window", gait_windows,
+                 "add gait analysis of the steps FROM:TO (repeatable; the paper's Table 6: "
+                 "--gait-window 1000:5000 --gait-window 35000:49000)");
   app.add_flag("--bench", bench,
                "measure physics alone against the full loop (--steps each, in rounds), then exit");
   app.add_option("--bench-rounds", bench_rounds, "rounds of --bench; the median is reported")
@@ -196,6 +246,8 @@ int main(int argc, char** argv) {
     config.steps = steps;
     config.seed = seed;
     config.analyze_gait = gait;
+    for (const auto& window : gait_windows)
+      config.gait_windows.push_back(parse_gait_window(window, steps));
     config.light_first_bearing_rad =
         static_cast<float>(light_bearing_deg * 3.14159265358979 / 180.0);
     if (!drift_path.empty()) config.drift = flocke::load_drift_profile(drift_path);
@@ -250,7 +302,7 @@ int main(int argc, char** argv) {
     }
 
     if (json) {
-      fmt::print("{}\n", json_summary(summary, without).dump());
+      fmt::print("{}\n", json_summary(summary, without, config.gait_windows).dump());
     } else {
       fmt::print(
           "{} on {} ({} CPG{}), {} steps in {:.1f} s ({:.0f} steps/s; its time in physics, {:.0f} "
@@ -266,15 +318,11 @@ int main(int argc, char** argv) {
           "{:.3f}, peak firing {:.3f}, mean |corr| {:.4f}\n",
           summary.competence, 100.0f * summary.cpg_weight, 100.0 * summary.actor_share,
           summary.mean_da, summary.peak_firing_rate, summary.mean_correction);
-      if (summary.gait) {
-        const auto& g = *summary.gait;
-        fmt::print(
-            "  gait: L/R r {:+.2f}, diagonal r {:+.2f}, {:.2f} Hz, spectral entropy {:.2f} bits, "
-            "fundamental {:.1f}%,\n"
-            "        periodicity CV {:.3f}, joint variance {:.4f}, diagonal asymmetry {:.4f}\n",
-            g.lr_correlation, g.diagonal_correlation, g.gait_frequency_hz, g.spectral_entropy_bits,
-            100.0 * g.fundamental_energy, g.periodicity_deviation, g.joint_variance,
-            g.diagonal_asymmetry);
+      if (summary.gait) print_gait("gait", *summary.gait);
+      for (std::size_t w = 0; w < summary.window_gaits.size(); ++w) {
+        const auto& span = config.gait_windows[w];
+        print_gait(fmt::format("gait, steps {}-{}", span.from_step, span.to_step),
+                   summary.window_gaits[w]);
       }
       if (scene_kind == flocke::SceneKind::kLight) {
         fmt::print(

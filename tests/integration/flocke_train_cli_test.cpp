@@ -154,6 +154,29 @@ TEST_F(FlockeTrain, SavingAnAblatedRunWarnsThatTheFileDoesNotRecordIt) {
   EXPECT_NO_THROW(nlohmann::json::parse(r.out));  // stdout stays one JSON object
 }
 
+// A window over the run's last 8,192 steps measures what --gait measures; an earlier one
+// measures its own steps.
+TEST_F(FlockeTrain, GaitWindowsAnalyseTheirOwnSpanOfSteps) {
+  const ProgramRun r =
+      run("--steps 9000 --json --gait --gait-window 808:9000 --gait-window 500:2000");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  const auto& windows = summary.at("gait_windows");
+  ASSERT_EQ(windows.size(), 2u);
+  EXPECT_EQ(windows[0].at("from_step"), 808);
+  EXPECT_EQ(windows[0].at("to_step"), 9000);
+  for (const char* key : {"spectral_entropy_bits", "fundamental_energy", "joint_variance"}) {
+    EXPECT_EQ(windows[0].at(key), summary.at(key)) << key;
+    EXPECT_NE(windows[1].at(key), summary.at(key)) << key;
+  }
+}
+
+TEST_F(FlockeTrain, AGaitWindowOutsideTheRunOrTooShortIsAOneLineError) {
+  expect_one_line_error(run("--steps 500 --gait-window 100:600"), "100:600");
+  expect_one_line_error(run("--steps 500 --gait-window 10:20"), "at least 64 steps");
+  expect_one_line_error(run("--steps 500 --gait-window early"), "FROM:TO");
+}
+
 TEST_F(FlockeTrain, UnknownSceneBodyOrMechanismIsAOneLineError) {
   expect_one_line_error(run("--scene moon --steps 10"), "moon");
   expect_one_line_error(run("--body spot --steps 10"), "spot");
