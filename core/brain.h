@@ -164,6 +164,7 @@ class Brain {
   Neuromodulators& neuromodulators() { return neuromodulators_; }
   const Neuromodulators& neuromodulators() const { return neuromodulators_; }
   MotorDecoder& decoder() { return decoder_; }
+  const MotorDecoder& decoder() const { return decoder_; }
   RewardFunction& reward_function() { return reward_; }
   BallTaskError& task_error() { return task_error_; }
   SpinalCpg& spinal_cpg() { return spinal_cpg_; }

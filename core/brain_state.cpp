@@ -410,6 +410,14 @@ void check_ranges(Brain& brain) {
   expect_range(gate.stable_streak >= 0 && gate.stable_streak <= brain.config().gate.ramp_steps,
                "gate.stable_streak");
   expect_range(gate.actor_skill >= 0.0f && gate.actor_skill <= 1.0f, "gate.actor_skill");
+  // The readout never learns past its limit; a crafted 1e38 would overflow to inf - inf.
+  const auto& readout = brain.decoder().state();
+  const float limit = brain.config().decoder.weight_limit;
+  expect_range(readout.weight.abs().maxCoeff() <= limit, "readout.weight");
+  expect_range(std::all_of(readout.bias.begin(), readout.bias.end(),
+                           [limit](float b) { return std::abs(b) <= limit; }),
+               "readout.bias");
+  expect_range((readout.rate >= 0.0f).all() && (readout.mean_rate >= 0.0f).all(), "readout.rate");
   const auto& mod = brain.neuromodulators().state();
   for (float level : {mod.dopamine, mod.serotonin, mod.norepinephrine, mod.acetylcholine}) {
     expect_range(level >= 0.0f && level <= 1.0f, "neuromodulators");

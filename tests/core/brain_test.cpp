@@ -218,11 +218,37 @@ TEST(BrainPersistence, OutOfRangeValuesAreRefused) {
       with("mogli.substep_carry_ms", [](proto::Tensor& t) { t.set_floats(0, 1e30f); }),
       with("spinal_cpg.maturation_step", [](proto::Tensor& t) { t.set_ints(0, -5); }),
       with("snn.spiked", [](proto::Tensor& t) { t.set_floats(0, 0.5f); }),
+      with("readout.weight", [](proto::Tensor& t) { t.set_floats(7, 1e38f); }),
+      with("readout.weight", [&](proto::Tensor& t) { t.set_floats(0, nan); }),
+      with("readout.bias", [](proto::Tensor& t) { t.set_floats(2, -3.0f); }),
+      with("readout.rate", [](proto::Tensor& t) { t.set_floats(1, -1.0f); }),
+      with("gate.actor_skill", [](proto::Tensor& t) { t.set_floats(0, 1.5f); }),
   };
   for (std::size_t i = 0; i < hostile.size(); ++i) {
     EXPECT_THROW(restore_brain(hostile[i], config_with(1)), BrainStateError) << "case " << i;
   }
   EXPECT_NO_THROW(restore_brain(good, config_with(1)));
+}
+
+// A brain saved before the learnt readout has no readout.* and no gate skill tensors: it
+// loads with a fresh readout (weights 0), which learns again.
+TEST(BrainPersistence, ABrainSavedBeforeTheReadoutLoadsWithAFreshOne) {
+  Brain trained(config_with(1));
+  SyntheticBody body(1);
+  run(trained, body, 300);
+  ASSERT_GT(trained.decoder().state().weight.abs().maxCoeff(), 0.0f);
+  proto::BrainState old = save_brain_state(trained);
+  auto& tensors = *old.mutable_tensors();
+  for (int i = tensors.size() - 1; i >= 0; --i) {
+    const std::string& name = tensors.Get(i).name();
+    if (name.rfind("readout.", 0) == 0 || name == "gate.actor_skill" ||
+        name == "gate.velocity_ema_m_s")
+      tensors.DeleteSubrange(i, 1);
+  }
+  const Brain loaded = restore_brain(old, config_with(1));
+  EXPECT_EQ(loaded.decoder().state().weight.abs().maxCoeff(), 0.0f);
+  EXPECT_EQ(loaded.gate().state().actor_skill, 0.0f);
+  EXPECT_EQ(loaded.gate().competence(), trained.gate().competence());
 }
 
 TEST(BrainPersistence, UnknownConfiguredPresetIsABrainStateError) {

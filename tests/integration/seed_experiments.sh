@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The full seed experiments of issue 3 (minutes, not part of ctest): every experiment over
+# The full seed experiments of issues 3 and 13 (minutes, not part of ctest): every experiment over
 # several seeds, one JSON summary per run; the control arms (--without) switch off the
 # mechanism an experiment is about. Usage: tests/integration/seed_experiments.sh [build-dir]
 set -euo pipefail
@@ -17,7 +17,12 @@ run() {  # name, then flocke-train arguments
     echo "$name seed $seed $("$train" --json --seed "$seed" "$@")"
   done
 }
-run flat-sine-50k        --scene flat  --steps 50000 --cpg sine --gait
+run flat-sine-50k        --scene flat  --steps 50000 --cpg sine --gait \
+  --gait-window 1000:5000 --gait-window 35000:49000  # issue 13: actor_share, Table 6 windows
+run flat-50k-without-actor --scene flat --steps 50000 --without actor  # control arm: competence stays 0
+run flat-10k-without-r-stdp --scene flat --steps 10000 --without r-stdp  # control arm (from fresh)
+run flat-10k-without-cerebellum --scene flat --steps 10000 --without cerebellum  # control arm
+run flat-go2-50k          --scene flat  --steps 50000 --body go2  # issue 13: actor_share on the Go2
 run flat-mogli-50k       --scene flat  --steps 50000 --cpg mogli --gait
 run wall-20k             --scene wall  --steps 20000
 run wall-20k-reflex-only --scene wall  --steps 20000 --without avoidance-learning  # control arm
