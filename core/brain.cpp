@@ -304,14 +304,10 @@ Brain::MotorOutput Brain::step_motor(const Sensors& s, const BrainstemOutput& br
   drive.maturity_limit = gate_.competence();
   step_cpg(drive, s.dt_s);
   // Steering and reflex inhibition stay the brainstem's: they scale the network's pattern
-  // as they scale the CPG's, and the readout imitates the CPG's pattern without them (a
-  // silent teacher, a pivoting leg's 0, teaches nothing).
+  // as they scale the CPG's (the readout learns the pattern under them).
   cpg_brainstem_gain(drive, brainstem_gain_);
-  for (int j = 0; j < kMotorCount; ++j) {
-    const float g = brainstem_gain_[j];
-    actor_[j] = std::clamp(actor_[j] * g, -1.0f, 1.0f);
-    imitation_target_[j] = g > 0.05f ? cpg_output_[j] / g : decoder_.state().readout[j];
-  }
+  for (int j = 0; j < kMotorCount; ++j)
+    actor_[j] = std::clamp(actor_[j] * brainstem_gain_[j], -1.0f, 1.0f);
   reflex_ = posture_.update(s);
   float actor_dot_cpg = 0.0f, cpg_dot_cpg = 0.0f;
   for (int j = 0; j < kMotorCount; ++j) {
@@ -354,14 +350,8 @@ Brain::LearningOutput Brain::step_learning(const Sensors& s) {
   out.synapses_changed = apply_rstdp(network_, out.modulation_reward, out.prediction_error,
                                      neuromodulators_.state().acetylcholine, config_.rstdp)
                              .synapses_changed;
-  // Motor imitation while the CPG still holds the gait: share 1 at the fresh CPG weight,
-  // 0 at the floor, so a competent actor is shaped by reward alone.
-  const auto& g = config_.gate;
-  const float hand_over =
-      g.cpg_weight_start > g.cpg_weight_floor
-          ? (gate_.cpg_weight() - g.cpg_weight_floor) / (g.cpg_weight_start - g.cpg_weight_floor)
-          : 0.0f;
-  decoder_.learn(imitation_target_, hand_over);
+  // Motor imitation at the CPG's share of the gait (the decoder keeps a floor under it).
+  decoder_.learn(cpg_output_, brainstem_gain_, gate_.cpg_share());
   if (config_.cpg == CpgKind::kMogli) mogli_cpg_.learn(out.modulation_reward);
   return out;
 }

@@ -254,9 +254,8 @@ class Brain {
   Sensors sensors_{};  // this step's readings as admitted by the sensor guard
   InputChannels channels_{};
   JointArray actor_{}, cpg_output_{}, reflex_{};
-  // The brainstem's scaling of the gait this step (steering, inhibition), and the CPG's
-  // pattern without it: what the readout imitates.
-  JointArray brainstem_gain_{}, imitation_target_{};
+  // The brainstem's scaling of the gait this step (steering, inhibition).
+  JointArray brainstem_gain_{};
 };
 
 }  // namespace flocke

@@ -417,7 +417,12 @@ void check_ranges(Brain& brain) {
   expect_range(std::all_of(readout.bias.begin(), readout.bias.end(),
                            [limit](float b) { return std::abs(b) <= limit; }),
                "readout.bias");
-  expect_range((readout.rate >= 0.0f).all() && (readout.mean_rate >= 0.0f).all(), "readout.rate");
+  // Spikes per substep: a rate is in [0, 1].
+  expect_range((readout.rate >= 0.0f).all() && (readout.rate <= 1.0f).all(), "readout.rate");
+  expect_range((readout.mean_rate >= 0.0f).all() && (readout.mean_rate <= 1.0f).all(),
+               "readout.mean_rate");
+  expect_range(std::abs(gate.velocity_ema_m_s) <= brain.config().gate.max_speed_m_s,
+               "gate.velocity_ema_m_s");
   const auto& mod = brain.neuromodulators().state();
   for (float level : {mod.dopamine, mod.serotonin, mod.norepinephrine, mod.acetylcholine}) {
     expect_range(level >= 0.0f && level <= 1.0f, "neuromodulators");

@@ -13,7 +13,9 @@ void CompetenceGate::update(float upright, bool fallen, float forward_velocity_m
   auto& s = state_;
   const bool speed_known = std::isfinite(forward_velocity_m_s);
   if (speed_known) {
-    s.velocity_ema_m_s += config_.velocity_smoothing * (forward_velocity_m_s - s.velocity_ema_m_s);
+    // Clamped, so a crafted 1e38 cannot overflow the EMA into inf - inf.
+    const float v = std::clamp(forward_velocity_m_s, -config_.max_speed_m_s, config_.max_speed_m_s);
+    s.velocity_ema_m_s += config_.velocity_smoothing * (v - s.velocity_ema_m_s);
   }
   if (std::isfinite(actor_projection)) {
     s.actor_skill +=
@@ -41,6 +43,11 @@ float CompetenceGate::cpg_weight() const {
                   config_.cpg_weight_start - config_.cpg_weight_slope * state_.competence);
 }
 
+float CompetenceGate::cpg_share() const {
+  const float span = config_.cpg_weight_start - config_.cpg_weight_floor;
+  return span > 0.0f ? (cpg_weight() - config_.cpg_weight_floor) / span : 0.0f;
+}
+
 void blend_motor_command(BlendMode mode, float cpg_weight, const JointArray& cpg,
                          const JointArray& actor, const JointArray& correction,
                          const JointArray& reflex, MotorCommand& command) {
@@ -64,6 +71,7 @@ void CompetenceGateConfig::validate() const {
       .in_range("velocity_smoothing", velocity_smoothing, 0, 1)
       .positive("actor_skill_full", actor_skill_full)
       .in_range("skill_smoothing", skill_smoothing, 0, 1)
+      .positive("max_speed_m_s", max_speed_m_s)
       .in_range("cpg_weight_start", cpg_weight_start, 0, 1)
       .finite_non_negative("cpg_weight_slope", cpg_weight_slope)
       .in_range("cpg_weight_floor", cpg_weight_floor, 0, 1)

@@ -24,6 +24,7 @@ struct CompetenceGateConfig {
   float velocity_smoothing = 0.01f;  // speed EMA weight of the new step
   float actor_skill_full = 0.7f;
   float skill_smoothing = 0.01f;
+  float max_speed_m_s = 5.0f;  // a faster reading is clamped (no body here runs 5 m/s)
   // w = max(floor, start - slope * competence): 90 % CPG fresh, 40 % at full competence.
   float cpg_weight_start = 0.90f;
   float cpg_weight_slope = 0.50f;
@@ -49,6 +50,8 @@ class CompetenceGate {
   void update(float upright, bool fallen, float forward_velocity_m_s, float actor_projection);
   float competence() const { return state_.competence; }
   float cpg_weight() const;
+  // How much of the hand-over is still the CPG's: 1 at the fresh weight, 0 at the floor.
+  float cpg_share() const;
 
   const CompetenceGateState& state() const { return state_; }
   CompetenceGateState& mutable_state() { return state_; }

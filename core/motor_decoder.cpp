@@ -48,7 +48,8 @@ void MotorDecoder::decode(const float* spikes, int substeps, JointArray& actor) 
   }
 }
 
-int MotorDecoder::learn(const JointArray& teacher, float imitation_share) {
+int MotorDecoder::learn(const JointArray& teacher, const JointArray& teacher_gain,
+                        float imitation_share) {
   auto& s = state_;
   const float imitation =
       config_.imitation_rate *
@@ -60,14 +61,16 @@ int MotorDecoder::learn(const JointArray& teacher, float imitation_share) {
   // step late and pass for a readout.
   const float bias_step = imitation * config_.mean_smoothing;
   const float limit = config_.weight_limit;
-  Column error;
+  Column error;  // of the pattern, weighted by how much of it the brainstem let through
   int changed = 0;
   for (int j = 0; j < kMotorCount; ++j) {
-    error[j] = teacher[j] - s.readout[j];
+    const float g = std::clamp(teacher_gain[j], 0.0f, 1.0f);
+    error[j] = g * (teacher[j] - g * s.readout[j]);
+    if (!std::isfinite(error[j])) error[j] = 0.0f;  // never let one bad step poison W
     if (error[j] != 0.0f) ++changed;
     s.bias[j] = std::clamp(s.bias[j] + bias_step * error[j], -limit, limit);
   }
-  if (changed == 0) return 0;
+  if (changed == 0 || !std::isfinite(step)) return 0;
   const Column scaled = step * error;
   Weights w(s.weight.data(), kMotorCount, s.rate.size());
   for (Eigen::Index i = 0; i < w.cols(); ++i) {
@@ -83,7 +86,7 @@ void MotorDecoderConfig::validate() const {
       .in_range("rate_smoothing", rate_smoothing, 0, 1)
       .in_range("mean_smoothing", mean_smoothing, 0, 1)
       .finite_non_negative("gain", gain)
-      .finite_non_negative("imitation_rate", imitation_rate)
+      .in_range("imitation_rate", imitation_rate, 0, 1)  // normalised LMS diverges at 2
       .in_range("imitation_floor", imitation_floor, 0, 1)
       .positive("weight_limit", weight_limit);
 }

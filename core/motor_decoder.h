@@ -15,7 +15,7 @@ struct MotorDecoderConfig {
   // imitation's steps are not spent on the rates' common offset; the bias holds the
   // sustained part of the command.
   float mean_smoothing = 0.001f;
-  float gain = 1.0f;  // actor = clip(gain * (W r + b) + exploration, +-1)
+  float gain = 1.0f;  // actor = clip(gain * (W r + b), +-1)
   // Motor imitation: a normalised LMS step of W r + b towards the CPG's command, scaled by
   // how much of the gait the CPG still holds (1 fresh, 0 at the CPG floor).
   float imitation_rate = 1.0f;
@@ -48,8 +48,11 @@ class MotorDecoder {
   // `spikes` are the step's spike counts of every neuron. Writes the actor.
   void decode(const float* spikes, int substeps, JointArray& actor);
   // The step's learning after decode: imitation of `teacher` (the CPG's command) at
-  // `imitation_share` in [0, 1]. Returns how many actuators' weights moved.
-  int learn(const JointArray& teacher, float imitation_share);
+  // `imitation_share` in [0, 1]. `teacher_gain` is the brainstem's scaling of the teacher
+  // this step (steering, inhibition): the readout learns the pattern under it, and a leg
+  // the brainstem holds still (gain 0) teaches nothing. Returns how many actuators had an
+  // error to learn from.
+  int learn(const JointArray& teacher, const JointArray& teacher_gain, float imitation_share);
 
   int read_cell_count() const { return static_cast<int>(state_.rate.size()); }
   const MotorDecoderState& state() const { return state_; }

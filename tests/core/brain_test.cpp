@@ -222,6 +222,9 @@ TEST(BrainPersistence, OutOfRangeValuesAreRefused) {
       with("readout.weight", [&](proto::Tensor& t) { t.set_floats(0, nan); }),
       with("readout.bias", [](proto::Tensor& t) { t.set_floats(2, -3.0f); }),
       with("readout.rate", [](proto::Tensor& t) { t.set_floats(1, -1.0f); }),
+      with("readout.rate", [](proto::Tensor& t) { t.set_floats(1, 3e38f); }),
+      with("readout.mean_rate", [](proto::Tensor& t) { t.set_floats(0, 2.0f); }),
+      with("gate.velocity_ema_m_s", [](proto::Tensor& t) { t.set_floats(0, 3e38f); }),
       with("gate.actor_skill", [](proto::Tensor& t) { t.set_floats(0, 1.5f); }),
   };
   for (std::size_t i = 0; i < hostile.size(); ++i) {

@@ -113,7 +113,7 @@ Part<CompetenceGateConfig> gate_part() {
   return {"gate",
           {F(tracking_rate), F(upright_threshold), F(competence_loss_per_fall), F(cpg_weight_start),
            F(cpg_weight_slope), F(cpg_weight_floor), F(moving_speed_m_s), F(velocity_smoothing),
-           F(actor_skill_full), F(skill_smoothing)},
+           F(actor_skill_full), F(skill_smoothing), F(max_speed_m_s)},
           {I(ramp_steps), I(streak_loss_per_fall)},
           0};
 }

@@ -42,17 +42,22 @@ Topology freenove_topology() {
 // Mean over the last cycle of |actor - teacher| for actuator 0 while the readout runs
 // `steps` with imitation at `share`; `teacher(step)` is actuator 0's target.
 template <typename Teacher>
-float imitation_error(MotorDecoder& decoder, int steps, float share, Teacher teacher) {
+float imitation_error(MotorDecoder& decoder, int steps, float share, Teacher teacher,
+                      float teacher_gain = 1.0f) {
   const Topology topology = freenove_topology();
   PhaseCodedNetwork network(topology);
-  JointArray actor{}, target{};
+  JointArray actor{}, target{}, gain{};
+  gain.fill(1.0f);
+  gain[0] = teacher_gain;
   float error = 0.0f;
   for (int step = 0; step < steps; ++step) {
     decoder.decode(network.step(step), kSubsteps, actor);
     target.fill(0.0f);
     target[0] = teacher(step);
-    decoder.learn(target, share);
-    if (step >= steps - PhaseCodedNetwork::kPeriod) error += std::abs(actor[0] - target[0]);
+    target[0] *= teacher_gain;  // what the CPG commands under the brainstem's gain
+    decoder.learn(target, gain, share);
+    // Against the whole pattern: the brain applies the gain to the actor after decoding.
+    if (step >= steps - PhaseCodedNetwork::kPeriod) error += std::abs(actor[0] - teacher(step));
   }
   return error / PhaseCodedNetwork::kPeriod;
 }
@@ -82,6 +87,19 @@ TEST(MotorDecoder, ASustainedCommandPasses) {
   // The old decoder subtracted each output's own slow mean, so nothing sustained could pass.
   MotorDecoder decoder({}, freenove_topology());
   EXPECT_LT(imitation_error(decoder, 20000, 1.0f, [](int) { return 0.5f; }), 0.02f);
+}
+
+// Under a brainstem gain (a turn shortening this leg's stride) the readout still learns
+// the whole pattern; a leg the brainstem holds still teaches nothing.
+TEST(MotorDecoder, ImitationLearnsThePatternUnderTheBrainstemsGain) {
+  const auto sine = [](int step) { return 0.4f * std::sin(PhaseCodedNetwork::phase_rad(step)); };
+  MotorDecoder halved({}, freenove_topology());
+  EXPECT_LT(imitation_error(halved, 20000, 1.0f, sine, 0.5f), 0.06f);  // against the whole sine
+  MotorDecoder held({}, freenove_topology());
+  imitation_error(held, 5000, 1.0f, sine, 0.0f);
+  const Eigen::Map<const Eigen::Matrix<float, kMotorCount, Eigen::Dynamic>> w(
+      held.state().weight.data(), kMotorCount, held.read_cell_count());
+  EXPECT_EQ(w.row(0).cwiseAbs().maxCoeff(), 0.0f);
 }
 
 TEST(MotorDecoder, GainZeroSilencesATaughtReadout) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace flocke {
@@ -74,6 +75,25 @@ TEST(SpinalCpg, LegsFollowTheirPhaseOffsets) {
         ASSERT_NEAR(a[joint_index(leg, kind)], b[joint_index(kFrontLeft, kind)], 1e-5f)
             << "leg " << leg << " kind " << kind << " step " << i;
       }
+    }
+  }
+}
+
+// brainstem_gain says how steering and inhibition scale the pattern: the steered, braked
+// output is the gain times the straight, unbraked one, joint by joint.
+TEST(SpinalCpg, TheBrainstemGainIsTheRatioOfTheSteeredToTheStraightOutput) {
+  for (const auto& [steer, inhibition] :
+       {std::pair{0.3f, 1.0f}, std::pair{-0.2f, 0.5f}, std::pair{0.6f, 0.2f}}) {
+    SpinalCpg straight, steered;
+    CpgDrive plain, drive;
+    drive.steer = steer;
+    drive.inhibition = inhibition;
+    JointArray a{}, b{}, gain{};
+    steered.brainstem_gain(drive, gain);
+    for (int i = 0; i < 150; ++i) {
+      straight.step(plain, kDt, a);
+      steered.step(drive, kDt, b);
+      for (int j = 0; j < kMotorCount; ++j) ASSERT_NEAR(b[j], gain[j] * a[j], 1e-5f) << j;
     }
   }
 }

@@ -21,7 +21,7 @@ std::int64_t file_bytes(const std::filesystem::path& path) {
 // Chunks in a WITHOUT ROWID table of 4 kB pages and 16 kB per-tensor pieces cost 35 kB.
 // The budget was 22 kB before the motor readout: its 12 x 465 weights (22 kB of floats,
 // zero and compressible in a fresh brain) are learnt every session.
-TEST_F(Dedup, ARealSessionsVersionCostsTheStoreFileLessThanHalfAFreshOne) {
+TEST_F(Dedup, ARealSessionsVersionAddsAtMost44kBToTheStoreFile) {
   constexpr int kSessions = 30;
   for (unsigned seed : {1u, 2u, 3u}) {
     const auto states = testing::trained_sessions("freenove-560", seed, kSessions);
