@@ -26,20 +26,25 @@ void FreenoveCpg::reset() {
   state_.phase_rad = wrap_phase(config_.initial_phase_rad);
 }
 
+float FreenoveCpg::intensity(const CpgDrive& drive) {
+  return std::max(0.0f, drive.amplitude_scale) * std::clamp(drive.inhibition, 0.0f, 1.0f);
+}
+
+float FreenoveCpg::side_factor(int leg, const CpgDrive& drive) const {
+  const float steer = std::clamp(drive.steer, -config_.max_steer, config_.max_steer);
+  // The reference's (1 + s) on the left is for its + = right steering; ours is + = left.
+  return 1.0f - side_sign(leg) * steer;
+}
+
 FootPointMm FreenoveCpg::foot_target(int leg, const CpgDrive& drive) const {
   const FreenoveCpgConfig& c = config_;
   // FL and RR at phi, FR and RL half a cycle later.
   const bool first_pair = leg == kFrontLeft || leg == kRearRight;
   const float psi = state_.phase_rad + (first_pair ? 0.0f : kPi);
-  const float intensity =
-      std::max(0.0f, drive.amplitude_scale) * std::clamp(drive.inhibition, 0.0f, 1.0f);
-  const float stride = std::floor(c.stride_mm * c.speed) * intensity;
-  const float lift = std::floor(c.lift_mm * c.speed) * intensity;
-  const float steer = std::clamp(drive.steer, -c.max_steer, c.max_steer);
-  // The reference's (1 + s) on the left is for its + = right steering; ours is + = left.
-  const float side = 1.0f - side_sign(leg) * steer;
+  const float stride = std::floor(c.stride_mm * c.speed) * intensity(drive);
+  const float lift = std::floor(c.lift_mm * c.speed) * intensity(drive);
   FootPointMm p = ik_.stand_point(leg);
-  p.x_mm += stride * side * std::cos(psi);
+  p.x_mm += stride * side_factor(leg, drive) * std::cos(psi);
   p.y_mm = std::min(p.y_mm, p.y_mm + lift * std::sin(psi));
   return p;
 }
@@ -47,13 +52,9 @@ FootPointMm FreenoveCpg::foot_target(int leg, const CpgDrive& drive) const {
 // The stride and lift scale with the intensity and the stride with the side's steering;
 // through the IK the joints follow them only roughly, so this is the gain of the stride.
 void FreenoveCpg::brainstem_gain(const CpgDrive& drive, JointArray& gain) const {
-  const float intensity =
-      std::max(0.0f, drive.amplitude_scale) * std::clamp(drive.inhibition, 0.0f, 1.0f);
-  const float steer = std::clamp(drive.steer, -config_.max_steer, config_.max_steer);
   for (int leg = 0; leg < kLegCount; ++leg) {
-    const float side = 1.0f - side_sign(leg) * steer;
-    for (int kind = 0; kind < kJointsPerLeg; ++kind)
-      gain[joint_index(leg, kind)] = intensity * side;
+    const float leg_gain = intensity(drive) * side_factor(leg, drive);
+    for (int kind = 0; kind < kJointsPerLeg; ++kind) gain[joint_index(leg, kind)] = leg_gain;
   }
 }
 

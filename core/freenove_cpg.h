@@ -50,6 +50,10 @@ class FreenoveCpg {
   // outside stride is longer: right legs 1 + s, left 1 - s), y = min(h, L I sin psi + h)
   // (smaller = lifted; h = 99), z = +-10; I = amplitude_scale x inhibition.
   FootPointMm foot_target(int leg, const CpgDrive& drive) const;
+  // The stride's and lift's scale by the drive (amplitude, reflex inhibition), and the
+  // stride's by the leg's side under steering: the foot targets and brainstem_gain share them.
+  static float intensity(const CpgDrive& drive);
+  float side_factor(int leg, const CpgDrive& drive) const;
   float phase_rad() const { return state_.phase_rad; }
 
   const FreenoveIk& ik() const { return ik_; }
