@@ -33,6 +33,10 @@ constexpr std::array kMechanisms{
     AblatableMechanism{"cerebellum",
                        "the cerebellum's motor correction is 0 (it still learns and brakes); the "
                        "avoidance microzone is separate (avoidance-learning)"},
+    AblatableMechanism{"network",
+                       "the CPG alone drives the motors (the seed's CPG-only arm): its weight is "
+                       "1 and its amplitude matures on its own clock; the actor, R-STDP and the "
+                       "cerebellum's correction are off (the reflexes and steering stay)"},
 };
 
 }  // namespace
@@ -57,6 +61,9 @@ void disable_mechanism(BrainConfig& config, std::string_view name) {
     config.rstdp.base_rate = 0.0f;
   } else if (name == "cerebellum") {
     config.cerebellum.mix_end = 0.0f;  // the correction's scale at full ramp
+  } else if (name == "network") {
+    config.cpg_only = true;
+    for (const char* part : {"actor", "r-stdp", "cerebellum"}) disable_mechanism(config, part);
   } else {
     std::string known;
     for (const auto& m : kMechanisms) known += (known.empty() ? "" : ", ") + std::string(m.name);

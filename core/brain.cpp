@@ -301,7 +301,7 @@ Brain::MotorOutput Brain::step_motor(const Sensors& s, const BrainstemOutput& br
   drive.norepinephrine = neuromodulators_.state().norepinephrine;
   drive.inhibition = gait_amplitude(brainstem.obstacle.amplitude);
   drive.reverse = brainstem.obstacle.reverse;
-  drive.maturity_limit = gate_.competence();
+  drive.maturity_limit = config_.cpg_only ? 1.0f : gate_.competence();
   step_cpg(drive, s.dt_s);
   // Steering and reflex inhibition stay the brainstem's: they scale the network's pattern
   // as they scale the CPG's (the readout learns the pattern under them).
@@ -319,7 +319,7 @@ Brain::MotorOutput Brain::step_motor(const Sensors& s, const BrainstemOutput& br
                                ? actor_dot_cpg / cpg_dot_cpg
                                : std::numeric_limits<float>::quiet_NaN();
   gate_.update(s.upright, s.fallen, s.forward_velocity_m_s, projection);
-  MotorOutput out{gate_.cpg_weight(), drive.inhibition};
+  MotorOutput out{config_.cpg_only ? 1.0f : gate_.cpg_weight(), drive.inhibition};
   blend_motor_command(config_.blend, out.cpg_weight, cpg_output_, actor_, cerebellum_.correction(),
                       reflex_, command);
   float actor_sum = 0.0f, command_sum = 0.0f;

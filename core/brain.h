@@ -55,6 +55,10 @@ struct BrainConfig {
   float reward_baseline_rate = 0.01f;  // R-STDP learns from reward minus its running mean
   float obstacle_brake_max = 0.7f;     // DCN rebound x obstacle CF brakes the CPG (§6)
   float obstacle_brake_gain = 3.0f;
+  // The CPG alone drives the motors (the seed's CPG-only arm, `--without network`): its
+  // weight is held at 1 and its amplitude matures on its own clock instead of with
+  // competence. The network still runs and learns; the ablation also silences it.
+  bool cpg_only = false;
 
   SpikingNetworkConfig network;
   RStdpConfig rstdp;

@@ -13,7 +13,7 @@ find_package(mujoco REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
-add_library(flocke_models STATIC world.cpp mujoco_body.cpp drift_profile.cpp training.cpp
+add_library(flocke_models STATIC world.cpp mujoco_body.cpp hills_terrain.cpp drift_profile.cpp training.cpp
   gait_analysis.cpp)
 target_include_directories(flocke_models PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_link_libraries(flocke_models PUBLIC flocke_bodies mujoco::mujoco PRIVATE nlohmann_json::nlohmann_json PkgConfig::FFTW3)

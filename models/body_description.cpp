@@ -58,6 +58,10 @@ BodyDescription go2_description() {
   // 8,000-step ball run (3 seeds); at 0.4 -> 0.6 none does (issue 13).
   d.sine_cpg_amplitude_start = 0.40f;
   d.sine_cpg_amplitude_mature = 0.60f;
+  // At 1 Hz the CPG alone walks 30 m in 50,000 steps on hills (3 seeds, 6-7 falls each,
+  // rolled over on cross slopes); at 1.3 Hz 50 m with none, and the same 35 m on flat
+  // ground (issue 13).
+  d.sine_cpg_frequency_hz = 1.3f;
   d.file = "bodies/go2.xml";
   static constexpr const char* kLegs[] = {"FL", "FR", "RL", "RR"};
   static constexpr const char* kKinds[] = {"hip", "thigh", "calf"};

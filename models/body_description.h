@@ -51,6 +51,7 @@ struct BodyDescription {
   // at the CPG's amplitude as the CPG weight falls, so the ramp is the gait's own size.
   float sine_cpg_amplitude_start = 0.50f;
   float sine_cpg_amplitude_mature = 0.80f;
+  float sine_cpg_frequency_hz = 1.0f;  // SpinalCpgConfig frequency_hz
   // The Mogli oscillator's output gain ramp on this body (MogliCpgConfig gain_start/mature).
   float mogli_gain_start = 3.0f;
   float mogli_gain_mature = 8.0f;

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "models/hills_terrain.h"
+
 namespace flocke {
 namespace {
 
@@ -43,6 +45,7 @@ MujocoBody::MujocoBody(World world, BodyDescription description)
     range_adr_ = sensor_adr(world_, description_.range_sensor);
   for (int leg = 0; leg < kLegCount; ++leg)
     touch_adr_[leg] = sensor_adr(world_, description_.foot_touch_sensors[leg]);
+  terrain_geom_ = find_heightfield_geom(m);
   mj_resetData(m, world_.data());
   reset();
 }
@@ -65,7 +68,7 @@ void MujocoBody::reset(float x, float y, float yaw_rad) {
   double* root = d->qpos + root_qpos_;
   root[0] = x;
   root[1] = y;
-  root[2] = description_.stand_height_m + 0.005;
+  root[2] = start_ground_z(x, y) + description_.stand_height_m + 0.005;
   root[3] = std::cos(0.5 * yaw_rad);  // rotation about z only
   root[4] = 0.0;
   root[5] = 0.0;
@@ -143,7 +146,29 @@ void MujocoBody::step() {
 
 float MujocoBody::x() const { return static_cast<float>(world_.data()->qpos[root_qpos_]); }
 float MujocoBody::y() const { return static_cast<float>(world_.data()->qpos[root_qpos_ + 1]); }
-float MujocoBody::height() const { return static_cast<float>(world_.data()->qpos[root_qpos_ + 2]); }
+float MujocoBody::height() const {
+  const float z = static_cast<float>(world_.data()->qpos[root_qpos_ + 2]);
+  return terrain_geom_ < 0 ? z : z - ground_z(x(), y());
+}
+
+float MujocoBody::ground_z(float x, float y) const {
+  if (terrain_geom_ < 0) return 0.0f;
+  return static_cast<float>(heightfield_ground_z(world_.model(), terrain_geom_, x, y));
+}
+
+// The highest ground within a stand height of (x, y), so that no foot starts inside a
+// slope (the body then drops a few centimetres onto the lower feet).
+float MujocoBody::start_ground_z(float x, float y) const {
+  if (terrain_geom_ < 0) return 0.0f;
+  const float radius = description_.stand_height_m;
+  float highest = ground_z(x, y);
+  for (int k = 0; k < 8; ++k) {
+    const float angle = 0.7853982f * static_cast<float>(k);
+    highest =
+        std::max(highest, ground_z(x + radius * std::cos(angle), y + radius * std::sin(angle)));
+  }
+  return highest;
+}
 
 float MujocoBody::yaw() const {
   const double* q = world_.data()->qpos + root_qpos_ + 3;

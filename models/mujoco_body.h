@@ -18,8 +18,9 @@ class MujocoBody {
   // Resolves every name of `description` in `world`; throws ModelError for a missing one.
   MujocoBody(World world, BodyDescription description);
 
-  // The body standing at (x, y) facing `yaw`, at rest, commands at the stand pose; the
-  // rest of the world (a ball, a lamp) is left as it is.
+  // The body standing at (x, y) facing `yaw`, at rest, commands at the stand pose, its
+  // feet just above the highest ground under it; the rest of the world (a ball, a lamp)
+  // is left as it is.
   void reset(float x = 0.0f, float y = 0.0f, float yaw_rad = 0.0f);
   void apply(const MotorCommand& command);
   // Drift forces (if any), then one physics step.
@@ -30,7 +31,10 @@ class MujocoBody {
   bool fallen() const;
   float x() const;
   float y() const;
+  // The base's height above the ground under it (the world's z on flat scenes).
   float height() const;
+  // World z of the ground under (x, y): a heightfield's (hills), else 0.
+  float ground_z(float x, float y) const;
   float yaw() const;
   // R_zz: the body z axis projected on the world z axis (1 level, < 0 upside down).
   float vertical() const;
@@ -49,12 +53,14 @@ class MujocoBody {
   float sensor(int adr) const { return static_cast<float>(world_.data()->sensordata[adr]); }
   void apply_drift();
   void apply_pd();
+  float start_ground_z(float x, float y) const;
 
   World world_;
   BodyDescription description_;
   std::array<int, kMotorCount> qpos_adr_{}, dof_adr_{}, actuator_{};
   std::array<double, kMotorCount> target_{};  // joint targets of the last command
   int root_qpos_ = 0, root_dof_ = 0, base_body_ = 0;
+  int terrain_geom_ = -1;  // the scene's heightfield geom, or -1 on flat ground
   int orientation_adr_ = 0, gyro_adr_ = 0, velocity_adr_ = 0, range_adr_ = -1;
   std::array<int, kLegCount> touch_adr_{};
   float previous_x_ = 0.0f, previous_y_ = 0.0f, progress_m_ = 0.0f;

@@ -1,6 +1,8 @@
 // The training loop and its scene logic (reference sections 6 and 12).
 #include "models/training.h"
 
+#include "models/hills_terrain.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -201,6 +203,7 @@ std::string_view scene_name(SceneKind scene) {
     case SceneKind::kWall: return "wall";
     case SceneKind::kLight: return "light";
     case SceneKind::kBall: return "ball";
+    case SceneKind::kHills: return "hills";
   }
   return "?";
 }
@@ -210,8 +213,9 @@ SceneKind scene_from_name(std::string_view name) {
   if (name == "wall") return SceneKind::kWall;
   if (name == "light") return SceneKind::kLight;
   if (name == "ball") return SceneKind::kBall;
+  if (name == "hills") return SceneKind::kHills;
   throw Error(ErrorKind::kInvalidArgument,
-              "unknown scene '" + std::string(name) + "' (known: flat, wall, light, ball)");
+              "unknown scene '" + std::string(name) + "' (known: flat, wall, light, ball, hills)");
 }
 
 std::string scene_file(SceneKind scene) {
@@ -231,6 +235,14 @@ SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
     tasks_->light.emplace(body, config.light_first_bearing_rad);
   if (config.scene == SceneKind::kWall) tasks_->wall.emplace(body);
   if (config.scene == SceneKind::kBall) tasks_->ball.emplace(body);
+  if (config.scene == SceneKind::kHills) {
+    // Each seed its own hills; the body starts again on the drawn ground.
+    const int geom = find_heightfield_geom(body.world().model());
+    if (geom < 0)
+      throw ModelError(scene_file(config.scene) + ": the hills scene has no heightfield");
+    draw_hills(body.world().model(), body.world().model()->geom_dataid[geom], config.seed);
+    body.reset();
+  }
 }
 
 SceneRunner::~SceneRunner() = default;

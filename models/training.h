@@ -19,7 +19,7 @@
 
 namespace flocke {
 
-enum class SceneKind { kFlat, kWall, kLight, kBall };
+enum class SceneKind { kFlat, kWall, kLight, kBall, kHills };
 std::string_view scene_name(SceneKind scene);
 // Throws Error(kInvalidArgument) naming the known scenes.
 SceneKind scene_from_name(std::string_view name);

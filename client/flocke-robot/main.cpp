@@ -209,7 +209,7 @@ int main(int argc, char** argv) {
   app.add_option("--backend", a.backend, "sim (MuJoCo), hardware (the Pi) or synthetic")
       ->capture_default_str();
   app.add_option("--body", a.body, "freenove or go2 (default: the brain's own)");
-  app.add_option("--scene", a.scene, "sim scene: flat, wall, light, ball")->capture_default_str();
+  app.add_option("--scene", a.scene, "sim scene: flat, wall, light, ball, hills")->capture_default_str();
   app.add_option("--duration", a.duration, "wall-clock length at --rate: 60s, 2m, 1h");
   app.add_option("--steps", a.steps, "control steps (default 3000)")
       ->check(CLI::Range(1L, kMaxSessionSteps));

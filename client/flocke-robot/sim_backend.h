@@ -1,4 +1,4 @@
-// The MuJoCo body of models/ as a robot backend: a scene (flat, wall, light, ball) with its
+// The MuJoCo body of models/ as a robot backend: a scene (flat, wall, light, ball, hills) with its
 // logic (lamps, trials, the ball curriculum, resets after falls) around the brain's step.
 // One control step is one 5 ms physics step, whatever the loop's wall-clock rate.
 #pragma once

@@ -199,7 +199,7 @@ int main(int argc, char** argv) {
   double light_bearing_deg = 0.0;
   std::vector<std::string> without, gait_windows;
   app.add_option("--body", body_name, "body: freenove, go2")->capture_default_str();
-  app.add_option("--scene", scene, "scene: flat, wall, light, ball")->capture_default_str();
+  app.add_option("--scene", scene, "scene: flat, wall, light, ball, hills (seeded heightfield)")->capture_default_str();
   app.add_option("--steps", steps, "control steps of 5 ms")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

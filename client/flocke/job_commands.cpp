@@ -86,7 +86,7 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     auto without = std::make_shared<std::vector<std::string>>();
     auto follow = std::make_shared<bool>(false);
     c->add_option("brain", *brain)->required();
-    c->add_option("--scene", *scene, "flat, wall, light, ball")->capture_default_str();
+    c->add_option("--scene", *scene, "flat, wall, light, ball, hills")->capture_default_str();
     c->add_option("--steps", *steps, "control steps of 5 ms")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);

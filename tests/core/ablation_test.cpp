@@ -99,11 +99,15 @@ struct DrivenBrain {
       body.apply(command);
       for (float a : brain.actor()) largest_actor = std::max(largest_actor, std::abs(a));
       largest_correction = std::max(largest_correction, brain.report().mean_abs_correction);
+      if (i >= steps - 200) {  // the last second: past the CPG's 5,000-step maturation
+        for (float u : brain.cpg_output()) late_cpg = std::max(late_cpg, std::abs(u));
+      }
     }
   }
   Brain brain;
   float largest_actor = 0.0f;
   float largest_correction = 0.0f;
+  float late_cpg = 0.0f;
 };
 
 TEST(Ablation, WithoutTheActorTheNetworkCommandsNothing) {
@@ -126,6 +130,19 @@ TEST(Ablation, WithoutRStdpNoWeightChanges) {
 TEST(Ablation, WithoutTheCerebellumThereIsNoCorrection) {
   EXPECT_GT(DrivenBrain(BrainConfig{}).largest_correction, 0.0f);
   EXPECT_EQ(DrivenBrain(without("cerebellum")).largest_correction, 0.0f);
+}
+
+TEST(Ablation, WithoutTheNetworkTheCpgAloneDrivesAtItsMatureAmplitude) {
+  const DrivenBrain cpg_only(without("network"), 6000);
+  EXPECT_EQ(cpg_only.brain.report().cpg_weight, 1.0f);
+  EXPECT_EQ(cpg_only.largest_actor, 0.0f);
+  EXPECT_EQ(cpg_only.largest_correction, 0.0f);
+  EXPECT_EQ(cpg_only.brain.network().weights(), Brain(without("network")).network().weights());
+  // A silenced actor alone leaves competence at 0, and with it the CPG's amplitude at its
+  // start (0.5); the CPG-only arm matures to 0.8 on the clock.
+  const DrivenBrain silenced(without("actor"), 6000);
+  EXPECT_LT(silenced.brain.report().competence, 0.1f);
+  EXPECT_GT(cpg_only.late_cpg, 1.4f * silenced.late_cpg);
 }
 
 TEST(Ablation, EveryListedMechanismCanBeSwitchedOffAndSaysWhatThatMeans) {

@@ -11,18 +11,24 @@ cat > "$drift" <<'JSON'
 {"yaw_drift": {"rate_deg_per_s": -1.5, "noise_std_deg_per_s": 0.5, "accelerates_under_load": true, "max_rate_deg_per_s": 2.0},
  "roll_bias": {"mean_deg": -1.8, "noise_std_deg": 0.3}}
 JSON
-run() {  # name, then flocke-train arguments
-  local name=$1; shift
-  for seed in 1 2 3; do
+run_seeds() {  # seed count, name, then flocke-train arguments
+  local seeds=$1 name=$2; shift 2
+  for seed in $(seq 1 "$seeds"); do
     echo "$name seed $seed $("$train" --json --seed "$seed" "$@")"
   done
 }
+run() { run_seeds 3 "$@"; }
 run flat-sine-50k        --scene flat  --steps 50000 --cpg sine --gait \
   --gait-window 1000:5000 --gait-window 35000:49000  # issue 13: actor_share, Table 6 windows
 run flat-50k-without-actor --scene flat --steps 50000 --without actor  # control arm: competence stays 0
 run flat-10k-without-r-stdp --scene flat --steps 10000 --without r-stdp  # control arm (from fresh)
 run flat-10k-without-cerebellum --scene flat --steps 10000 --without cerebellum  # control arm
 run flat-go2-50k          --scene flat  --steps 50000 --body go2  # issue 13: actor_share on the Go2
+# Issue 13: the seed's Go2 ablation (Paper 2 Table 7) is 10 seeds x 50k on hills; each seed
+# draws its own hills, the same for both arms.
+run_seeds 10 hills-go2-50k          --scene hills --steps 50000 --body go2
+run_seeds 10 hills-go2-50k-cpg-only --scene hills --steps 50000 --body go2 --without network
+run hills-freenove-50k   --scene hills --steps 50000
 run flat-mogli-50k       --scene flat  --steps 50000 --cpg mogli --gait
 run wall-20k             --scene wall  --steps 20000
 run wall-20k-reflex-only --scene wall  --steps 20000 --without avoidance-learning  # control arm

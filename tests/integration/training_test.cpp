@@ -27,6 +27,8 @@ struct TrainingRun {
   float max_light_brightness_rise = 0.0f;  // largest one-step brightening (a lamp placed nearer)
   int longest_held_range_steps = 0;  // most consecutive steps with one unchanged range < 2 m ...
   float range_after_hold_m = 0.0f;   // ... and the reading that ended that run
+  float lowest_ground_m = 0.0f;      // the ground under the body along its path (hills)
+  float highest_ground_m = 0.0f;
 };
 
 // What to train: a fresh brain of the body's default preset in one scene.
@@ -65,6 +67,9 @@ TrainingRun train(const Setup& setup) {
                           long step, const Sensors& s, const MotorCommand&, const Brain&,
                           const MujocoBody& b, bool) {
     run.max_abs_yaw_rad = std::max(run.max_abs_yaw_rad, std::abs(b.yaw()));
+    const float ground_m = b.ground_z(b.x(), b.y());
+    run.lowest_ground_m = std::min(run.lowest_ground_m, ground_m);
+    run.highest_ground_m = std::max(run.highest_ground_m, ground_m);
     if (step == 0) run.first_light_heading = s.light_heading;
     if (step > 0)
       run.max_light_brightness_rise =
@@ -198,6 +203,20 @@ TEST(Training, AfterAFallTheRobotIsResetAndWalksOnWithoutFallingAgain) {
     EXPECT_EQ(after.falls, 1) << seed;  // the one we caused
     EXPECT_GE(after.resets, 1) << seed;
     EXPECT_GT(after.upright_streak, 3000) << seed;  // standing and walking since the reset
+  }
+}
+
+TEST(Training, BothBodiesWalkUpAndDownTheHillsWithoutFalling) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun freenove = train({SceneKind::kHills, 12000, seed});
+    EXPECT_EQ(freenove.summary.falls, 0) << seed;
+    EXPECT_GT(freenove.summary.distance_m, 1.5) << seed;
+    EXPECT_GT(freenove.highest_ground_m - freenove.lowest_ground_m, 0.02f) << seed;
+    const TrainingRun go2 =
+        train({.scene = SceneKind::kHills, .steps = 12000, .seed = seed, .go2 = true});
+    EXPECT_EQ(go2.summary.falls, 0) << seed;
+    EXPECT_GT(go2.summary.distance_m, 6.0) << seed;
+    EXPECT_GT(go2.highest_ground_m - go2.lowest_ground_m, 0.06f) << seed;
   }
 }
 
