@@ -28,8 +28,8 @@ constexpr std::array kMechanisms{
                        "the CPG, the correction and the reflexes only (and competence stays low)"},
     AblatableMechanism{
         "r-stdp",
-        "R-STDP changes no weight (its learning rate is 0; the readout's motor imitation "
-        "stays); the network still runs"},
+        "R-STDP changes no weight (its learning rate is 0) and the readout learns nothing from "
+        "reward (no exploration, V stays; its motor imitation stays); the network still runs"},
     AblatableMechanism{"cerebellum",
                        "the cerebellum's motor correction is 0 (it still learns and brakes); the "
                        "avoidance microzone is separate (avoidance-learning)"},
@@ -59,6 +59,7 @@ void disable_mechanism(BrainConfig& config, std::string_view name) {
     config.decoder.gain = 0.0f;
   } else if (name == "r-stdp") {
     config.rstdp.base_rate = 0.0f;
+    config.decoder.reward_rate = 0.0f;
   } else if (name == "cerebellum") {
     config.cerebellum.mix_end = 0.0f;  // the correction's scale at full ramp
   } else if (name == "network") {

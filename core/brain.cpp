@@ -279,7 +279,8 @@ Brain::BrainstemOutput Brain::step_brainstem(const Sensors& s) {
 void Brain::step_network(const Sensors& s) {
   drive_network(s);
   network_.run_step(neuromodulators_.state().norepinephrine, random_);
-  decoder_.decode(network_.step_spike_count().data(), config_.network.substeps_per_step, actor_);
+  decoder_.decode(network_.step_spike_count().data(), config_.network.substeps_per_step, actor_,
+                  random_);
 }
 
 // The olive's error signals, and the cerebellum on this step's granule activity.
@@ -306,6 +307,10 @@ Brain::MotorOutput Brain::step_motor(const Sensors& s, const BrainstemOutput& br
   // Steering and reflex inhibition stay the brainstem's: they scale the network's pattern
   // as they scale the CPG's (the readout learns the pattern under them).
   cpg_brainstem_gain(drive, brainstem_gain_);
+  // Reward learning pays for speed, so it must not learn against a reflex that brakes,
+  // backs off or turns the gait: it learns only while the brainstem lets the gait run.
+  gait_runs_free_ =
+      !drive.reverse && *std::min_element(brainstem_gain_.begin(), brainstem_gain_.end()) >= 0.9f;
   for (int j = 0; j < kMotorCount; ++j)
     actor_[j] = std::clamp(actor_[j] * brainstem_gain_[j], -1.0f, 1.0f);
   reflex_ = posture_.update(s);
@@ -350,8 +355,11 @@ Brain::LearningOutput Brain::step_learning(const Sensors& s) {
   out.synapses_changed = apply_rstdp(network_, out.modulation_reward, out.prediction_error,
                                      neuromodulators_.state().acetylcholine, config_.rstdp)
                              .synapses_changed;
-  // Motor imitation at the CPG's share of the gait (the decoder keeps a floor under it).
+  // Motor imitation at the CPG's share of the gait (the decoder keeps a floor under it),
+  // and what the exploration earned for the gait (speed, staying up).
   decoder_.learn(cpg_output_, brainstem_gain_, gate_.cpg_share());
+  if (gait_runs_free_)
+    decoder_.learn_from_gait(s.forward_velocity_m_s, s.fallen ? 0.0f : s.upright);
   if (config_.cpg == CpgKind::kMogli) mogli_cpg_.learn(out.modulation_reward);
   return out;
 }

@@ -260,6 +260,7 @@ class Brain {
   JointArray actor_{}, cpg_output_{}, reflex_{};
   // The brainstem's scaling of the gait this step (steering, inhibition).
   JointArray brainstem_gain_{};
+  bool gait_runs_free_ = true;  // this step: no brake, back-off or sharp turn on the gait
 };
 
 }  // namespace flocke

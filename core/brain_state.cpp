@@ -260,6 +260,12 @@ void visit_decoder(V& v, S& s) {
   v.optional("readout.mean_rate", s.mean_rate);
   v.optional("readout.weight", s.weight);
   v.optional("readout.bias", s.bias);
+  // Reward learning came later still: a brain without it starts V from 0.
+  v.optional("readout.reward_weight", s.reward_weight);
+  v.optional("readout.eligibility", s.eligibility);
+  v.optional("readout.exploration", s.exploration);
+  v.optional("readout.gait_reward_baseline", s.gait_reward_baseline);
+  v.optional("readout.gait_reward_primed", s.gait_reward_primed);
 }
 
 template <typename V, typename S>
@@ -414,6 +420,19 @@ void check_ranges(Brain& brain) {
   const auto& readout = brain.decoder().state();
   const float limit = brain.config().decoder.weight_limit;
   expect_range(readout.weight.abs().maxCoeff() <= limit, "readout.weight");
+  expect_range(readout.reward_weight.abs().maxCoeff() <= limit, "readout.reward_weight");
+  // The noise and its eligibility (activity in [-1, 1] times the noise) stay far below 1
+  // command unit; a crafted larger one would drive the actor to its limits.
+  expect_range(std::all_of(readout.exploration.begin(), readout.exploration.end(),
+                           [](float x) { return std::abs(x) <= 1.0f; }),
+               "readout.exploration");
+  expect_range(readout.eligibility.abs().maxCoeff() <= 1.0f, "readout.eligibility");
+  expect_range(readout.gait_reward_primed == 0 || readout.gait_reward_primed == 1,
+               "readout.gait_reward_primed");
+  // The gait's reward is a speed clamped to +-5 m/s plus the upright term.
+  expect_range(std::abs(readout.gait_reward_baseline) <=
+                   kMaxGaitSpeedM_s + brain.config().decoder.upright_weight,
+               "readout.gait_reward_baseline");
   expect_range(std::all_of(readout.bias.begin(), readout.bias.end(),
                            [limit](float b) { return std::abs(b) <= limit; }),
                "readout.bias");

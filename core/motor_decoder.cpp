@@ -25,9 +25,13 @@ MotorDecoder::MotorDecoder(const MotorDecoderConfig& config, const Topology& top
   state_.mean_rate = Eigen::ArrayXf::Zero(cells);
   state_.activity = Eigen::ArrayXf::Zero(cells);
   state_.weight = Eigen::ArrayXf::Zero(static_cast<Eigen::Index>(kMotorCount) * cells);
+  const int reward_cells = topology.range(Population::kMossyFibre).size;
+  state_.reward_weight =
+      Eigen::ArrayXf::Zero(static_cast<Eigen::Index>(kMotorCount) * reward_cells);
+  state_.eligibility = Eigen::ArrayXf::Zero(state_.reward_weight.size());
 }
 
-void MotorDecoder::decode(const float* spikes, int substeps, JointArray& actor) {
+void MotorDecoder::decode(const float* spikes, int substeps, JointArray& actor, Random& random) {
   auto& s = state_;
   const float per_substep = 1.0f / static_cast<float>(std::max(1, substeps));
   const float k = config_.rate_smoothing;
@@ -40,11 +44,48 @@ void MotorDecoder::decode(const float* spikes, int substeps, JointArray& actor) 
 
   const Weights w(s.weight.data(), kMotorCount, s.rate.size());
   // Column by column, in fixed-size steps (Eigen's dynamic GEMV was twice as slow here).
-  Column readout = Column::Zero();
+  Column readout = Column::Zero(), learnt = Column::Zero();
   for (Eigen::Index i = 0; i < w.cols(); ++i) readout += s.activity[i] * w.col(i);
+  if (config_.reward_rate > 0.0f) {
+    const Weights v(s.reward_weight.data(), kMotorCount, s.reward_weight.size() / kMotorCount);
+    for (Eigen::Index i = 0; i < v.cols(); ++i) learnt += s.activity[i] * v.col(i);
+    // Ornstein-Uhlenbeck: correlated over a fraction of a stride, so it changes a step.
+    const float k = config_.exploration_smoothing;
+    const float kick = config_.exploration_sd * std::sqrt(k * (2.0f - k));
+    for (float& noise : s.exploration) noise += -k * noise + kick * random.normal();
+  }
+  s.activity_norm2 = s.activity.matrix().squaredNorm();
   for (int j = 0; j < kMotorCount; ++j) {
     s.readout[j] = readout[j] + s.bias[j];
-    actor[j] = std::clamp(config_.gain * s.readout[j], -1.0f, 1.0f);
+    actor[j] =
+        std::clamp(config_.gain * (s.readout[j] + learnt[j] + s.exploration[j]), -1.0f, 1.0f);
+  }
+}
+
+void MotorDecoder::learn_from_gait(float forward_velocity_m_s, float upright) {
+  auto& s = state_;
+  if (config_.reward_rate <= 0.0f || !std::isfinite(forward_velocity_m_s) ||
+      !std::isfinite(upright))
+    return;
+  const float reward = std::clamp(forward_velocity_m_s, -kMaxGaitSpeedM_s, kMaxGaitSpeedM_s) +
+                       config_.upright_weight * std::clamp(upright, 0.0f, 1.0f);
+  if (!s.gait_reward_primed) {
+    s.gait_reward_baseline = reward;
+    s.gait_reward_primed = 1;
+  }
+  const float advantage = reward - s.gait_reward_baseline;
+  s.gait_reward_baseline += config_.reward_baseline_rate * advantage;
+  const Eigen::Index cells = s.reward_weight.size() / kMotorCount;
+  const float step =
+      config_.reward_rate * advantage / (1.0f + s.activity.head(cells).matrix().squaredNorm());
+  const float k = config_.eligibility_smoothing;
+  const float limit = config_.weight_limit;
+  const Column noise = Eigen::Map<const Column>(s.exploration.data());
+  Weights e(s.eligibility.data(), kMotorCount, cells);
+  Weights v(s.reward_weight.data(), kMotorCount, cells);
+  for (Eigen::Index i = 0; i < e.cols(); ++i) {
+    e.col(i) += k * (s.activity[i] * noise - e.col(i));
+    v.col(i) = (v.col(i) + step * e.col(i)).cwiseMax(-limit).cwiseMin(limit);
   }
 }
 
@@ -56,7 +97,7 @@ int MotorDecoder::learn(const JointArray& teacher, const JointArray& teacher_gai
       std::max(config_.imitation_floor, std::clamp(imitation_share, 0.0f, 1.0f));
   if (imitation <= 0.0f) return 0;
   // Normalised LMS: the step is a fixed fraction of the error whatever the rates' size.
-  const float step = imitation / (1.0f + s.activity.matrix().squaredNorm());
+  const float step = imitation / (1.0f + s.activity_norm2);
   // The bias learns the command's slow mean only: a fast bias would copy the teacher one
   // step late and pass for a readout.
   const float bias_step = imitation * config_.mean_smoothing;
@@ -88,7 +129,13 @@ void MotorDecoderConfig::validate() const {
       .finite_non_negative("gain", gain)
       .in_range("imitation_rate", imitation_rate, 0, 1)  // normalised LMS diverges at 2
       .in_range("imitation_floor", imitation_floor, 0, 1)
-      .positive("weight_limit", weight_limit);
+      .positive("weight_limit", weight_limit)
+      .finite_non_negative("reward_rate", reward_rate)
+      .finite_non_negative("exploration_sd", exploration_sd)
+      .in_range("exploration_smoothing", exploration_smoothing, 0, 1)
+      .in_range("eligibility_smoothing", eligibility_smoothing, 0, 1)
+      .finite_non_negative("upright_weight", upright_weight)
+      .in_range("reward_baseline_rate", reward_baseline_rate, 0, 1);
 }
 
 }  // namespace flocke

@@ -4,10 +4,16 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+
 #include "core/body_conventions.h"
+#include "core/random.h"
 #include "core/topology.h"
 
 namespace flocke {
+
+// The gait reward's speed is clamped to this (no body here runs 5 m/s).
+constexpr float kMaxGaitSpeedM_s = 5.0f;
 
 struct MotorDecoderConfig {
   float rate_smoothing = 0.1f;  // rate EMA weight of the new step, per read cell
@@ -22,7 +28,19 @@ struct MotorDecoderConfig {
   // The share imitation keeps at full competence, so the readout still follows the CPG's
   // drift (maturation, neuromodulated amplitude) once it holds the gait.
   float imitation_floor = 0.5f;
-  float weight_limit = 2.0f;  // |W|, |b| never grow past this
+  float weight_limit = 2.0f;  // |W|, |b|, |V| never grow past this
+  // Reward learning by node perturbation: exploration noise on each actuator, an
+  // eligibility (noise x activity) per weight, and a second set of weights V that adds to
+  // the imitated readout, stepped by the gait's advantage times the eligibility.
+  // Imitation never pulls V back, so what it learns is where the network improves on the
+  // CPG. The gait's reward is forward speed (m/s) + upright_weight x upright (0 fallen),
+  // its advantage that minus a running baseline.
+  float reward_rate = 40.0f;            // 0 = no reward learning and no exploration
+  float exploration_sd = 0.02f;         // the noise's stationary sd, command units
+  float exploration_smoothing = 0.05f;  // its OU rate per step (correlated over ~20 steps)
+  float eligibility_smoothing = 0.01f;  // eligibility EMA weight per step (~100 steps)
+  float upright_weight = 0.5f;
+  float reward_baseline_rate = 0.01f;
 
   // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
   void validate() const;
@@ -35,9 +53,17 @@ struct MotorDecoderState {
   Eigen::ArrayXf mean_rate;  // per read cell, the rate's slow mean
   Eigen::ArrayXf weight;     // kMotorCount x read cells, column-major: 12 per read cell
   JointArray bias{};         // per actuator
+  // V reads the mossy fibres only (the sensory and CPG-phase code: a gait's change in
+  // phase and with the body's state), a tenth of the read cells.
+  Eigen::ArrayXf reward_weight;  // V, kMotorCount x mossy fibres, column-major
+  Eigen::ArrayXf eligibility;    // exploration x activity (EMA), as V
+  JointArray exploration{};      // the noise added to the actor this step
+  float gait_reward_baseline = 0.0f;
+  std::int32_t gait_reward_primed = 0;
   // Scratch of one step, recomputed by decode before use (not brain state): what the
   // weights read (rate - mean_rate) and W activity + b before the gain.
   Eigen::ArrayXf activity;
+  float activity_norm2 = 0.0f;  // |activity|^2
   JointArray readout{};
 };
 
@@ -45,14 +71,18 @@ class MotorDecoder {
  public:
   MotorDecoder(const MotorDecoderConfig& config, const Topology& topology);
 
-  // `spikes` are the step's spike counts of every neuron. Writes the actor.
-  void decode(const float* spikes, int substeps, JointArray& actor);
+  // `spikes` are the step's spike counts of every neuron. Writes the actor: the imitated
+  // readout, V's part and the exploration noise (drawn from `random`).
+  void decode(const float* spikes, int substeps, JointArray& actor, Random& random);
   // The step's learning after decode: imitation of `teacher` (the CPG's command) at
   // `imitation_share` in [0, 1]. `teacher_gain` is the brainstem's scaling of the teacher
   // this step (steering, inhibition): the readout learns the pattern under it, and a leg
   // the brainstem holds still (gain 0) teaches nothing. Returns how many actuators had an
   // error to learn from.
   int learn(const JointArray& teacher, const JointArray& teacher_gain, float imitation_share);
+  // The step's reward learning after decode: the gait's reward from the body's forward
+  // speed (NaN where unknown: no step of V) and its uprightness (0 when fallen).
+  void learn_from_gait(float forward_velocity_m_s, float upright);
 
   int read_cell_count() const { return static_cast<int>(state_.rate.size()); }
   const MotorDecoderState& state() const { return state_; }

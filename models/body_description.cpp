@@ -62,6 +62,10 @@ BodyDescription go2_description() {
   // rolled over on cross slopes); at 1.3 Hz 50 m with none, and the same 35 m on flat
   // ground (issue 13).
   d.sine_cpg_frequency_hz = 1.3f;
+  // Off on the Go2: on hills reward learning at 3-80 added falls (4 in 10 runs of 50k at
+  // 3, 2-7 in 5 at 10-80) and no distance beyond the spread (45.7 +- 2.2 m at 3 against
+  // 45.9 +- 2.0 without), though on flat ground 30 walked 37.9 +- 2.7 m against 34.5.
+  d.gait_reward_rate = 0.0f;
   d.file = "bodies/go2.xml";
   static constexpr const char* kLegs[] = {"FL", "FR", "RL", "RR"};
   static constexpr const char* kKinds[] = {"hip", "thigh", "calf"};

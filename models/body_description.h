@@ -52,6 +52,9 @@ struct BodyDescription {
   float sine_cpg_amplitude_start = 0.50f;
   float sine_cpg_amplitude_mature = 0.80f;
   float sine_cpg_frequency_hz = 1.0f;  // SpinalCpgConfig frequency_hz
+  // The readout's reward learning rate (MotorDecoderConfig reward_rate): the gait's reward
+  // is in m/s, and a faster body's advantages are larger.
+  float gait_reward_rate = 40.0f;
   // The Mogli oscillator's output gain ramp on this body (MogliCpgConfig gain_start/mature).
   float mogli_gain_start = 3.0f;
   float mogli_gain_mature = 8.0f;

@@ -16,6 +16,7 @@ BrainConfig default_brain_config(const BodyDescription& body, const BrainChoice&
   config.spinal_cpg.amplitude_start = body.sine_cpg_amplitude_start;
   config.spinal_cpg.amplitude_mature = body.sine_cpg_amplitude_mature;
   config.spinal_cpg.frequency_hz = body.sine_cpg_frequency_hz;
+  config.decoder.reward_rate = body.gait_reward_rate;
   config.mogli_cpg.gain_start = body.mogli_gain_start;
   config.mogli_cpg.gain_mature = body.mogli_gain_mature;
   return config;

@@ -26,7 +26,7 @@ void add_ab_command(CLI::App& app, CliContext& ctx) {
   auto a = std::make_shared<Args>();
   c->add_option("--brain", a->brain, "the brain (made by --prepare if new)")->required();
   c->add_option("--body", a->body, "freenove or go2, for a new brain")->capture_default_str();
-  c->add_option("--scene", a->scene, "flat, wall, light or ball")->capture_default_str();
+  c->add_option("--scene", a->scene, "flat, wall, light, ball or hills")->capture_default_str();
   c->add_option("--steps", a->steps, "control steps per arm (default 3000)")
       ->check(CLI::Range(1L, 10'000'000L));
   c->add_option("--duration", a->duration, "wall-clock length of each arm at --rate: 60s, 2m");

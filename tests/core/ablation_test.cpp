@@ -119,11 +119,18 @@ TEST(Ablation, WithoutRStdpNoWeightChanges) {
   for (const char* arm : {"", "r-stdp"}) {
     const BrainConfig config = *arm ? without(arm) : BrainConfig{};
     const std::vector<float> before = Brain(config).network().weights();
-    const std::vector<float> after = DrivenBrain(config).brain.network().weights();
-    if (*arm)
+    const DrivenBrain driven(config);
+    const std::vector<float> after = driven.brain.network().weights();
+    // The readout's reward-learnt weights too (its imitation still learns).
+    const float largest_v = driven.brain.decoder().state().reward_weight.abs().maxCoeff();
+    if (*arm) {
       EXPECT_EQ(after, before);
-    else
+      EXPECT_EQ(largest_v, 0.0f);
+    } else {
       EXPECT_NE(after, before);
+      EXPECT_GT(largest_v, 0.0f);
+    }
+    EXPECT_GT(driven.brain.decoder().state().weight.abs().maxCoeff(), 0.0f) << arm;
   }
 }
 

@@ -226,6 +226,12 @@ TEST(BrainPersistence, OutOfRangeValuesAreRefused) {
       with("readout.mean_rate", [](proto::Tensor& t) { t.set_floats(0, 2.0f); }),
       with("gate.velocity_ema_m_s", [](proto::Tensor& t) { t.set_floats(0, 3e38f); }),
       with("gate.actor_skill", [](proto::Tensor& t) { t.set_floats(0, 1.5f); }),
+      with("readout.reward_weight", [](proto::Tensor& t) { t.set_floats(5, 2.5f); }),
+      with("readout.eligibility", [](proto::Tensor& t) { t.set_floats(0, -4.0f); }),
+      with("readout.exploration", [](proto::Tensor& t) { t.set_floats(3, 50.0f); }),
+      with("readout.gait_reward_primed", [](proto::Tensor& t) { t.set_ints(0, 9); }),
+      with("readout.gait_reward_baseline", [&](proto::Tensor& t) { t.set_floats(0, nan); }),
+      with("readout.gait_reward_baseline", [](proto::Tensor& t) { t.set_floats(0, 1e30f); }),
   };
   for (std::size_t i = 0; i < hostile.size(); ++i) {
     EXPECT_THROW(restore_brain(hostile[i], config_with(1)), BrainStateError) << "case " << i;

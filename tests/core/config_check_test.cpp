@@ -179,7 +179,8 @@ Part<MotorDecoderConfig> decoder_part() {
   using C = MotorDecoderConfig;
   return {"decoder",
           {F(rate_smoothing), F(mean_smoothing), F(gain), F(imitation_rate), F(imitation_floor),
-           F(weight_limit)},
+           F(weight_limit), F(reward_rate), F(exploration_sd), F(exploration_smoothing),
+           F(eligibility_smoothing), F(upright_weight), F(reward_baseline_rate)},
           {},
           0};
 }

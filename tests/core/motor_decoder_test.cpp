@@ -1,10 +1,13 @@
-// The motor readout: a fresh one commands nothing; motor imitation teaches it a periodic,
-// phase-locked command and a sustained one from the network's rates; its gain silences it.
+// The motor readout: a fresh one commands nothing but its exploration; motor imitation
+// teaches it a periodic, phase-locked command and a sustained one from the network's
+// rates; reward learning adds what the gait's reward pays for; its gain silences it.
 #include "core/motor_decoder.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace flocke {
@@ -50,8 +53,9 @@ float imitation_error(MotorDecoder& decoder, int steps, float share, Teacher tea
   gain.fill(1.0f);
   gain[0] = teacher_gain;
   float error = 0.0f;
+  Random random(7);
   for (int step = 0; step < steps; ++step) {
-    decoder.decode(network.step(step), kSubsteps, actor);
+    decoder.decode(network.step(step), kSubsteps, actor, random);
     target.fill(0.0f);
     target[0] = teacher(step);
     target[0] *= teacher_gain;  // what the CPG commands under the brainstem's gain
@@ -62,15 +66,74 @@ float imitation_error(MotorDecoder& decoder, int steps, float share, Teacher tea
   return error / PhaseCodedNetwork::kPeriod;
 }
 
-TEST(MotorDecoder, AFreshReadoutCommandsNothingWhateverTheNetworkFires) {
+MotorDecoderConfig without_reward_learning() {
+  MotorDecoderConfig config;
+  config.reward_rate = 0.0f;
+  return config;
+}
+
+TEST(MotorDecoder, AFreshReadoutCommandsNothingButItsExplorationWhateverTheNetworkFires) {
   const Topology topology = freenove_topology();
-  MotorDecoder decoder({}, topology);
+  MotorDecoder quiet(without_reward_learning(), topology), exploring({}, topology);
   PhaseCodedNetwork network(topology);
   JointArray actor{};
+  Random random(7);
+  float largest = 0.0f;
   for (int step = 0; step < 1000; ++step) {
-    decoder.decode(network.step(step), kSubsteps, actor);
+    quiet.decode(network.step(step), kSubsteps, actor, random);
     for (float a : actor) ASSERT_EQ(a, 0.0f);
+    exploring.decode(network.step(step), kSubsteps, actor, random);
+    for (float a : actor) largest = std::max(largest, std::abs(a));
   }
+  EXPECT_GT(largest, 0.0f);
+  EXPECT_LT(largest, 0.15f);  // a few sd of 0.02: exploration, not a command
+}
+
+// A toy body whose speed is the actuator 0 stroke in phase with the network's cycle
+// (smoothed over 10 steps, as a body answers a stride): imitating a 0.4 sine earns a
+// speed; a larger stroke earns more, which only reward learning can find.
+struct Stroke {
+  float in_phase = 0.0f;  // mean actor[0] x sin(phase) over the last cycle, x 2
+  float largest_v = 0.0f;
+};
+Stroke stroke_after(MotorDecoder& decoder, int steps, bool speed_known = true) {
+  const Topology topology = freenove_topology();
+  PhaseCodedNetwork network(topology);
+  JointArray actor{}, target{}, gain{};
+  gain.fill(1.0f);
+  Random random(3);
+  float speed = 0.0f;
+  Stroke out;
+  for (int step = 0; step < steps; ++step) {
+    const float phase = PhaseCodedNetwork::phase_rad(step);
+    decoder.decode(network.step(step), kSubsteps, actor, random);
+    target.fill(0.0f);
+    target[0] = 0.4f * std::sin(phase);
+    decoder.learn(target, gain, 1.0f);
+    speed += 0.1f * (actor[0] * std::sin(phase) - speed);
+    decoder.learn_from_gait(speed_known ? speed : std::numeric_limits<float>::quiet_NaN(), 1.0f);
+    if (step >= steps - PhaseCodedNetwork::kPeriod)
+      out.in_phase += 2.0f * actor[0] * std::sin(phase) / PhaseCodedNetwork::kPeriod;
+  }
+  out.largest_v = decoder.state().reward_weight.abs().maxCoeff();
+  return out;
+}
+
+TEST(MotorDecoder, RewardLearningAddsTheStrokeThatEarnsSpeedAndWithoutItTheCpgsStays) {
+  for (const float rate : {10.0f, 20.0f, 40.0f}) {
+    MotorDecoderConfig config;
+    config.reward_rate = rate;
+    MotorDecoder learning(config, freenove_topology());
+    // Past the teacher's 0.4 (the control arm's).
+    EXPECT_GT(stroke_after(learning, 40000).in_phase, 0.46f) << rate;
+  }
+  MotorDecoder control(without_reward_learning(), freenove_topology());
+  EXPECT_NEAR(stroke_after(control, 40000).in_phase, 0.4f, 0.04f);
+}
+
+TEST(MotorDecoder, AnUnknownSpeedTeachesNothingFromReward) {
+  MotorDecoder decoder({}, freenove_topology());
+  EXPECT_EQ(stroke_after(decoder, 3000, false).largest_v, 0.0f);
 }
 
 TEST(MotorDecoder, ImitationTeachesAPhaseLockedCommandAndWithoutItNothingIsLearnt) {
@@ -112,7 +175,8 @@ TEST(MotorDecoder, GainZeroSilencesATaughtReadout) {
   const Topology topology = freenove_topology();
   PhaseCodedNetwork network(topology);
   JointArray actor{};
-  decoder.decode(network.step(3), kSubsteps, actor);
+  Random random(7);
+  decoder.decode(network.step(3), kSubsteps, actor, random);
   for (float a : actor) EXPECT_EQ(a, 0.0f);  // ... and commands nothing
 }
 

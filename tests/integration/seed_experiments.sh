@@ -6,7 +6,8 @@ set -euo pipefail
 build=${1:-build}
 train="$build/bin/flocke-train"
 drift=$(mktemp --suffix=.json)
-trap 'rm -f "$drift"' EXIT
+brains=$(mktemp -d)  # trained brains for the continuation arms
+trap 'rm -f "$drift"; rm -rf "$brains"' EXIT
 cat > "$drift" <<'JSON'
 {"yaw_drift": {"rate_deg_per_s": -1.5, "noise_std_deg_per_s": 0.5, "accelerates_under_load": true, "max_rate_deg_per_s": 2.0},
  "roll_bias": {"mean_deg": -1.8, "noise_std_deg": 0.3}}
@@ -21,8 +22,23 @@ run() { run_seeds 3 "$@"; }
 run flat-sine-50k        --scene flat  --steps 50000 --cpg sine --gait \
   --gait-window 1000:5000 --gait-window 35000:49000  # issue 13: actor_share, Table 6 windows
 run flat-50k-without-actor --scene flat --steps 50000 --without actor  # control arm: competence stays 0
-run flat-10k-without-r-stdp --scene flat --steps 10000 --without r-stdp  # control arm (from fresh)
-run flat-10k-without-cerebellum --scene flat --steps 10000 --without cerebellum  # control arm
+run flat-50k-without-r-stdp --scene flat --steps 50000 --without r-stdp  # control arm (from fresh)
+# Issue 13: each learning part on a trained brain (50k steps on the scene, then 10k more).
+run_trained() {  # name, body, scene, then --without arguments of the continuation (or none)
+  local name=$1 body=$2 scene=$3; shift 3
+  for seed in 1 2 3; do
+    local brain="$brains/$body-$scene-$seed.brain"
+    [ -f "$brain" ] || "$train" --body "$body" --scene "$scene" --seed "$seed" --steps 50000 \
+      --save "$brain" >/dev/null
+    echo "$name seed $seed $("$train" --json --body "$body" --scene "$scene" --seed "$seed" \
+      --steps 10000 --brain "$brain" "$@" 2>/dev/null)"
+  done
+}
+run_trained trained-flat-10k freenove flat
+run_trained trained-flat-10k-without-actor freenove flat --without actor
+run_trained trained-flat-10k-without-cerebellum freenove flat --without cerebellum
+run_trained trained-hills-go2-10k go2 hills
+run_trained trained-hills-go2-10k-without-cerebellum go2 hills --without cerebellum
 run flat-go2-50k          --scene flat  --steps 50000 --body go2  # issue 13: actor_share on the Go2
 # Issue 13: the seed's Go2 ablation (Paper 2 Table 7) is 10 seeds x 50k on hills; each seed
 # draws its own hills, the same for both arms.

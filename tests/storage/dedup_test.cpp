@@ -17,11 +17,12 @@ std::int64_t file_bytes(const std::filesystem::path& path) {
 }
 
 // 30 real 3,000-step sessions of a freenove-560 brain: each session's version adds at most
-// 44 kB to the store file, after a checkpoint (a fresh version is about 52 kB of chunks).
+// 50 kB to the store file, after a checkpoint (a fresh version is about 52 kB of chunks).
 // Chunks in a WITHOUT ROWID table of 4 kB pages and 16 kB per-tensor pieces cost 35 kB.
-// The budget was 22 kB before the motor readout: its 12 x 465 weights (22 kB of floats,
-// zero and compressible in a fresh brain) are learnt every session.
-TEST_F(Dedup, ARealSessionsVersionAddsAtMost44kBToTheStoreFile) {
+// The budget was 22 kB before the motor readout: its 12 x 465 imitation weights (22 kB of
+// floats, zero and compressible in a fresh brain), and the 12 x 48 reward-learnt weights
+// with their eligibility, change every session; a session measures 45-47 kB.
+TEST_F(Dedup, ARealSessionsVersionAddsAtMost50kBToTheStoreFile) {
   constexpr int kSessions = 30;
   for (unsigned seed : {1u, 2u, 3u}) {
     const auto states = testing::trained_sessions("freenove-560", seed, kSessions);
@@ -50,7 +51,7 @@ TEST_F(Dedup, ARealSessionsVersionAddsAtMost44kBToTheStoreFile) {
     }
     const double file_per_session = static_cast<double>(file_bytes(path) - file_fresh) / kSessions;
     const double payload_per_session = static_cast<double>(payload - payload_fresh) / kSessions;
-    EXPECT_LE(file_per_session, 44000.0) << "seed " << seed;
+    EXPECT_LE(file_per_session, 50000.0) << "seed " << seed;
     std::printf(
         "seed %u: a fresh version %lld bytes of chunks (%lld of file); a session's version "
         "%.0f bytes of chunks, %.0f of file\n",
