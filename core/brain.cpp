@@ -279,8 +279,9 @@ Brain::BrainstemOutput Brain::step_brainstem(const Sensors& s) {
 void Brain::step_network(const Sensors& s) {
   drive_network(s);
   network_.run_step(neuromodulators_.state().norepinephrine, random_);
+  // A body that cannot measure its speed (hardware) cannot reward the noise: no exploration.
   decoder_.decode(network_.step_spike_count().data(), config_.network.substeps_per_step, actor_,
-                  random_);
+                  random_, std::isfinite(s.forward_velocity_m_s));
 }
 
 // The olive's error signals, and the cerebellum on this step's granule activity.

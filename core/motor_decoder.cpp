@@ -31,7 +31,8 @@ MotorDecoder::MotorDecoder(const MotorDecoderConfig& config, const Topology& top
   state_.eligibility = Eigen::ArrayXf::Zero(state_.reward_weight.size());
 }
 
-void MotorDecoder::decode(const float* spikes, int substeps, JointArray& actor, Random& random) {
+void MotorDecoder::decode(const float* spikes, int substeps, JointArray& actor, Random& random,
+                          bool explore) {
   auto& s = state_;
   const float per_substep = 1.0f / static_cast<float>(std::max(1, substeps));
   const float k = config_.rate_smoothing;
@@ -51,8 +52,9 @@ void MotorDecoder::decode(const float* spikes, int substeps, JointArray& actor, 
     for (Eigen::Index i = 0; i < v.cols(); ++i) learnt += s.activity[i] * v.col(i);
     // Ornstein-Uhlenbeck: correlated over a fraction of a stride, so it changes a step.
     const float k = config_.exploration_smoothing;
-    const float kick = config_.exploration_sd * std::sqrt(k * (2.0f - k));
-    for (float& noise : s.exploration) noise += -k * noise + kick * random.normal();
+    const float kick = explore ? config_.exploration_sd * std::sqrt(k * (2.0f - k)) : 0.0f;
+    for (float& noise : s.exploration)
+      noise += -k * noise + (explore ? kick * random.normal() : 0.0f);
   }
   s.activity_norm2 = s.activity.matrix().squaredNorm();
   for (int j = 0; j < kMotorCount; ++j) {

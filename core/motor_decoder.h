@@ -72,8 +72,10 @@ class MotorDecoder {
   MotorDecoder(const MotorDecoderConfig& config, const Topology& topology);
 
   // `spikes` are the step's spike counts of every neuron. Writes the actor: the imitated
-  // readout, V's part and the exploration noise (drawn from `random`).
-  void decode(const float* spikes, int substeps, JointArray& actor, Random& random);
+  // readout, V's part and, if `explore`, the exploration noise (drawn from `random`;
+  // otherwise the noise decays to 0).
+  void decode(const float* spikes, int substeps, JointArray& actor, Random& random,
+              bool explore = true);
   // The step's learning after decode: imitation of `teacher` (the CPG's command) at
   // `imitation_share` in [0, 1]. `teacher_gain` is the brainstem's scaling of the teacher
   // this step (steering, inhibition): the readout learns the pattern under it, and a leg

@@ -131,6 +131,22 @@ TEST(MotorDecoder, RewardLearningAddsTheStrokeThatEarnsSpeedAndWithoutItTheCpgsS
   EXPECT_NEAR(stroke_after(control, 40000).in_phase, 0.4f, 0.04f);
 }
 
+TEST(MotorDecoder, WithoutExplorationTheNoiseDecaysToNothing) {
+  const Topology topology = freenove_topology();
+  MotorDecoder decoder({}, topology);
+  PhaseCodedNetwork network(topology);
+  JointArray actor{};
+  Random random(7);
+  for (int step = 0; step < 200; ++step)
+    decoder.decode(network.step(step), kSubsteps, actor, random);
+  float noise = 0.0f;
+  for (float x : decoder.state().exploration) noise = std::max(noise, std::abs(x));
+  EXPECT_GT(noise, 0.0f);
+  for (int step = 0; step < 500; ++step)
+    decoder.decode(network.step(step), kSubsteps, actor, random, false);
+  for (float x : decoder.state().exploration) EXPECT_LT(std::abs(x), 1e-6f);
+}
+
 TEST(MotorDecoder, AnUnknownSpeedTeachesNothingFromReward) {
   MotorDecoder decoder({}, freenove_topology());
   EXPECT_EQ(stroke_after(decoder, 3000, false).largest_v, 0.0f);
