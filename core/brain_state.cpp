@@ -421,12 +421,14 @@ void check_ranges(Brain& brain) {
   const float limit = brain.config().decoder.weight_limit;
   expect_range(readout.weight.abs().maxCoeff() <= limit, "readout.weight");
   expect_range(readout.reward_weight.abs().maxCoeff() <= limit, "readout.reward_weight");
-  // The noise and its eligibility (activity in [-1, 1] times the noise) stay far below 1
-  // command unit; a crafted larger one would drive the actor to its limits.
+  // The noise stays within a few of its sd (10 sd: never reached in a run), and so does
+  // its eligibility (activity in [-1, 1] times the noise); a crafted larger one would
+  // hold the actor at an offset.
+  const float noise_limit = 10.0f * brain.config().decoder.exploration_sd;
   expect_range(std::all_of(readout.exploration.begin(), readout.exploration.end(),
-                           [](float x) { return std::abs(x) <= 1.0f; }),
+                           [noise_limit](float x) { return std::abs(x) <= noise_limit; }),
                "readout.exploration");
-  expect_range(readout.eligibility.abs().maxCoeff() <= 1.0f, "readout.eligibility");
+  expect_range(readout.eligibility.abs().maxCoeff() <= noise_limit, "readout.eligibility");
   expect_range(readout.gait_reward_primed == 0 || readout.gait_reward_primed == 1,
                "readout.gait_reward_primed");
   // The gait's reward is a speed clamped to +-5 m/s plus the upright term.

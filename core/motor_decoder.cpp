@@ -47,14 +47,18 @@ void MotorDecoder::decode(const float* spikes, int substeps, JointArray& actor, 
   // Column by column, in fixed-size steps (Eigen's dynamic GEMV was twice as slow here).
   Column readout = Column::Zero(), learnt = Column::Zero();
   for (Eigen::Index i = 0; i < w.cols(); ++i) readout += s.activity[i] * w.col(i);
-  if (config_.reward_rate > 0.0f) {
-    const Weights v(s.reward_weight.data(), kMotorCount, s.reward_weight.size() / kMotorCount);
-    for (Eigen::Index i = 0; i < v.cols(); ++i) learnt += s.activity[i] * v.col(i);
-    // Ornstein-Uhlenbeck: correlated over a fraction of a stride, so it changes a step.
+  // What V learnt drives whether or not it still learns (a loaded brain under
+  // --without r-stdp keeps its learnt stroke).
+  const Weights v(s.reward_weight.data(), kMotorCount, s.reward_weight.size() / kMotorCount);
+  for (Eigen::Index i = 0; i < v.cols(); ++i) learnt += s.activity[i] * v.col(i);
+  // Ornstein-Uhlenbeck: correlated over a fraction of a stride, so it changes a step. With
+  // no reward learning, or no speed to reward it, there is no noise.
+  if (config_.reward_rate > 0.0f && explore) {
     const float k = config_.exploration_smoothing;
-    const float kick = explore ? config_.exploration_sd * std::sqrt(k * (2.0f - k)) : 0.0f;
-    for (float& noise : s.exploration)
-      noise += -k * noise + (explore ? kick * random.normal() : 0.0f);
+    const float kick = config_.exploration_sd * std::sqrt(k * (2.0f - k));
+    for (float& noise : s.exploration) noise += -k * noise + kick * random.normal();
+  } else {
+    s.exploration.fill(0.0f);
   }
   s.activity_norm2 = s.activity.matrix().squaredNorm();
   for (int j = 0; j < kMotorCount; ++j) {

@@ -21,7 +21,7 @@ struct MotorDecoderConfig {
   // imitation's steps are not spent on the rates' common offset; the bias holds the
   // sustained part of the command.
   float mean_smoothing = 0.001f;
-  float gain = 1.0f;  // actor = clip(gain * (W r + b), +-1)
+  float gain = 1.0f;  // actor = clip(gain * (W r + b + V r_MF + noise), +-1)
   // Motor imitation: a normalised LMS step of W r + b towards the CPG's command, scaled by
   // how much of the gait the CPG still holds (1 fresh, 0 at the CPG floor).
   float imitation_rate = 1.0f;
@@ -72,8 +72,8 @@ class MotorDecoder {
   MotorDecoder(const MotorDecoderConfig& config, const Topology& topology);
 
   // `spikes` are the step's spike counts of every neuron. Writes the actor: the imitated
-  // readout, V's part and, if `explore`, the exploration noise (drawn from `random`;
-  // otherwise the noise decays to 0).
+  // readout, V's part and, if `explore` and reward learning is on, the exploration noise
+  // (drawn from `random`; otherwise the noise is 0).
   void decode(const float* spikes, int substeps, JointArray& actor, Random& random,
               bool explore = true);
   // The step's learning after decode: imitation of `teacher` (the CPG's command) at

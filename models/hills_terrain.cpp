@@ -64,6 +64,13 @@ int find_heightfield_geom(const mjModel* model) {
   return -1;
 }
 
+bool on_heightfield(const mjModel* model, int geom, double x, double y, double margin_m) {
+  const mjtNum* size = model->hfield_size + 4 * model->geom_dataid[geom];
+  const mjtNum* origin = model->geom_pos + 3 * geom;
+  return std::abs(x - origin[0]) <= size[0] - margin_m &&
+         std::abs(y - origin[1]) <= size[1] - margin_m;
+}
+
 double heightfield_ground_z(const mjModel* model, int geom, double x, double y) {
   const int hfield = model->geom_dataid[geom];
   const int rows = model->hfield_nrow[hfield], cols = model->hfield_ncol[hfield];

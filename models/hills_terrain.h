@@ -24,12 +24,16 @@ struct HillsConfig {
 // geom placed size[2] / 2 below it (elevations are clamped to the heightfield's range).
 void draw_hills(mjModel* model, int hfield, std::uint64_t seed, const HillsConfig& config = {});
 
+// Whether (x, y) lies on heightfield geom `geom` at least `margin_m` from its edge.
+bool on_heightfield(const mjModel* model, int geom, double x, double y, double margin_m);
+
 // The first heightfield geom of the model, or -1 (flat scenes).
 int find_heightfield_geom(const mjModel* model);
 
 // World z of the ground of heightfield geom `geom` under (x, y): bilinear over the grid
-// cell (for hills this long, within a millimetre of the triangles MuJoCo collides with);
-// 0 outside the field. The geom must not be rotated (scene files place it level).
+// cell (for hills this long, within 2 mm of the triangles MuJoCo collides with: tested
+// against mj_ray); 0 outside the field. The geom must not be rotated (scene files place
+// it level).
 double heightfield_ground_z(const mjModel* model, int geom, double x, double y);
 
 }  // namespace flocke

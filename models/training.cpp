@@ -226,6 +226,7 @@ struct SceneRunner::Tasks {
   std::optional<LightTask> light;
   std::optional<BallTask> ball;
   std::optional<WallTask> wall;
+  int hills_geom = -1;  // the hills scene's heightfield geom
 };
 
 SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
@@ -241,6 +242,7 @@ SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
     if (geom < 0)
       throw ModelError(scene_file(config.scene) + ": the hills scene has no heightfield");
     draw_hills(body.world().model(), body.world().model()->geom_dataid[geom], config.seed);
+    tasks_->hills_geom = geom;
     body.reset();
   }
 }
@@ -304,7 +306,12 @@ bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepRepor
       summary_.wall_trials.push_back(wall->restart(outcome.value_or(WallTrial::Outcome::kOther)));
     }
   } else if (reset) {
-    body_.reset(body_.x(), body_.y(), body_.yaw());
+    // Where it is, except off the hills' edge (nothing to stand on): back to the start.
+    const int hills = tasks_->hills_geom;
+    if (hills >= 0 && !on_heightfield(body_.world().model(), hills, body_.x(), body_.y(), 2.0))
+      body_.reset();
+    else
+      body_.reset(body_.x(), body_.y(), body_.yaw());
   }
   if (reset) {
     ++summary_.resets;

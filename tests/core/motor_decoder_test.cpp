@@ -131,7 +131,7 @@ TEST(MotorDecoder, RewardLearningAddsTheStrokeThatEarnsSpeedAndWithoutItTheCpgsS
   EXPECT_NEAR(stroke_after(control, 40000).in_phase, 0.4f, 0.04f);
 }
 
-TEST(MotorDecoder, WithoutExplorationTheNoiseDecaysToNothing) {
+TEST(MotorDecoder, WithoutExplorationOrRewardLearningThereIsNoNoiseButVStillDrives) {
   const Topology topology = freenove_topology();
   MotorDecoder decoder({}, topology);
   PhaseCodedNetwork network(topology);
@@ -142,9 +142,17 @@ TEST(MotorDecoder, WithoutExplorationTheNoiseDecaysToNothing) {
   float noise = 0.0f;
   for (float x : decoder.state().exploration) noise = std::max(noise, std::abs(x));
   EXPECT_GT(noise, 0.0f);
-  for (int step = 0; step < 500; ++step)
-    decoder.decode(network.step(step), kSubsteps, actor, random, false);
-  for (float x : decoder.state().exploration) EXPECT_LT(std::abs(x), 1e-6f);
+  decoder.decode(network.step(0), kSubsteps, actor, random, false);
+  for (float x : decoder.state().exploration) EXPECT_EQ(x, 0.0f);
+  // A loaded brain under --without r-stdp: no noise, and what V learnt still drives.
+  MotorDecoder learnt(without_reward_learning(), topology);
+  learnt.mutable_state().reward_weight.fill(0.5f);
+  for (int step = 0; step < 200; ++step)
+    learnt.decode(network.step(step), kSubsteps, actor, random);
+  for (float x : learnt.state().exploration) EXPECT_EQ(x, 0.0f);
+  float largest = 0.0f;
+  for (float a : actor) largest = std::max(largest, std::abs(a));
+  EXPECT_GT(largest, 0.0f);
 }
 
 TEST(MotorDecoder, AnUnknownSpeedTeachesNothingFromReward) {

@@ -220,6 +220,31 @@ TEST(Training, BothBodiesWalkUpAndDownTheHillsWithoutFalling) {
   }
 }
 
+// Beyond the heightfield there is nothing to stand on: a body that falls off its edge starts
+// again at the origin, not forever where it fell.
+TEST(Training, ABodyOffTheHillsEdgeStartsAgainAtTheOrigin) {
+  const BodyDescription d = freenove_description();
+  MujocoBody body(
+      World::load(models_directory() / d.file, models_directory() / scene_file(SceneKind::kHills)),
+      d);
+  TrainingConfig config;
+  config.scene = SceneKind::kHills;
+  config.steps = 2000;
+  SceneRunner scene(body, config);
+  body.reset(61.0f, 0.0f, 0.0f);  // just past the edge at 60 m
+  Sensors sensors;
+  MotorCommand stand;
+  bool reset = false;
+  for (long step = 0; step < 1000 && !reset; ++step) {
+    scene.sense(step, sensors);
+    scene.actuate(stand);
+    reset = scene.settle(step, sensors, BrainStepReport{});
+  }
+  ASSERT_TRUE(reset);
+  EXPECT_LT(std::hypot(body.x(), body.y()), 0.1f);
+  EXPECT_FALSE(body.fallen());
+}
+
 TEST(Training, FreenoveReachesTheFirstBallAndMovesOnInTheCurriculum) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const TrainingRun run = train({SceneKind::kBall, 12000, seed});  // the ball starts 1.5 m ahead
