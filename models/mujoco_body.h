@@ -35,6 +35,8 @@ class MujocoBody {
   float height() const;
   // World z of the ground under (x, y): a heightfield's (hills), else 0.
   float ground_z(float x, float y) const;
+  // The scene's heightfield geom, or -1 on flat ground.
+  int terrain_geom() const { return terrain_geom_; }
   float yaw() const;
   // R_zz: the body z axis projected on the world z axis (1 level, < 0 upside down).
   float vertical() const;

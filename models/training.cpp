@@ -226,7 +226,6 @@ struct SceneRunner::Tasks {
   std::optional<LightTask> light;
   std::optional<BallTask> ball;
   std::optional<WallTask> wall;
-  int hills_geom = -1;  // the hills scene's heightfield geom
 };
 
 SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
@@ -238,11 +237,10 @@ SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
   if (config.scene == SceneKind::kBall) tasks_->ball.emplace(body);
   if (config.scene == SceneKind::kHills) {
     // Each seed its own hills; the body starts again on the drawn ground.
-    const int geom = find_heightfield_geom(body.world().model());
+    const int geom = body.terrain_geom();
     if (geom < 0)
       throw ModelError(scene_file(config.scene) + ": the hills scene has no heightfield");
     draw_hills(body.world().model(), body.world().model()->geom_dataid[geom], config.seed);
-    tasks_->hills_geom = geom;
     body.reset();
   }
 }
@@ -307,7 +305,7 @@ bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepRepor
     }
   } else if (reset) {
     // Where it is, except off the hills' edge (nothing to stand on): back to the start.
-    const int hills = tasks_->hills_geom;
+    const int hills = body_.terrain_geom();
     if (hills >= 0 && !on_heightfield(body_.world().model(), hills, body_.x(), body_.y(), 2.0))
       body_.reset();
     else
