@@ -10,10 +10,15 @@
 namespace flocke {
 namespace {
 
-const proto::Tensor& tensor(const proto::BrainState& s, const std::string& name) {
+const proto::Tensor* find_tensor(const proto::BrainState& s, const std::string& name) {
   for (const proto::Tensor& t : s.tensors()) {
-    if (t.name() == name) return t;
+    if (t.name() == name) return &t;
   }
+  return nullptr;
+}
+
+const proto::Tensor& tensor(const proto::BrainState& s, const std::string& name) {
+  if (const proto::Tensor* t = find_tensor(s, name)) return *t;
   throw Error(ErrorKind::kInvalidArgument, "the brain state has no tensor '" + name + "'");
 }
 
@@ -28,6 +33,19 @@ void account(WeightChange& c, float a, float b) {
 
 void finish(WeightChange& c) {
   if (c.changed) c.mean_abs_delta /= static_cast<double>(c.changed);
+}
+
+// Element by element over a tensor both states carry with the same size; optional tensors
+// (a state saved before they existed) leave the change empty.
+WeightChange compare_floats(const proto::BrainState& from, const proto::BrainState& to,
+                            const std::string& name) {
+  WeightChange c;
+  const proto::Tensor* a = find_tensor(from, name);
+  const proto::Tensor* b = find_tensor(to, name);
+  if (!a || !b || a->floats_size() != b->floats_size()) return c;
+  for (int i = 0; i < b->floats_size(); ++i) account(c, a->floats(i), b->floats(i));
+  finish(c);
+  return c;
 }
 
 }  // namespace
@@ -84,13 +102,9 @@ BrainDiff diff_brain_states(const proto::BrainState& from, const proto::BrainSta
     diff.populations.push_back(
         {static_cast<Population>(target), static_cast<Population>(target), change});
   }
-  const proto::Tensor& pf_from = tensor(from, "cerebellum.pf_weight");
-  const proto::Tensor& pf_to = tensor(to, "cerebellum.pf_weight");
-  if (pf_from.floats_size() == pf_to.floats_size()) {
-    for (int i = 0; i < pf_to.floats_size(); ++i)
-      account(diff.parallel_fibres, pf_from.floats(i), pf_to.floats(i));
-    finish(diff.parallel_fibres);
-  }
+  diff.parallel_fibres = compare_floats(from, to, "cerebellum.pf_weight");
+  diff.readout_imitation = compare_floats(from, to, "readout.weight");
+  diff.readout_reward = compare_floats(from, to, "readout.reward_weight");
   diff.total_steps = {static_cast<double>(from.counters().total_steps()),
                       static_cast<double>(to.counters().total_steps())};
   diff.session_count = {static_cast<double>(from.counters().session_count()),

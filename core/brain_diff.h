@@ -35,6 +35,9 @@ struct BrainDiff {
   std::vector<SynapseGroupChange> synapse_groups;  // every group that has synapses
   std::vector<SynapseGroupChange> populations;     // incoming weights by target (from = to)
   WeightChange parallel_fibres;                    // cerebellum.pf_weight
+  // The motor readout: imitation (readout.weight) and reward learning (readout.reward_weight);
+  // empty (0 weights) when either state predates it.
+  WeightChange readout_imitation, readout_reward;
   ScalarChange total_steps, session_count;
   ScalarChange competence, cpg_weight;
 };

@@ -110,6 +110,8 @@ proto::Diff to_wire(const BrainDiff& d) {
     fill(p.change, std::string(population_name(p.to)), *out.add_populations());
   }
   fill(d.parallel_fibres, "parallel fibres", *out.mutable_parallel_fibres());
+  fill(d.readout_imitation, "readout (imitation)", *out.add_readouts());
+  fill(d.readout_reward, "readout (reward)", *out.add_readouts());
   add_scalar("total_steps", d.total_steps, out);
   add_scalar("session_count", d.session_count, out);
   add_scalar("competence", d.competence, out);

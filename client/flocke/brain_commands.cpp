@@ -142,6 +142,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
       for (const auto& p : d.populations()) print_change(p);
       fmt::print("cerebellum:\n");
       print_change(d.parallel_fibres());
+      fmt::print("motor readout:\n");
+      for (const auto& r : d.readouts()) print_change(r);
       fmt::print("counters and gate:\n");
       for (const auto& s : d.scalars())
         fmt::print("  {:<28} {} -> {}\n", s.name(), s.from(), s.to());

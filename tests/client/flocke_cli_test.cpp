@@ -132,6 +132,8 @@ TEST_F(FlockeCli, BrainVerbsCreateListShowLogTagRollbackUndoReflogAndDelete) {
     }
   }
   EXPECT_TRUE(steps_seen) << diff.dump();
+  ASSERT_EQ(diff["readouts"].size(), 2u) << diff.dump();
+  EXPECT_EQ(diff["readouts"][0]["name"], "readout (imitation)");
 
   EXPECT_EQ(flocke_json({"brain", "tag", "rex", "stable", v1})["version"], v1);
   EXPECT_EQ(flocke_json({"brain", "rollback", "rex", "stable", "--why", "bad session"})["version"],

@@ -76,6 +76,35 @@ TEST(BrainDiff, ReportsCountersGateAndCerebellumOfALearningSession) {
   EXPECT_LT(d.cpg_weight.delta(), 0.0);
   EXPECT_GT(d.parallel_fibres.changed, 0u);
   EXPECT_GT(d.parallel_fibres.mean_abs_delta, 0.0);
+  // The readout imitates the CPG from the first step.
+  EXPECT_GT(d.readout_imitation.weights, 0u);
+  EXPECT_GT(d.readout_imitation.changed, 0u);
+}
+
+TEST(BrainDiff, ReadoutChangesAreCountedAndAStateWithoutThemLeavesThemEmpty) {
+  Brain brain(BrainConfig{});
+  proto::BrainState before = save_brain_state(brain);
+  proto::BrainState after = before;
+  for (proto::Tensor& t : *after.mutable_tensors()) {
+    if (t.name() == "readout.reward_weight") {
+      t.set_floats(0, t.floats(0) + 0.25f);
+      t.set_floats(1, t.floats(1) - 0.5f);
+    }
+  }
+  const BrainDiff d = diff_brain_states(before, after);
+  EXPECT_EQ(d.readout_reward.changed, 2u);
+  EXPECT_NEAR(d.readout_reward.max_abs_delta, 0.5, 1e-6);
+  EXPECT_NEAR(d.readout_reward.mean_abs_delta, 0.375, 1e-6);
+  EXPECT_EQ(d.readout_imitation.changed, 0u);
+
+  // A state saved before the readout existed: no readout figures, no error.
+  auto* tensors = before.mutable_tensors();
+  for (int i = tensors->size() - 1; i >= 0; --i) {
+    if (tensors->Get(i).name().rfind("readout.", 0) == 0) tensors->DeleteSubrange(i, 1);
+  }
+  const BrainDiff old = diff_brain_states(before, after);
+  EXPECT_EQ(old.readout_reward.weights, 0u);
+  EXPECT_EQ(old.readout_imitation.weights, 0u);
 }
 
 TEST(BrainDiff, StatesOfDifferentTopologiesAreRefused) {
