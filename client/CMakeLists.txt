@@ -4,6 +4,7 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
 add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp lib/server_connection.cpp
   lib/session_stream.cpp lib/session_brain.cpp lib/session_replay.cpp lib/small_file.cpp)
 flocke_link_folder(client)
@@ -11,13 +12,23 @@ target_include_directories(flocke_client PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core flocke_bodies
   PRIVATE Boost::headers OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json)
 
+# flocke_hardware: the Pi's devices (PCA9685, MPU6050 over i2c-dev; HC-SR04 over libgpiod).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+add_library(flocke_hardware STATIC hardware/linux_i2c_bus.cpp hardware/pca9685.cpp
+  hardware/mpu6050.cpp hardware/imu_fusion.cpp hardware/hcsr04.cpp hardware/gpiod_sonar_pins.cpp
+  hardware/freenove_servos.cpp)
+target_include_directories(flocke_hardware PUBLIC ${FLOCKE_INCLUDE_DIR})
+target_link_libraries(flocke_hardware PUBLIC flocke_core PRIVATE flocke_proto PkgConfig::GPIOD
+  Threads::Threads)
+
 # flocke_robot: the robot's session (control loop, backends' interface, online and offline
 # sessions), without MuJoCo; flocke_robot_sim adds the MuJoCo backend where it is built.
 add_library(flocke_robot STATIC robot/control_loop.cpp robot/robot_session.cpp
   robot/stop_signals.cpp robot/hardware_backend.cpp robot/ab_experiment.cpp
   robot/session_length.cpp)
-target_link_libraries(flocke_robot PUBLIC flocke_client nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt)
+target_link_libraries(flocke_robot PUBLIC flocke_client flocke_hardware
+  nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 add_executable(flocke-robot flocke-robot/main.cpp)
 target_link_libraries(flocke-robot PRIVATE flocke_robot CLI11::CLI11 fmt::fmt)
 if(FLOCKE_WITH_MUJOCO)

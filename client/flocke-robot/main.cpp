@@ -48,7 +48,9 @@ struct RunArgs {
 #else
   std::string backend = "hardware";  // the Pi's build has no simulator
 #endif
-  std::string server, token, brain, body, scene = "flat", duration, offline;
+  std::string server, token, token_file, brain, body, scene = "flat", duration, offline;
+  HardwareOptions hardware;
+  bool self_test = false;
   std::string spool = "flocke-spool", branch, start;
   long steps = 0;
   double rate_hz = 50.0;
@@ -59,7 +61,7 @@ struct RunArgs {
 
 std::unique_ptr<RobotBackend> open_backend(const RunArgs& a, long steps) {
   if (a.backend == "synthetic") return std::make_unique<SyntheticBackend>(a.seed);
-  if (a.backend == "hardware") return open_hardware_backend(HardwareOptions{});
+  if (a.backend == "hardware") return open_hardware_backend(a.hardware);
   if (a.backend == "sim") {
 #ifdef FLOCKE_HAVE_MUJOCO
     return std::make_unique<SimBackend>(a.body.empty() ? "freenove" : a.body,
@@ -100,7 +102,9 @@ void print_summary(const nlohmann::ordered_json& s) {
 client::ConnectOptions connect_options(const RunArgs& a) {
   client::ConnectOptions c;
   c.server = a.server.empty() ? client::default_server() : a.server;
-  c.token = a.token.empty() ? client::default_token() : a.token;
+  c.token = !a.token.empty()        ? a.token
+            : !a.token_file.empty() ? client::token_from_file(a.token_file)
+                                    : client::default_token();
   c.client_name = "flocke-robot";
   c.attempts = 3;
   return c;
@@ -116,10 +120,17 @@ int run(const RunArgs& a) {
   }
   static StopFlag stop{0};  // the signal handlers' flag lives as long as the process
   install_stop_signals(stop);
-  auto backend = open_backend(a, steps);
   const auto log = [quiet = a.quiet](const std::string& line) {
     if (!quiet) fmt::print(stderr, "flocke-robot: {}\n", line);
   };
+  RunArgs with_hardware = a;
+  with_hardware.hardware.rate_hz = a.rate_hz;
+  with_hardware.hardware.stop = &stop;
+  // The dry run's servo lines are its output: they are printed even with --quiet.
+  with_hardware.hardware.log = [quiet = a.quiet, dry = a.hardware.dry_run](const std::string& l) {
+    if (!quiet || (dry && l.rfind("dry run", 0) == 0)) fmt::print(stderr, "flocke-robot: {}\n", l);
+  };
+  auto backend = open_backend(with_hardware, steps);
   LoopOptions loop;
   loop.steps = steps;
   loop.rate_hz = a.rate_hz;
@@ -204,12 +215,18 @@ int main(int argc, char** argv) {
   RunArgs a;
   CLI::App app{"flocke-robot: run one robot session of a brain (pull, run, stream, push)"};
   app.add_option("--server", a.server, "HOST:PORT [$FLOCKE_SERVER, else 127.0.0.1:7433]");
+  app.set_config("--config", "",
+                 "TOML file of these options (keys: the long names, such as "
+                 "server = \"host:7433\"); flags override it");
+  app.allow_config_extras(CLI::config_extras_mode::error);  // a misspelt key is an error
   app.add_option("--token", a.token, "robot token [$FLOCKE_TOKEN, else ./flocke-data/admin.token]");
+  app.add_option("--token-file", a.token_file, "read the robot token from this file (mode 0600)");
   app.add_option("--brain", a.brain, "the brain's name on the server");
   app.add_option("--backend", a.backend, "sim (MuJoCo), hardware (the Pi) or synthetic")
       ->capture_default_str();
   app.add_option("--body", a.body, "freenove or go2 (default: the brain's own)");
-  app.add_option("--scene", a.scene, "sim scene: flat, wall, light, ball, hills")->capture_default_str();
+  app.add_option("--scene", a.scene, "sim scene: flat, wall, light, ball, hills")
+      ->capture_default_str();
   app.add_option("--duration", a.duration, "wall-clock length at --rate: 60s, 2m, 1h");
   app.add_option("--steps", a.steps, "control steps (default 3000)")
       ->check(CLI::Range(1L, kMaxSessionSteps));
@@ -241,6 +258,24 @@ int main(int argc, char** argv) {
   app.add_option("--offline", a.offline,
                  "no server: the brain from and to this folder, frames spooled there");
   app.add_flag("--json", a.json, "print the result as JSON");
+  auto* hw = app.add_option_group("hardware", "the Pi's devices (--backend hardware)");
+  hw->add_option("--i2c", a.hardware.i2c_device, "I2C bus of the servo board and IMU")
+      ->capture_default_str();
+  hw->add_option("--gpio-chip", a.hardware.gpio_chip, "GPIO chip of the sonar")
+      ->capture_default_str();
+  hw->add_option("--sonar-trigger", a.hardware.sonar_trigger_line, "sonar trigger GPIO line")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 511));
+  hw->add_option("--sonar-echo", a.hardware.sonar_echo_line, "sonar echo GPIO line")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 511));
+  hw->add_option("--calibration", a.hardware.calibration_file,
+                 "servo offsets: lines of \"CHANNEL OFFSET_DEG\"")
+      ->check(CLI::ExistingFile);
+  hw->add_flag("--dry-run", a.hardware.dry_run,
+               "write nothing to the devices: log every step's servo angles instead");
+  hw->add_flag("--self-test", a.self_test,
+               "probe the servo board, IMU and sonar, print what was found, and exit");
   app.add_flag("-q,--quiet", a.quiet, "no progress on standard error");
 
   auto* sync = app.add_subcommand("sync", "upload a folder's offline sessions, each once");
@@ -270,6 +305,13 @@ int main(int argc, char** argv) {
       fmt::print("brain '{}' version {} written to {}\n", a.brain, version.substr(0, 12), pull_dir);
       return 0;
     }
+    if (a.self_test) {
+      const HardwareProbe probe = probe_hardware(a.hardware);
+      fmt::print("{}", probe.report);
+      return probe.servo_board ? 0 : 1;
+    }
+    if (!a.token.empty() && !a.token_file.empty())
+      throw Error(ErrorKind::kInvalidArgument, "give --token or --token-file, not both");
     return run(a);
   } catch (const CLI::ParseError& e) {
     const int status = app.exit(e);

@@ -411,6 +411,27 @@ std::string default_server() {
   return server && *server ? server : "127.0.0.1:7433";
 }
 
+std::string token_from_file(const std::filesystem::path& path) {
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  if (error || !std::filesystem::is_regular_file(status)) {
+    throw Error(ErrorKind::kInvalidArgument, "cannot read the token file " + path.string());
+  }
+  using std::filesystem::perms;
+  if ((status.permissions() & (perms::group_all | perms::others_all)) != perms::none) {
+    throw Error(ErrorKind::kInvalidArgument,
+                "the token file " + path.string() +
+                    " may be read by others: chmod 600 it (and rotate the token if it leaked)");
+  }
+  std::ifstream in(path);
+  std::string token;
+  in >> token;
+  if (token.empty()) {
+    throw Error(ErrorKind::kInvalidArgument, "the token file " + path.string() + " is empty");
+  }
+  return token;
+}
+
 std::string default_token(const std::filesystem::path& data_dir) {
   if (const char* token = std::getenv("FLOCKE_TOKEN"); token && *token) return token;
   std::ifstream in(data_dir / "admin.token");

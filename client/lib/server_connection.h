@@ -71,5 +71,8 @@ class ServerConnection {
 // local server (127.0.0.1:7433) and ./flocke-data/admin.token.
 std::string default_server();
 std::string default_token(const std::filesystem::path& data_dir = "flocke-data");
+// The token in a file only its owner may read (mode 0600 or stricter, as a systemd unit's
+// credentials); Error(kInvalidArgument) for a missing, empty or group/world-readable file.
+std::string token_from_file(const std::filesystem::path& path);
 
 }  // namespace flocke::client

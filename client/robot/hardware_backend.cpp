@@ -1,16 +1,248 @@
-// The hardware backend of this build: not there yet.
+// The hardware backend: sensors in (IMU fusion, the sonar thread's median), the motor
+// command out (Freenove IK -> calibrated servo angles -> one PCA9685 burst).
 #include "client/robot/hardware_backend.h"
 
+#include <fmt/core.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "client/hardware/freenove_servos.h"
+#include "client/hardware/imu_fusion.h"
+#include "client/hardware/mpu6050.h"
+#include "client/hardware/pca9685.h"
 #include "proto/error.h"
 
 namespace flocke::robot {
+namespace {
+
+using namespace flocke::hardware;
+
+constexpr std::uint8_t kServoBoardAddress = 0x40;
+constexpr std::uint8_t kImuAddress = 0x68;
+constexpr int kFirstLegChannel = 2;
+constexpr int kLegChannels = 12;
+constexpr int kImuWarmUpUpdates = 50;
+constexpr float kFallenCosTilt = 0.3f;  // the sim's fall detector: R_zz < 0.3
+
+// A dry run's bus: a servo board that takes every write, nothing else on the bus.
+class DryRunBus : public I2cBus {
+ public:
+  void write(std::uint8_t address, std::span<const std::uint8_t>) override { require(address); }
+  void write_read(std::uint8_t address, std::span<const std::uint8_t>,
+                  std::span<std::uint8_t> in) override {
+    require(address);
+    for (auto& b : in) b = 0;
+  }
+  bool probe(std::uint8_t address) override { return address == kServoBoardAddress; }
+  std::string name() const override { return "dry run"; }
+
+ private:
+  static void require(std::uint8_t address) {
+    if (address != kServoBoardAddress)
+      throw Error(ErrorKind::kUnavailable, "no device at that address in a dry run");
+  }
+};
+
+class HardwareBackend : public RobotBackend {
+ public:
+  HardwareBackend(std::unique_ptr<I2cBus> bus, std::unique_ptr<SonarPins> sonar,
+                  const HardwareOptions& options)
+      : options_(options),
+        bus_(std::move(bus)),
+        servo_map_(options.calibration_file.empty()
+                       ? ServoCalibration{}
+                       : load_servo_calibration(options.calibration_file)),
+        servos_(*bus_),
+        dt_s_(options.rate_hz > 0 ? static_cast<float>(1.0 / options.rate_hz) : 0.02f) {
+    if (!bus_->probe(kServoBoardAddress)) {
+      throw Error(ErrorKind::kUnavailable,
+                  "no PCA9685 servo board answers at 0x40 on " + bus_->name() +
+                      " (check its wiring and power; --dry-run runs without the devices)");
+    }
+    servos_.set_up();
+    if (bus_->probe(kImuAddress)) {
+      imu_ = std::make_unique<Mpu6050>(*bus_);
+      const int who = imu_->set_up();
+      if (who != kImuAddress) say(fmt::format("the IMU answers WHO_AM_I 0x{:02x} (a clone?)", who));
+      imu_->calibrate_gyro();
+      for (int i = 0; i < kImuWarmUpUpdates; ++i) fusion_.update(imu_->read(), dt_s_);
+    } else {
+      say("no MPU6050 at 0x68 on " + bus_->name() +
+          ": upright is taken as 1 and the brain gets no tilt (check the IMU's wiring)");
+    }
+    if (sonar) sonar_ = std::make_unique<SonarThread>(std::move(sonar));
+  }
+
+  std::string_view kind() const override { return "hardware"; }
+
+  void read(long, Sensors& s) override {
+    s = Sensors{};
+    s.dt_s = dt_s_;
+    for (int j = 0; j < kMotorCount; ++j) {
+      s.joint_angle_rad[j] = offsets_[j];
+      s.joint_velocity_rad_s[j] = (offsets_[j] - previous_offsets_[j]) / dt_s_;
+    }
+    if (imu_) {
+      const ImuSample sample = imu_->read();
+      fusion_.update(sample, dt_s_);
+      const ImuAngles a = fusion_.angles();
+      constexpr float kRadPerDeg = std::numbers::pi_v<float> / 180.0f;
+      s.pitch_rad = a.pitch_deg * kRadPerDeg;
+      s.roll_rad = a.roll_deg * kRadPerDeg;
+      s.yaw_rad = a.yaw_deg * kRadPerDeg;
+      s.gyro_x_rad_s = sample.gyro_deg_s[0] * kRadPerDeg;
+      s.gyro_y_rad_s = sample.gyro_deg_s[1] * kRadPerDeg;
+      s.gyro_z_rad_s = sample.gyro_deg_s[2] * kRadPerDeg;
+      s.upright = upright_from_tilt(s.pitch_rad, s.roll_rad);
+      s.fallen = std::cos(s.pitch_rad) * std::cos(s.roll_rad) < kFallenCosTilt;
+    }
+    if (sonar_) {
+      const float cm = sonar_->latest_cm();
+      s.range_m = cm >= 400.0f ? kRangeMaxM : cm / 100.0f;
+    }
+  }
+
+  void write(const MotorCommand& command) override {
+    const auto now = std::chrono::steady_clock::now();
+    const auto gap = now - last_write_;
+    const bool first = steps_written_ == 0;
+    last_write_ = now;
+    if (options_.stop && options_.stop->load() != 0) {
+      emergency_stop("a stop was asked");
+      return;
+    }
+    if (!first && gap > options_.deadline_gap) {
+      emergency_stop("the loop missed its deadline");
+      throw Error(ErrorKind::kUnavailable,
+                  fmt::format("the control loop was {} ms late (limit {} ms): emergency stop",
+                              std::chrono::duration_cast<std::chrono::milliseconds>(gap).count(),
+                              options_.deadline_gap.count()));
+    }
+    previous_offsets_ = offsets_;
+    offsets_ = servo_map_.joint_offsets_rad(command);
+    send(servo_map_.angles(command));
+  }
+
+  bool settle(long, const Sensors&, const BrainStepReport&) override { return false; }
+
+  void stand() override {
+    if (stopped_) return;  // the emergency stop holds
+    send(servo_map_.angles(MotorCommand{}));
+  }
+
+  void describe(nlohmann::ordered_json& summary) const override {
+    summary["backend"] = options_.dry_run ? "hardware (dry run)" : "hardware";
+    summary["imu"] = imu_ != nullptr;
+    summary["sonar"] = sonar_ != nullptr;
+    summary["emergency_stop"] = stopped_;
+  }
+
+ private:
+  void say(const std::string& line) const {
+    if (options_.log) options_.log(line);
+  }
+
+  void send(const FreenoveServoFrame& angles) {
+    std::array<std::uint16_t, kLegChannels> ticks{};
+    for (int i = 0; i < kLegChannels; ++i)
+      ticks[i] = servo_pulse_ticks(angles[kFirstLegChannel + i], servos_.pwm_hz());
+    servos_.set_off_ticks(kFirstLegChannel, ticks);
+    ++steps_written_;
+    if (options_.dry_run) {
+      std::string line = fmt::format("dry run step {} servo deg", steps_written_);
+      for (int i = 0; i < kLegChannels; ++i)
+        line += fmt::format(" {}:{:.1f}", kFirstLegChannel + i, angles[kFirstLegChannel + i]);
+      say(line);
+    }
+  }
+
+  void emergency_stop(const std::string& why) {
+    if (stopped_) return;
+    stopped_ = true;
+    say("emergency stop (" + why + "): every leg servo to neutral");
+    send(servo_map_.neutral());
+  }
+
+  HardwareOptions options_;
+  std::unique_ptr<I2cBus> bus_;
+  FreenoveServoMap servo_map_;
+  Pca9685 servos_;
+  std::unique_ptr<Mpu6050> imu_;
+  ImuFusion fusion_;
+  std::unique_ptr<SonarThread> sonar_;
+  float dt_s_;
+  JointArray offsets_{}, previous_offsets_{};
+  std::chrono::steady_clock::time_point last_write_{};
+  long steps_written_ = 0;
+  bool stopped_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<RobotBackend> make_hardware_backend(std::unique_ptr<I2cBus> bus,
+                                                    std::unique_ptr<SonarPins> sonar,
+                                                    const HardwareOptions& options) {
+  return std::make_unique<HardwareBackend>(std::move(bus), std::move(sonar), options);
+}
 
 std::unique_ptr<RobotBackend> open_hardware_backend(const HardwareOptions& options) {
-  throw Error(
-      ErrorKind::kUnavailable,
-      "this flocke-robot has no hardware backend yet (servos, IMU and sonar on " +
-          options.i2c_device +
-          " come with the Pi build); use --backend synthetic, or sim where MuJoCo is built");
+  if (options.dry_run)
+    return make_hardware_backend(std::make_unique<DryRunBus>(), nullptr, options);
+  auto bus = open_linux_i2c_bus(options.i2c_device);
+  std::unique_ptr<SonarPins> sonar;
+  try {
+    sonar = open_gpiod_sonar_pins(options.gpio_chip, options.sonar_trigger_line,
+                                  options.sonar_echo_line);
+  } catch (const Error& e) {
+    if (options.log) options.log(std::string(e.what()) + ": running without the sonar");
+  }
+  return make_hardware_backend(std::move(bus), std::move(sonar), options);
+}
+
+HardwareProbe probe_hardware(I2cBus& bus, SonarPins* sonar) {
+  HardwareProbe p;
+  p.servo_board = bus.probe(kServoBoardAddress);
+  p.imu = bus.probe(kImuAddress);
+  p.report += fmt::format("I2C bus {}\n", bus.name());
+  p.report += fmt::format("  0x40 PCA9685 servo board: {}\n", p.servo_board ? "found" : "MISSING");
+  if (p.imu) {
+    Mpu6050 imu(bus);
+    p.imu_who_am_i = imu.set_up();
+    const ImuSample s = imu.read_raw();
+    p.report += fmt::format(
+        "  0x68 MPU6050 IMU: found (WHO_AM_I 0x{:02x}), accel {:.2f} {:.2f} {:.2f} g, gyro "
+        "{:.1f} {:.1f} {:.1f} deg/s\n",
+        p.imu_who_am_i, s.accel_g[0], s.accel_g[1], s.accel_g[2], s.gyro_deg_s[0], s.gyro_deg_s[1],
+        s.gyro_deg_s[2]);
+  } else {
+    p.report += "  0x68 MPU6050 IMU: missing (the robot runs as if upright)\n";
+  }
+  if (sonar) {
+    HcSr04 ranger(*sonar);
+    for (int i = 0; i < kSonarMedianOf; ++i) p.sonar_cm = ranger.measure_cm();
+    p.sonar_timeouts = ranger.timeouts();
+    p.report += fmt::format("  HC-SR04 sonar: {:.1f} cm (median of 5; {} of 5 timed out)\n",
+                            p.sonar_cm, p.sonar_timeouts);
+  } else {
+    p.report += "  HC-SR04 sonar: no GPIO lines (the robot sees nothing in range)\n";
+  }
+  return p;
+}
+
+HardwareProbe probe_hardware(const HardwareOptions& options) {
+  if (options.dry_run) {
+    DryRunBus bus;
+    return probe_hardware(bus, nullptr);
+  }
+  auto bus = open_linux_i2c_bus(options.i2c_device);
+  std::unique_ptr<SonarPins> sonar;
+  try {
+    sonar = open_gpiod_sonar_pins(options.gpio_chip, options.sonar_trigger_line,
+                                  options.sonar_echo_line);
+  } catch (const Error&) {
+  }
+  return probe_hardware(*bus, sonar.get());
 }
 
 }  // namespace flocke::robot

@@ -5,6 +5,15 @@ add_executable(flocke-client-tests brain_file_test.cpp frame_file_test.cpp sessi
 target_link_libraries(flocke-client-tests PRIVATE flocke_client flocke_core GTest::gtest_main)
 gtest_discover_tests(flocke-client-tests PROPERTIES LABELS client DISCOVERY_TIMEOUT 60)
 
+# The hardware backend's tests (no MuJoCo, no server): in both configurations.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hardware/CMakeLists.txt)
+  add_subdirectory(hardware)
+endif()
+
+if(NOT FLOCKE_WITH_MUJOCO)
+  return()  # the rest needs flocke-server (and flocke-robot-tests MuJoCo)
+endif()
+
 add_executable(flocke-client-server-tests session_stream_test.cpp flocke_cli_test.cpp
   session_replay_cli_test.cpp)
 target_include_directories(flocke-client-server-tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server)
