@@ -5,6 +5,7 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "client/hardware/freenove_servos.h"
@@ -24,6 +25,9 @@ constexpr int kFirstLegChannel = 2;
 constexpr int kLegChannels = 12;
 constexpr int kImuWarmUpUpdates = 50;
 constexpr float kFallenCosTilt = 0.3f;  // the sim's fall detector: R_zz < 0.3
+// An IMU read that fails (a glitch on the bus) is a missing reading the brain's sensor
+// guard holds over; this many in a row is a lost IMU, which ends the session.
+constexpr int kImuFailuresInARow = 50;
 
 // A dry run's bus: a servo board that takes every write, nothing else on the bus.
 class DryRunBus : public I2cBus {
@@ -84,7 +88,19 @@ class HardwareBackend : public RobotBackend {
       s.joint_velocity_rad_s[j] = (offsets_[j] - previous_offsets_[j]) / dt_s_;
     }
     if (imu_) {
-      const ImuSample sample = imu_->read();
+      ImuSample sample;
+      try {
+        sample = imu_->read();
+        imu_failures_in_a_row_ = 0;
+      } catch (const Error& e) {
+        ++imu_failures_;
+        if (++imu_failures_in_a_row_ >= kImuFailuresInARow) throw;
+        if (imu_failures_in_a_row_ == 1) say(std::string(e.what()) + ": IMU reading missing");
+        const float missing = std::numeric_limits<float>::quiet_NaN();
+        s.pitch_rad = s.roll_rad = s.yaw_rad = missing;
+        s.gyro_x_rad_s = s.gyro_y_rad_s = s.gyro_z_rad_s = s.upright = missing;
+        return read_sonar(s);
+      }
       fusion_.update(sample, dt_s_);
       const ImuAngles a = fusion_.angles();
       constexpr float kRadPerDeg = std::numbers::pi_v<float> / 180.0f;
@@ -97,10 +113,7 @@ class HardwareBackend : public RobotBackend {
       s.upright = upright_from_tilt(s.pitch_rad, s.roll_rad);
       s.fallen = std::cos(s.pitch_rad) * std::cos(s.roll_rad) < kFallenCosTilt;
     }
-    if (sonar_) {
-      const float cm = sonar_->latest_cm();
-      s.range_m = cm >= 400.0f ? kRangeMaxM : cm / 100.0f;
-    }
+    read_sonar(s);
   }
 
   void write(const MotorCommand& command) override {
@@ -136,9 +149,16 @@ class HardwareBackend : public RobotBackend {
     summary["imu"] = imu_ != nullptr;
     summary["sonar"] = sonar_ != nullptr;
     summary["emergency_stop"] = stopped_;
+    summary["imu_read_failures"] = imu_failures_;
   }
 
  private:
+  void read_sonar(Sensors& s) const {
+    if (!sonar_) return;
+    const float cm = sonar_->latest_cm();
+    s.range_m = cm >= 400.0f ? kRangeMaxM : cm / 100.0f;
+  }
+
   void say(const std::string& line) const {
     if (options_.log) options_.log(line);
   }
@@ -175,6 +195,8 @@ class HardwareBackend : public RobotBackend {
   JointArray offsets_{}, previous_offsets_{};
   std::chrono::steady_clock::time_point last_write_{};
   long steps_written_ = 0;
+  long imu_failures_ = 0;
+  int imu_failures_in_a_row_ = 0;
   bool stopped_ = false;
 };
 

@@ -206,6 +206,35 @@ TEST(HardwareBackend, TheImuTiltReachesTheBrainInItsConventions) {
   EXPECT_EQ(s.upright, 0.0f);
 }
 
+// An MPU6050 model whose bus transfers fail while `failing` is set.
+class FlakyImu : public Mpu6050Model {
+ public:
+  bool failing = false;
+  void read(std::span<std::uint8_t> out) override {
+    if (failing) throw Error(ErrorKind::kUnavailable, "I2C transfer to 0x68 failed");
+    Mpu6050Model::read(out);
+  }
+};
+
+TEST(HardwareBackend, AnImuGlitchIsAMissingReadingAndALostImuEndsTheSession) {
+  Rig rig;
+  FlakyImu flaky;
+  auto owned = std::make_unique<FakeI2cBus>();
+  owned->attach(0x40, rig.servos);
+  owned->attach(0x68, flaky);
+  auto backend = make_hardware_backend(std::move(owned), nullptr, {});
+  Sensors s;
+  flaky.failing = true;
+  backend->read(0, s);
+  EXPECT_TRUE(std::isnan(s.pitch_rad));  // the brain's sensor guard holds the last reading
+  EXPECT_TRUE(std::isnan(s.upright));
+  flaky.failing = false;
+  backend->read(1, s);
+  EXPECT_NEAR(s.upright, 1.0, 1e-3);
+  flaky.failing = true;
+  EXPECT_THROW(for (int i = 0; i < 60; ++i) backend->read(2 + i, s), Error);
+}
+
 TEST(HardwareBackend, TheSonarThreadsMedianReachesTheBrainInMetres) {
   Rig rig;
   auto sonar = std::make_unique<HcSr04Model>();
