@@ -140,7 +140,10 @@ class HardwareBackend : public RobotBackend {
   bool settle(long, const Sensors&, const BrainStepReport&) override { return false; }
 
   void stand() override {
-    if (stopped_) return;  // the emergency stop holds
+    // A session ended by SIGINT/SIGTERM ends in the emergency stop, whichever step the
+    // signal came in; the emergency stop, once written, holds.
+    if (options_.stop && options_.stop->load() != 0) emergency_stop("a stop was asked");
+    if (stopped_) return;
     send(servo_map_.angles(MotorCommand{}));
   }
 

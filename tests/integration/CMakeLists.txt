@@ -25,3 +25,9 @@ add_test(NAME integration.robot_builds_without_mujoco
     ${PROJECT_BINARY_DIR}/robot-without-mujoco ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration.robot_builds_without_mujoco PROPERTIES LABELS integration
   TIMEOUT 1200)
+
+# deploy/install-pi.sh and install-server.sh into staging roots: files, modes (token 0600),
+# idempotence, the installed configs parse and run a real session, systemd-analyze verify.
+add_test(NAME integration.deploy_install
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(integration.deploy_install PROPERTIES LABELS integration TIMEOUT 120)

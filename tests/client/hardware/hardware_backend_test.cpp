@@ -120,6 +120,30 @@ TEST(HardwareBackend, AStopWritesTheEmergencyStopAndHoldsItThroughStand) {
   EXPECT_NE(rig.log.back().find("emergency stop"), std::string::npos);
 }
 
+TEST(HardwareBackend, AStopAfterTheLastWriteStillEndsInTheEmergencyStop) {
+  Rig rig;
+  auto backend = rig.open();
+  MotorCommand c;
+  c.u.fill(0.3f);
+  backend->write(c);
+  rig.stop = 1;  // the signal came after this step's write
+  backend->stand();
+  for (int channel = 2; channel <= 13; ++channel)
+    EXPECT_NEAR(rig.servos.pulse_us(channel), 1500.0, kTickUs) << "channel " << channel;
+}
+
+TEST(HardwareBackend, WithoutAStopTheSessionEndsInTheStandPose) {
+  Rig rig;
+  auto backend = rig.open();
+  MotorCommand c;
+  c.u.fill(0.3f);
+  backend->write(c);
+  backend->stand();
+  const FreenoveIk ik;
+  const auto fl = FreenoveIk::servo_angles_deg(kFrontLeft, ik.stand_angles(kFrontLeft));
+  EXPECT_NEAR(servo_deg_of_pulse(rig.servos.pulse_us(3)), fl[kPitch], kServoResolutionDeg);
+}
+
 TEST(HardwareBackend, ABadlyMissedDeadlineStopsTheServosAndEndsTheSession) {
   Rig rig;
   HardwareOptions options;
