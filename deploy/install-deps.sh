@@ -21,6 +21,7 @@ packages=(
   libssl-dev
   openssl  # the command that makes the TLS tests' certificate (tests/server/security_test.cpp)
   libfftw3-dev
+  libgpiod-dev  # the HC-SR04 sonar's GPIO lines (client/hardware)
   clang libclang-rt-14-dev  # libFuzzer targets (tests/fuzz)
   python3-protobuf          # the wire spoken from Python (tests/proto)
 )
