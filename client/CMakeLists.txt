@@ -14,7 +14,8 @@ target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core flocke_bodie
 
 # flocke_hardware: the Pi's devices (PCA9685, MPU6050 over i2c-dev; HC-SR04 over libgpiod).
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+# libgpiod 1.x (Debian 12, Raspberry Pi OS Bookworm); 2.x changed the whole API.
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod<2)
 add_library(flocke_hardware STATIC hardware/linux_i2c_bus.cpp hardware/pca9685.cpp
   hardware/mpu6050.cpp hardware/imu_fusion.cpp hardware/hcsr04.cpp hardware/gpiod_sonar_pins.cpp
   hardware/freenove_servos.cpp)

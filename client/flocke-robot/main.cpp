@@ -125,7 +125,7 @@ int run(const RunArgs& a) {
   };
   RunArgs with_hardware = a;
   with_hardware.hardware.rate_hz = a.rate_hz;
-  with_hardware.hardware.stop = &stop;
+  with_hardware.hardware.emergency_stop_asked = stop_signal_received;
   // The dry run's servo lines are its output: they are printed even with --quiet.
   with_hardware.hardware.log = [quiet = a.quiet, dry = a.hardware.dry_run](const std::string& l) {
     if (!quiet || (dry && l.rfind("dry run", 0) == 0)) fmt::print(stderr, "flocke-robot: {}\n", l);
@@ -269,6 +269,10 @@ int main(int argc, char** argv) {
   hw->add_option("--sonar-echo", a.hardware.sonar_echo_line, "sonar echo GPIO line")
       ->capture_default_str()
       ->check(CLI::Range(0, 511));
+  hw->add_option("--imu-axes", a.hardware.imu_axes,
+                 "the IMU chip's axes as the body's x (forward), y (left), z (up), such as "
+                 "y,-x,z (--self-test shows whether pitch and roll read right)")
+      ->capture_default_str();
   hw->add_option("--calibration", a.hardware.calibration_file,
                  "servo offsets: lines of \"CHANNEL OFFSET_DEG\"")
       ->check(CLI::ExistingFile);

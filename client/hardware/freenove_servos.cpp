@@ -40,12 +40,11 @@ ServoCalibration load_servo_calibration(const std::filesystem::path& path) {
   return calibration;
 }
 
-std::uint16_t servo_pulse_ticks(float angle_deg, float pwm_hz) {
+std::uint16_t servo_pulse_ticks(float angle_deg) {
   const float angle = std::isfinite(angle_deg)
                           ? std::clamp(angle_deg, kKitServoMinDeg, kKitServoMaxDeg)
                           : kServoNeutralDeg;
-  const double pulse_us = 500.0 + angle / 180.0 * 2000.0;
-  return static_cast<std::uint16_t>(pulse_us * 4096.0 * pwm_hz / 1.0e6);
+  return static_cast<std::uint16_t>(102.0 + 410.0 * angle / 180.0);
 }
 
 bool is_leg_channel(int channel) { return channel >= 2 && channel <= 13; }

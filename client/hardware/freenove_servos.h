@@ -28,9 +28,9 @@ struct ServoCalibration {
 // within +-30 degrees; throws Error(kInvalidArgument) naming the file and line.
 ServoCalibration load_servo_calibration(const std::filesystem::path& path);
 
-// The off tick of a servo pulse at `angle_deg` (clamped to the kit's limits), truncated as
-// the kit does: (500 us + angle / 180 * 2000 us) * 4096 * pwm_hz / 1 s.
-std::uint16_t servo_pulse_ticks(float angle_deg, float pwm_hz = 50.0f);
+// The off tick of a servo pulse at `angle_deg` (clamped to the kit's limits) at 50 Hz, as
+// the kit maps it: 102 + 410 * angle / 180, truncated (0.5-2.5 ms).
+std::uint16_t servo_pulse_ticks(float angle_deg);
 
 // The leg channels of the kit: 2 to 13 (kFreenoveServoChannel).
 bool is_leg_channel(int channel);

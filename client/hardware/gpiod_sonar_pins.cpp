@@ -52,7 +52,9 @@ class GpiodSonarPins : public SonarPins {
   void drain_events() {
     timespec none{0, 0};
     gpiod_line_event event{};
-    while (gpiod_line_event_wait(echo_, &none) == 1) gpiod_line_event_read(echo_, &event);
+    while (gpiod_line_event_wait(echo_, &none) == 1) {
+      if (gpiod_line_event_read(echo_, &event) != 0) break;  // never spin on a failing read
+    }
   }
 
   gpiod_chip* chip_;

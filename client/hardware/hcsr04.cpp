@@ -27,7 +27,7 @@ float HcSr04::measure_once_cm() {
   }
   const double seconds = std::chrono::duration<double>(*fall - *rise).count();
   const float cm = static_cast<float>(seconds * config_.speed_of_sound_cm_s / 2.0);
-  return cm >= config_.min_cm && cm <= config_.max_cm ? cm : config_.max_cm;
+  return cm > config_.max_cm ? config_.max_cm : std::max(cm, config_.min_cm);
 }
 
 float HcSr04::measure_cm() {
@@ -48,6 +48,7 @@ SonarThread::SonarThread(std::unique_ptr<SonarPins> pins, const HcSr04Config& co
   thread_ = std::thread([this] {
     while (!stop_.load(std::memory_order_relaxed)) {
       latest_cm_.store(sensor_.measure_cm(), std::memory_order_relaxed);
+      timeouts_.store(sensor_.timeouts(), std::memory_order_relaxed);
       pins_->sleep(std::chrono::duration_cast<std::chrono::microseconds>(gap_));
     }
   });

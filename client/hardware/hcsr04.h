@@ -1,6 +1,7 @@
 // The HC-SR04 ultrasonic ranger: a 10 us trigger pulse, then the echo line is high for the
 // sound's round trip (d = t * 343 m/s / 2). A reading whose echo never rises or never falls
-// within 30 ms, or lies outside 2-400 cm, is "nothing in range" (400 cm, as the kit). The
+// within 30 ms, or lies beyond 400 cm, is "nothing in range" (400 cm, as the kit); one under
+// 2 cm is 2 cm (the kit's 400 would call a nose against the wall open space). The
 // distance is the median of the last 5 readings. One reading takes up to 60 ms, longer than
 // a 50 Hz step, so on the robot a thread of its own measures (SonarThread) and the loop
 // reads the latest median without waiting.
@@ -61,16 +62,20 @@ class HcSr04 {
 // Measures continuously on its own thread (a reading, then `gap`), publishing the median.
 class SonarThread {
  public:
+  // `gap` after each echo: the datasheet's 60 ms cycle, so no echo of the last ping is
+  // taken for this one's.
   SonarThread(std::unique_ptr<SonarPins> pins, const HcSr04Config& config = {},
-              std::chrono::milliseconds gap = std::chrono::milliseconds(10));
+              std::chrono::milliseconds gap = std::chrono::milliseconds(60));
   ~SonarThread();
   float latest_cm() const { return latest_cm_.load(std::memory_order_relaxed); }
+  long timeouts() const { return timeouts_.load(std::memory_order_relaxed); }
 
  private:
   std::unique_ptr<SonarPins> pins_;
   HcSr04 sensor_;
   std::chrono::milliseconds gap_;
   std::atomic<float> latest_cm_;
+  std::atomic<long> timeouts_{0};
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

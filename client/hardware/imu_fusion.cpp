@@ -1,6 +1,7 @@
 // Scalar Kalman smoothing and the Mahony attitude filter.
 #include "client/hardware/imu_fusion.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -56,7 +57,7 @@ void ImuFusion::update(const ImuSample& sample, float dt_s) {
     const float vz = q[0] * q[0] - q[1] * q[1] - q[2] * q[2] + q[3] * q[3];
     const float e[3] = {ay * vz - az * vy, az * vx - ax * vz, ax * vy - ay * vx};
     for (int i = 0; i < 3; ++i) {
-      error_integral_[i] += config_.mahony_ki * e[i];
+      error_integral_[i] += config_.mahony_ki_per_s2 * e[i] * dt_s;
       g[i] += config_.mahony_kp_per_s * e[i] + error_integral_[i];
     }
   }

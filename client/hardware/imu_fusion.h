@@ -5,6 +5,7 @@
 // kp is per second so that kp * dt / 2 matches the kit's 100 * 0.001 at 50 Hz.
 #pragma once
 
+#include <algorithm>
 #include <array>
 
 #include "client/hardware/mpu6050.h"
@@ -28,7 +29,9 @@ struct ImuFusionConfig {
   float kalman_q = 0.001f;
   float kalman_r = 0.1f;
   float mahony_kp_per_s = 10.0f;
-  float mahony_ki = 0.002f;  // per update, as the kit
+  // The kit adds 0.002 of the error per update and integrates it over 2 ms; per second
+  // squared that is 0.01 at 50 Hz.
+  float mahony_ki_per_s2 = 0.01f;
 };
 
 struct ImuAngles {

@@ -1,6 +1,7 @@
 // MPU6050 register sequences (InvenSense register map rev. 4.2).
 #include "client/hardware/mpu6050.h"
 
+#include <algorithm>
 #include <chrono>
 
 namespace flocke::hardware {
@@ -14,12 +15,18 @@ float big_endian_int16(const std::uint8_t* bytes) {
 
 Mpu6050::Mpu6050(I2cBus& bus, const Mpu6050Config& config) : bus_(bus), config_(config) {}
 
-std::uint8_t Mpu6050::set_up() {
+std::uint8_t Mpu6050::set_up(const SleepFunction& sleep) {
   using namespace mpu6050;
-  const std::uint8_t who = bus_.read_register(config_.address, kWhoAmI);
-  bus_.write_register(config_.address, kPwrMgmt1, 0x00);     // awake, internal oscillator
-  bus_.write_register(config_.address, kAccelConfig, 0x00);  // AFS_SEL 0: +-2 g
-  bus_.write_register(config_.address, kGyroConfig, 0x00);   // FS_SEL 0: +-250 deg/s
+  const std::uint8_t a = config_.address;
+  const std::uint8_t who = bus_.read_register(a, kWhoAmI);
+  bus_.write_register(a, kPwrMgmt1, kDeviceReset);
+  sleep(std::chrono::milliseconds(100));
+  bus_.write_register(a, kPwrMgmt1, kClockPllGyroX);  // awake (SLEEP clear) on the PLL
+  bus_.write_register(a, kConfig, kDlpf44Hz);
+  bus_.write_register(a, kSmplrtDiv, kSampleRate200Hz);
+  bus_.write_register(a, kAccelConfig, 0x00);  // AFS_SEL 0: +-2 g
+  bus_.write_register(a, kGyroConfig, 0x00);   // FS_SEL 0: +-250 deg/s
+  sleep(std::chrono::milliseconds(50));        // gyro start-up
   return who;
 }
 

@@ -20,8 +20,12 @@ inline constexpr std::uint8_t kAccelXoutH = 0x3B;  // 14 bytes: accel xyz, temp,
 inline constexpr std::uint8_t kPwrMgmt1 = 0x6B;
 inline constexpr std::uint8_t kWhoAmI = 0x75;
 inline constexpr std::uint8_t kSleepBit = 0x40;
-inline constexpr float kAccelLsbPerG = 16384.0f;  // +-2 g
-inline constexpr float kGyroLsbPerDegS = 131.0f;  // +-250 deg/s
+inline constexpr std::uint8_t kDeviceReset = 0x80;
+inline constexpr std::uint8_t kClockPllGyroX = 0x01;
+inline constexpr std::uint8_t kDlpf44Hz = 0x03;
+inline constexpr std::uint8_t kSampleRate200Hz = 4;  // 1 kHz / (1 + 4) with the DLPF on
+inline constexpr float kAccelLsbPerG = 16384.0f;     // +-2 g
+inline constexpr float kGyroLsbPerDegS = 131.0f;     // +-250 deg/s
 }  // namespace mpu6050
 
 // Chip axes, taken as the body's (x forward, y left, z up; the Freenove board's mounting).
@@ -40,9 +44,11 @@ class Mpu6050 {
  public:
   explicit Mpu6050(I2cBus& bus, const Mpu6050Config& config = {});
 
-  // Wakes the chip and sets both ranges; returns WHO_AM_I (0x68 on a genuine part; clones
-  // answer other values and work the same).
-  std::uint8_t set_up();
+  // Resets the chip (100 ms), wakes it on the gyro's PLL, a 44 Hz low-pass (the servos'
+  // vibration would alias into a 50 Hz loop), 200 Hz sampling, both ranges, then waits
+  // 50 ms for the gyro to start. Returns WHO_AM_I (0x68 on a genuine part; clones answer
+  // other values and work the same).
+  std::uint8_t set_up(const SleepFunction& sleep = sleep_for_real);
   // The mean gyro of `bias_samples` still samples becomes the bias read() subtracts.
   void calibrate_gyro(const SleepFunction& sleep = sleep_for_real);
   ImuSample read_raw();

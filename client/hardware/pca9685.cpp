@@ -27,6 +27,7 @@ void Pca9685::set_up() {
   using namespace pca9685;
   const std::uint8_t a = config_.address;
   bus_.write_register(a, kMode1, 0x00);
+  bus_.write_register(a, kMode2, kOutputTotemPole);  // its reset value, whatever ran before
   bus_.write_register(a, kMode1, kSleep);
   bus_.write_register(a, kPreScale, prescale_for(config_.pwm_hz, config_.oscillator_hz));
   bus_.write_register(a, kMode1, kAutoIncrement);

@@ -19,6 +19,7 @@ inline constexpr std::uint8_t kPreScale = 0xFE;
 inline constexpr std::uint8_t kRestart = 0x80;
 inline constexpr std::uint8_t kAutoIncrement = 0x20;
 inline constexpr std::uint8_t kSleep = 0x10;
+inline constexpr std::uint8_t kOutputTotemPole = 0x04;  // MODE2 OUTDRV
 inline constexpr int kChannels = 16;
 inline constexpr int kTicksPerPeriod = 4096;
 }  // namespace pca9685

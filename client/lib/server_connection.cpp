@@ -8,7 +8,9 @@
 #include <boost/asio/ssl.hpp>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -415,7 +417,9 @@ std::string token_from_file(const std::filesystem::path& path) {
   std::error_code error;
   const auto status = std::filesystem::status(path, error);
   if (error || !std::filesystem::is_regular_file(status)) {
-    throw Error(ErrorKind::kInvalidArgument, "cannot read the token file " + path.string());
+    throw Error(ErrorKind::kInvalidArgument,
+                "cannot read the token file " + path.string() + ": " +
+                    (error ? error.message() : std::string("not a regular file")));
   }
   using std::filesystem::perms;
   if ((status.permissions() & (perms::group_all | perms::others_all)) != perms::none) {
@@ -424,6 +428,11 @@ std::string token_from_file(const std::filesystem::path& path) {
                     " may be read by others: chmod 600 it (and rotate the token if it leaked)");
   }
   std::ifstream in(path);
+  if (!in) {
+    throw Error(ErrorKind::kInvalidArgument,
+                "cannot read the token file " + path.string() + ": " + std::strerror(errno) +
+                    " (is it owned by the user flocke-robot runs as?)");
+  }
   std::string token;
   in >> token;
   if (token.empty()) {

@@ -8,8 +8,10 @@ namespace flocke::robot {
 namespace {
 
 StopFlag* g_stop = nullptr;
+std::atomic<bool> g_signal_received{false};
 
 void on_signal(int signal) {
+  g_signal_received.store(true);
   if (g_stop == nullptr) return;
   const int level = g_stop->load() == 0 ? 1 : (signal == SIGINT ? 2 : 1);
   if (level > g_stop->load()) g_stop->store(level);
@@ -22,6 +24,8 @@ void on_signal(int signal) {
 }
 
 }  // namespace
+
+bool stop_signal_received() { return g_signal_received.load(); }
 
 void install_stop_signals(StopFlag& stop) {
   static_assert(StopFlag::is_always_lock_free, "a signal handler may only touch lock-free atomics");

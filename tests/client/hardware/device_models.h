@@ -10,6 +10,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <thread>
 #include <vector>
 
 #include "client/hardware/hcsr04.h"
@@ -136,9 +137,21 @@ class Mpu6050Model : public RegisterFile {
   double roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
   std::array<double, 3> rate_deg_s{};
   std::array<double, 3> gyro_bias_deg_s{};
+  int resets = 0;
+  bool low_pass_on() const { return (registers_[0x1A] & 7) != 0; }
 
  protected:
   bool auto_increment() const override { return true; }
+  void store(std::uint8_t reg, std::uint8_t value) override {
+    if (reg == 0x6B && (value & 0x80)) {  // DEVICE_RESET: every register to its reset value
+      registers_.fill(0);
+      registers_[0x6B] = 0x40;
+      registers_[0x75] = 0x68;
+      ++resets;
+      return;
+    }
+    registers_[reg] = value;
+  }
   std::uint8_t load(std::uint8_t reg) const override {
     if (reg < 0x3B || reg > 0x48) return registers_[reg];
     if (registers_[0x6B] & 0x40) return 0;
@@ -195,7 +208,10 @@ class HcSr04Model : public SonarPins {
     now_ += timeout;
     return std::nullopt;
   }
-  void sleep(std::chrono::microseconds d) override { now_ += d; }
+  void sleep(std::chrono::microseconds d) override {
+    now_ += d;
+    std::this_thread::yield();  // a sonar thread on this model must not starve the test
+  }
 
  private:
   std::chrono::nanoseconds now_{0};

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <thread>
 
@@ -27,12 +28,25 @@ constexpr double kServoResolutionDeg = 1.5 * kTickUs * 180.0 / 2000.0;
 
 double servo_deg_of_pulse(double pulse_us) { return (pulse_us - 500.0) / 2000.0 * 180.0; }
 
+// The emergency stop as the servos see it: 1.5 ms (90 degrees) on channels 2-13.
+void expect_every_leg_servo_neutral(const Pca9685Model& servos) {
+  for (int channel = 2; channel <= 13; ++channel)
+    EXPECT_NEAR(servos.pulse_us(channel), 1500.0, kTickUs) << "channel " << channel;
+}
+
+MotorCommand every_joint(float u) {
+  MotorCommand c;
+  c.u.fill(u);
+  return c;
+}
+
 struct Rig {
   Pca9685Model servos;
   Mpu6050Model imu;
   FakeI2cBus* bus = nullptr;
   std::vector<std::string> log;
   StopFlag stop{0};
+  std::chrono::steady_clock::time_point now{};  // advanced 10 ms by each read and write
 
   std::unique_ptr<RobotBackend> open(bool with_imu = true, HardwareOptions options = {},
                                      std::unique_ptr<hardware::SonarPins> sonar = nullptr) {
@@ -40,7 +54,9 @@ struct Rig {
     bus = owned.get();
     bus->attach(0x40, servos);
     if (with_imu) bus->attach(0x68, imu);
-    options.stop = &stop;
+    options.emergency_stop_asked = [this] { return stop.load() != 0; };
+    options.sleep = [](std::chrono::microseconds) {};
+    options.clock = [this] { return now += std::chrono::milliseconds(10); };  // 20 ms a step
     options.log = [this](const std::string& line) { log.push_back(line); };
     return make_hardware_backend(std::move(owned), std::move(sonar), options);
   }
@@ -51,17 +67,14 @@ TEST(HardwareBackend, TheStandCommandReachesTheServosAsTheKitsIkSaysAt50Hz) {
   auto backend = rig.open();
   EXPECT_NEAR(rig.servos.pwm_hz(), 50.0, 0.1);
   backend->write(MotorCommand{});
-  // The kit's stand: every left leg (a, 90 - b, c), right leg (a, 90 + b, 180 - c) of the
-  // IK's stand point, on the kit's channel map.
-  const FreenoveIk ik;
-  for (int leg = 0; leg < kLegCount; ++leg) {
-    const auto expected = FreenoveIk::servo_angles_deg(leg, ik.stand_angles(leg));
-    for (int kind = 0; kind < kJointsPerLeg; ++kind) {
-      const int channel = kFreenoveServoChannel[leg][kind];
-      EXPECT_NEAR(servo_deg_of_pulse(rig.servos.pulse_us(channel)), expected[kind],
-                  kServoResolutionDeg)
-          << "leg " << leg << " joint " << kind;
-    }
+  // The kit's stand (foot at x 10, y 99, z +-10 mm) by the kit's formulas, worked by hand:
+  // left legs (a, 90 - b, c) = (84, 128, 91), right legs (a, 90 + b, 180 - c) = (96, 52,
+  // 89), on channels FL 4/3/2, RL 7/6/5, RR 8/9/10, FR 11/12/13.
+  const std::map<int, double> stand_deg{{4, 84}, {3, 128}, {2, 91},  {7, 84},  {6, 128}, {5, 91},
+                                        {8, 96}, {9, 52},  {10, 89}, {11, 96}, {12, 52}, {13, 89}};
+  for (const auto& [channel, deg] : stand_deg) {
+    EXPECT_NEAR(servo_deg_of_pulse(rig.servos.pulse_us(channel)), deg, kServoResolutionDeg)
+        << "channel " << channel;
   }
   EXPECT_EQ(rig.servos.off_ticks(0), 0);  // channels 0, 1, 14, 15 carry no leg servo
   EXPECT_EQ(rig.servos.off_ticks(15), 0);
@@ -103,8 +116,7 @@ TEST(HardwareBackend, EveryServoStaysWithinTheKitsLimitsWhateverTheCommand) {
 TEST(HardwareBackend, AStopWritesTheEmergencyStopAndHoldsItThroughStand) {
   Rig rig;
   auto backend = rig.open();
-  MotorCommand c;
-  c.u.fill(0.3f);
+  const MotorCommand c = every_joint(0.3f);
   backend->write(c);
   rig.stop = 1;  // SIGINT
   rig.bus->writes.clear();
@@ -114,8 +126,7 @@ TEST(HardwareBackend, AStopWritesTheEmergencyStopAndHoldsItThroughStand) {
   ASSERT_EQ(rig.bus->writes.size(), 1u);
   EXPECT_EQ(rig.bus->writes[0].bytes[0], 0x06 + 4 * 2);
   EXPECT_EQ(rig.bus->writes[0].bytes.size(), 49u);
-  for (int channel = 2; channel <= 13; ++channel)
-    EXPECT_NEAR(rig.servos.pulse_us(channel), 1500.0, kTickUs) << "channel " << channel;
+  expect_every_leg_servo_neutral(rig.servos);
   ASSERT_FALSE(rig.log.empty());
   EXPECT_NE(rig.log.back().find("emergency stop"), std::string::npos);
 }
@@ -123,20 +134,17 @@ TEST(HardwareBackend, AStopWritesTheEmergencyStopAndHoldsItThroughStand) {
 TEST(HardwareBackend, AStopAfterTheLastWriteStillEndsInTheEmergencyStop) {
   Rig rig;
   auto backend = rig.open();
-  MotorCommand c;
-  c.u.fill(0.3f);
+  const MotorCommand c = every_joint(0.3f);
   backend->write(c);
   rig.stop = 1;  // the signal came after this step's write
   backend->stand();
-  for (int channel = 2; channel <= 13; ++channel)
-    EXPECT_NEAR(rig.servos.pulse_us(channel), 1500.0, kTickUs) << "channel " << channel;
+  expect_every_leg_servo_neutral(rig.servos);
 }
 
 TEST(HardwareBackend, WithoutAStopTheSessionEndsInTheStandPose) {
   Rig rig;
   auto backend = rig.open();
-  MotorCommand c;
-  c.u.fill(0.3f);
+  const MotorCommand c = every_joint(0.3f);
   backend->write(c);
   backend->stand();
   const FreenoveIk ik;
@@ -147,14 +155,88 @@ TEST(HardwareBackend, WithoutAStopTheSessionEndsInTheStandPose) {
 TEST(HardwareBackend, ABadlyMissedDeadlineStopsTheServosAndEndsTheSession) {
   Rig rig;
   HardwareOptions options;
-  options.deadline_gap = std::chrono::milliseconds(30);
+  options.deadline_late = std::chrono::milliseconds(30);
   auto backend = rig.open(true, options);
   backend->write(MotorCommand{});
   backend->write(MotorCommand{});
-  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  rig.now += std::chrono::milliseconds(60);  // 20 ms period + 50 late
   EXPECT_THROW(backend->write(MotorCommand{}), Error);
-  for (int channel = 2; channel <= 13; ++channel)
-    EXPECT_NEAR(rig.servos.pulse_us(channel), 1500.0, kTickUs);
+  expect_every_leg_servo_neutral(rig.servos);
+}
+
+TEST(HardwareBackend, ASlowRateIsNotALateLoop) {
+  Rig rig;
+  HardwareOptions options;
+  options.rate_hz = 10.0;  // a 100 ms period
+  options.deadline_late = std::chrono::milliseconds(30);
+  auto backend = rig.open(true, options);
+  backend->write(MotorCommand{});
+  rig.now += std::chrono::milliseconds(100);  // 110 ms after the last: 10 ms late
+  EXPECT_NO_THROW(backend->write(MotorCommand{}));
+}
+
+TEST(HardwareBackend, TheRobotRefusesToRunAsFastAsPossible) {
+  Rig rig;
+  HardwareOptions options;
+  options.rate_hz = 0.0;
+  EXPECT_THROW(rig.open(true, options), Error);
+  options.dry_run = true;  // a dry run may
+  EXPECT_NO_THROW(rig.open(true, options));
+}
+
+TEST(HardwareBackend, ASessionLeftAfterASignalWithoutStandStillEndsInTheEmergencyStop) {
+  Rig rig;
+  {
+    auto backend = rig.open();
+    const MotorCommand c = every_joint(0.3f);
+    backend->write(c);
+    rig.stop = 2;  // a second Ctrl-C: the session skips stand
+  }
+  expect_every_leg_servo_neutral(rig.servos);
+}
+
+TEST(HardwareBackend, TheImuIntegratesTheMeasuredStepNotTheNominalOne) {
+  // Reads 40 ms apart on a 50 Hz loop: 2 s of a 45 deg/s turn must read 90 degrees of yaw
+  // (the nominal 20 ms would make it 45).
+  Rig rig;
+  auto backend = rig.open();
+  Sensors s;
+  backend->read(0, s);  // the first step has no measured length: the nominal one
+  EXPECT_NEAR(s.dt_s, 0.02, 1e-4);
+  rig.imu.rate_deg_s = {0, 0, 45.0};
+  double yaw_deg = 0;
+  for (int i = 0; i < 50; ++i) {
+    rig.now += std::chrono::milliseconds(30);  // + the read's own 10 ms
+    yaw_deg += 45.0 * 0.04;
+    rig.imu.yaw_rad = yaw_deg * std::numbers::pi / 180.0;
+    backend->read(i, s);
+    EXPECT_NEAR(s.dt_s, 0.04, 1e-4);
+  }
+  rig.imu.rate_deg_s = {0, 0, 0};
+  for (int i = 0; i < 25; ++i) {  // the filters settle, still at 40 ms
+    rig.now += std::chrono::milliseconds(30);
+    backend->read(50 + i, s);
+  }
+  EXPECT_NEAR(s.yaw_rad * 180.0 / std::numbers::pi, 90.0, 4.0);
+}
+
+TEST(HardwareBackend, ImuAxesMapAChipTurnedOnTheBoard) {
+  EXPECT_THROW(parse_imu_axes("x,x,z"), Error);
+  EXPECT_THROW(parse_imu_axes("x,y"), Error);
+  EXPECT_THROW(parse_imu_axes("x,y,w"), Error);
+  EXPECT_THROW(parse_imu_axes("x,y,z,"), Error);
+  EXPECT_THROW(parse_imu_axes("--x,y,z"), Error);
+  // A chip whose x points to the body's right (-y) and y forward: "y,-x,z".
+  Rig rig;
+  rig.imu.pitch_rad = 20.0 * std::numbers::pi / 180.0;  // the chip tips about its own y
+  HardwareOptions options;
+  options.imu_axes = "y,-x,z";
+  auto backend = rig.open(true, options);
+  Sensors s;
+  for (int i = 0; i < 50; ++i) backend->read(i, s);
+  // The chip's y is the body's x: a tip about it is the body's roll, right side down.
+  EXPECT_NEAR(s.roll_rad, 20.0 * std::numbers::pi / 180.0, 0.01);
+  EXPECT_NEAR(s.pitch_rad, 0.0, 0.01);
 }
 
 TEST(HardwareBackend, TheEmergencyStopKeepsEachServosCalibration) {
@@ -246,7 +328,9 @@ TEST(HardwareBackend, AnImuGlitchIsAMissingReadingAndALostImuEndsTheSession) {
   auto owned = std::make_unique<FakeI2cBus>();
   owned->attach(0x40, rig.servos);
   owned->attach(0x68, flaky);
-  auto backend = make_hardware_backend(std::move(owned), nullptr, {});
+  HardwareOptions options;
+  options.sleep = [](std::chrono::microseconds) {};
+  auto backend = make_hardware_backend(std::move(owned), nullptr, options);
   Sensors s;
   flaky.failing = true;
   backend->read(0, s);

@@ -33,11 +33,11 @@ TEST(HcSr04, AnEchoThatNeverRisesOrNeverFallsIsNothingInRange) {
   EXPECT_EQ(sonar.timeouts(), 2);
 }
 
-TEST(HcSr04, ReadingsOutsideTwoToFourHundredCentimetresAreNothingInRange) {
+TEST(HcSr04, ReadingsBeyondFourHundredCentimetresAreNothingInRangeAndUnderTwoAreTwo) {
   HcSr04Model model;
   HcSr04 sonar(model);
-  model.distance_cm = 1.0;
-  EXPECT_EQ(sonar.measure_once_cm(), 400.0f);
+  model.distance_cm = 1.0;  // a nose against the wall is near, not open space
+  EXPECT_EQ(sonar.measure_once_cm(), 2.0f);
   model.distance_cm = 450.0;
   EXPECT_EQ(sonar.measure_once_cm(), 400.0f);
   model.distance_cm = 399.0;

@@ -28,10 +28,14 @@ struct ImuRig {
 TEST(Mpu6050, SetUpWakesTheChipAndSetsBothRanges) {
   ImuRig rig;
   EXPECT_EQ(rig.imu.read_raw().accel_g[2], 0.0f);  // asleep: the data registers read 0
-  EXPECT_EQ(rig.imu.set_up(), 0x68);
-  const std::vector<std::vector<std::uint8_t>> expected{{0x6B, 0x00}, {0x1C, 0x00}, {0x1B, 0x00}};
+  EXPECT_EQ(rig.imu.set_up(no_sleep), 0x68);
+  // Reset, awake on the gyro's PLL, 44 Hz low-pass, 200 Hz sampling, +-2 g, +-250 deg/s.
+  const std::vector<std::vector<std::uint8_t>> expected{{0x6B, 0x80}, {0x6B, 0x01}, {0x1A, 0x03},
+                                                        {0x19, 0x04}, {0x1C, 0x00}, {0x1B, 0x00}};
   ASSERT_EQ(rig.bus.writes.size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(rig.bus.writes[i].bytes, expected[i]);
+  EXPECT_EQ(rig.chip.resets, 1);
+  EXPECT_TRUE(rig.chip.low_pass_on());
   const ImuSample level = rig.imu.read_raw();
   EXPECT_NEAR(level.accel_g[0], 0.0, 1e-3);
   EXPECT_NEAR(level.accel_g[2], 1.0, 1e-3);
@@ -39,7 +43,7 @@ TEST(Mpu6050, SetUpWakesTheChipAndSetsBothRanges) {
 
 TEST(Mpu6050, ScalesMatchTheConfiguredRanges) {
   ImuRig rig;
-  rig.imu.set_up();
+  rig.imu.set_up(no_sleep);
   rig.chip.pitch_rad = 30.0 * kRadPerDeg;
   rig.chip.rate_deg_s = {100.0, -200.0, 12.5};
   const ImuSample s = rig.imu.read_raw();
@@ -52,7 +56,7 @@ TEST(Mpu6050, ScalesMatchTheConfiguredRanges) {
 
 TEST(Mpu6050, GyroBiasComesFromStillSamples) {
   ImuRig rig;
-  rig.imu.set_up();
+  rig.imu.set_up(no_sleep);
   rig.chip.gyro_bias_deg_s = {1.5, -2.0, 0.7};
   rig.imu.calibrate_gyro(no_sleep);
   EXPECT_NEAR(rig.imu.gyro_bias_deg_s()[0], 1.5, 0.01);
@@ -68,7 +72,7 @@ struct RotationResult {
 };
 RotationResult rotate(int axis, double rate_deg_s, double seconds, double hold_seconds) {
   ImuRig rig;
-  rig.imu.set_up();
+  rig.imu.set_up(no_sleep);
   rig.chip.gyro_bias_deg_s = {0.8, -0.4, 0.3};
   rig.imu.calibrate_gyro(no_sleep);
   ImuFusion fusion;

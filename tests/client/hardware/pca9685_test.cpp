@@ -32,8 +32,8 @@ TEST(Pca9685, SetUpWritesSleepPrescaleWakeAndRestartInThatOrder) {
   bus.attach(0x40, chip);
   Pca9685 driver(bus, {}, no_sleep);
   driver.set_up();
-  const std::vector<std::vector<std::uint8_t>> expected{
-      {0x00, 0x00}, {0x00, 0x10}, {0xFE, 121}, {0x00, 0x20}, {0x00, 0xA0}};
+  const std::vector<std::vector<std::uint8_t>> expected{{0x00, 0x00}, {0x01, 0x04}, {0x00, 0x10},
+                                                        {0xFE, 121},  {0x00, 0x20}, {0x00, 0xA0}};
   ASSERT_EQ(bus.writes.size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) {
     EXPECT_EQ(bus.writes[i].address, 0x40);
