@@ -11,10 +11,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(FLOCKE_NATIVE "Tune for this machine's CPU (-march=native); off for portable builds" OFF)
-option(FLOCKE_BUILD_TESTS "Build the test suites and benchmarks" ON)
 # Off: the robot's build (the Pi): proto, core, the body table and client/ (flocke-robot
-# with its hardware backend, the flocke CLI), without MuJoCo, SQLite, the server or tests.
-option(FLOCKE_WITH_MUJOCO "Build the simulator parts, storage, the server and the tests" ON)
+# with its hardware backend, the flocke CLI), without MuJoCo, SQLite or the server.
+option(FLOCKE_WITH_MUJOCO "Build the simulator parts, storage, the server and their tests" ON)
+# On by default with MuJoCo. Without it (default off there) it builds the tests that need
+# neither MuJoCo nor the server: proto's framing, core's, client's unit tests and
+# flocke-command-trace; the aarch64 build runs them under qemu (deploy/build-aarch64.sh).
+option(FLOCKE_BUILD_TESTS "Build the test suites and benchmarks" ${FLOCKE_WITH_MUJOCO})
 
 add_compile_options(-Wall -Wextra)
 if(FLOCKE_NATIVE)
@@ -54,7 +57,7 @@ add_subdirectory(client)
 if(FLOCKE_WITH_MUJOCO)
   add_subdirectory(storage)
   add_subdirectory(server)
-  if(FLOCKE_BUILD_TESTS)
-    add_subdirectory(tests)
-  endif()
+endif()
+if(FLOCKE_BUILD_TESTS)
+  add_subdirectory(tests)
 endif()

@@ -15,3 +15,8 @@ gtest_discover_tests(flocke-core-tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 
 add_executable(flocke-step-allocation-check step_allocation_check.cpp)
 target_link_libraries(flocke-step-allocation-check PRIVATE flocke_core GTest::gtest_main)
 gtest_discover_tests(flocke-step-allocation-check PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
+
+# The brain's motor commands on the synthetic body as exact hex floats, for comparing
+# builds (x86-64 against aarch64 under qemu: deploy/check-aarch64-commands.sh); not a test.
+add_executable(flocke-command-trace command_trace.cpp)
+target_link_libraries(flocke-command-trace PRIVATE flocke_client flocke_core CLI11::CLI11)

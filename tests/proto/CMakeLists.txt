@@ -3,6 +3,10 @@ add_executable(flocke-proto-tests framing_test.cpp)
 target_link_libraries(flocke-proto-tests PRIVATE flocke_proto GTest::gtest_main)
 gtest_discover_tests(flocke-proto-tests PROPERTIES LABELS proto DISCOVERY_TIMEOUT 60)
 
+if(NOT FLOCKE_WITH_MUJOCO)
+  return()  # the rest needs flocke-server
+endif()
+
 # The wire spoken from Python (proto/README.md "The wire protocol"): python_client.py
 # against a real flocke-server on a fresh data folder, with modules protoc makes at test
 # time. Needs python3-protobuf (deploy/install-deps.sh). Building flocke-proto-tests also

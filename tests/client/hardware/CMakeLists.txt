@@ -7,7 +7,9 @@ target_link_libraries(flocke-hardware-tests PRIVATE flocke_robot flocke_hardware
   GTest::gtest_main)
 gtest_discover_tests(flocke-hardware-tests PROPERTIES LABELS client DISCOVERY_TIMEOUT 60)
 
-# A dry run of a 10-second walk prints servo angles within the kit's limits.
+# A dry run of a 10-second walk prints servo angles within the kit's limits (under qemu in
+# the aarch64 build: the emulator, empty natively, runs the program).
 add_test(NAME client.dry_run_walk
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dry_run_walk_test.sh $<TARGET_FILE:flocke-robot>)
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dry_run_walk_test.sh $<TARGET_FILE:flocke-robot>
+          ${CMAKE_CROSSCOMPILING_EMULATOR})
 set_tests_properties(client.dry_run_walk PROPERTIES LABELS client TIMEOUT 120)

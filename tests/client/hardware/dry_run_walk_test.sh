@@ -4,9 +4,10 @@
 # thigh swinging (a gait, not a pose) and the stand pose at the end.
 set -eu
 robot="$1"
+shift  # the rest: the emulator that runs it (qemu in the aarch64 build), or nothing
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-"$robot" --backend hardware --dry-run --offline "$dir/offline" --steps 500 --rate 0 \
+"$@" "$robot" --backend hardware --dry-run --offline "$dir/offline" --steps 500 --rate 0 \
   -q >"$dir/out" 2>"$dir/err" || { cat "$dir/err"; exit 1; }
 awk '
   /dry run step/ {
