@@ -47,7 +47,6 @@ class Pca9685 {
   // 49-byte write instead of twelve).
   void set_off_ticks(int first_channel, std::span<const std::uint16_t> off_ticks);
 
-  float pwm_hz() const { return config_.pwm_hz; }
   // round(oscillator / (4096 * f)) - 1, as the datasheet and the kit (121 at 50 Hz).
   static std::uint8_t prescale_for(float pwm_hz, float oscillator_hz);
 
