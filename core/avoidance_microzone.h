@@ -18,9 +18,12 @@ struct AvoidanceMicrozoneConfig {
   float tuning_width_m = 0.04f;      // Gaussian sigma
   float range_max_m = 4.0f;          // >= this (or < 0): nothing in range, every cell silent
   float eligibility_decay = 0.995f;  // per control step: ~1 s of history at 5 ms
-  float ltd_rate = 0.01f;            // per step of full climbing fibre, times eligibility
-  float ltp_rate = 0.0005f;          // extinction: active without a climbing fibre, back to 1
-  float turn_gain = 0.5f;            // steer of a fully disinhibited nucleus
+  // Slow enough that avoidance is learnt over trials, not within the first approach (at
+  // 0.01 a fresh brain's first trial already turned away, so nothing could show learning,
+  // nor a loaded brain gain over a fresh one); extinction is 20 times slower still.
+  float ltd_rate = 0.001f;    // per step of full climbing fibre, times eligibility
+  float ltp_rate = 0.00005f;  // extinction: active without a climbing fibre, back to 1
+  float turn_gain = 0.5f;     // steer of a fully disinhibited nucleus
 
   // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
   void validate() const;

@@ -243,6 +243,7 @@ void Brain::cpg_brainstem_gain(const CpgDrive& drive, JointArray& gain) const {
 // neuromodulator levels as the previous step left them, and only learning changes them.
 void Brain::step(const Sensors& raw, MotorCommand& command) {
   report_.missing_readings = sensor_guard_.admit(raw, sensors_);
+  if (obstacle_.echo_is_target(sensors_)) sensors_.range_m = kRangeMaxM;  // walk up to the ball
   const Sensors& s = sensors_;
   ++counters_.session_steps;
   const std::uint64_t step_index = counters_.total_steps++;

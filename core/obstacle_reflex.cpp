@@ -2,6 +2,7 @@
 #include "core/obstacle_reflex.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/body_conventions.h"
 #include "core/config_check.h"
@@ -32,6 +33,13 @@ ObstacleResponse ObstacleReflex::respond(float range_m) const {
   return r;
 }
 
+bool ObstacleReflex::echo_is_target(const Sensors& s) const {
+  const Config& c = config_;
+  return s.ball_visible && obstacle_within(s.range_m, c.range_max_m) &&
+         std::abs(s.ball_heading) < c.target_echo_max_heading &&
+         s.range_m >= s.ball_distance_m - c.target_echo_depth_m;
+}
+
 void ObstacleReflexConfig::validate() const {
   // The bands are tested nearest first: reverse <= stop <= slow.
   ConfigCheck("obstacle")
@@ -44,7 +52,9 @@ void ObstacleReflexConfig::validate() const {
       .not_above("reverse_below_m", reverse_below_m, "stop_below_m", stop_below_m)
       .not_above("stop_below_m", stop_below_m, "slow_below_m", slow_below_m)
       .in_range("min_amplitude", min_amplitude, 0, 1)
-      .finite_non_negative("turn_gain", turn_gain);
+      .finite_non_negative("turn_gain", turn_gain)
+      .non_negative("target_echo_max_heading", target_echo_max_heading)
+      .finite_non_negative("target_echo_depth_m", target_echo_depth_m);
 }
 
 }  // namespace flocke

@@ -3,6 +3,8 @@
 // brainstem").
 #pragma once
 
+#include "core/body_conventions.h"
+
 namespace flocke {
 
 struct ObstacleReflexConfig {
@@ -16,6 +18,13 @@ struct ObstacleReflexConfig {
   // The turn has a fixed direction (a range sensor gives no side). Right by default, as
   // the reference's SpinalCPG and the hardware bridge turn.
   bool turn_left = false;
+  // An echo is the seen target, not an obstacle, when the ball is visible within this
+  // |heading| (0.15: 27 degrees) and the echo is no nearer than target_echo_depth_m short
+  // of the ball's centre (the sonar sits ahead of the body's centre and hears the ball's
+  // near surface: 0.2 m short on the Freenove, 0.3 m on the Go2). The robot can then walk
+  // up to the ball and touch it; an obstacle nearer than that still brakes and turns it.
+  float target_echo_max_heading = 0.15f;
+  float target_echo_depth_m = 0.5f;
 
   // Throws Error(kInvalidArgument) naming the first field out of range (config_check.h).
   void validate() const;
@@ -36,6 +45,9 @@ class ObstacleReflex {
   explicit ObstacleReflex(const Config& config = {}) : config_(config) {}
 
   ObstacleResponse respond(float range_m) const;
+  // True when this step's echo is the ball being approached (see target_echo_depth_m):
+  // the brain then reads the sonar as clear, for this reflex and every other use.
+  bool echo_is_target(const Sensors& sensors) const;
 
   const Config& config() const { return config_; }
 

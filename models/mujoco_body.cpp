@@ -184,16 +184,19 @@ bool MujocoBody::fallen() const {
   return height() < description_.fall_height_m || vertical() < description_.fall_vertical;
 }
 
-bool MujocoBody::touches(int geom_id) const {
+MujocoBody::Proximity MujocoBody::proximity_to(int geom_id) const {
   const mjModel* m = world_.model();
   const mjData* d = world_.data();
   const int robot_root = m->body_rootid[base_body_];
+  Proximity p;
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
     const int other = c.geom1 == geom_id ? c.geom2 : c.geom2 == geom_id ? c.geom1 : -1;
-    if (other >= 0 && m->body_rootid[m->geom_bodyid[other]] == robot_root) return true;
+    if (other < 0 || m->body_rootid[m->geom_bodyid[other]] != robot_root) continue;
+    p.nearest_gap_m = std::min(p.nearest_gap_m, c.dist);
+    if (c.exclude == 0) p.touching = true;  // 1 = inside the gap: seen, no force
   }
-  return false;
+  return p;
 }
 
 int MujocoBody::feet_in_contact() const {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 
 #include "core/body_conventions.h"
 #include "core/random.h"
@@ -41,8 +42,16 @@ class MujocoBody {
   // R_zz: the body z axis projected on the world z axis (1 level, < 0 upside down).
   float vertical() const;
   int feet_in_contact() const;
-  // True while any part of the robot touches the geom (a wall: a collision).
-  bool touches(int geom_id) const;
+  // The robot against one geom, as MuJoCo's contacts of the last step have it: whether a
+  // contact is active (touching: a wall hit, the ball nudged) and the nearest surface gap
+  // (< 0 penetrating). A geom with a margin and an equal gap (the ball) reports gaps within
+  // its margin without any force; beyond it, or with no margin, nearest_gap_m is +inf.
+  struct Proximity {
+    bool touching = false;
+    double nearest_gap_m = std::numeric_limits<double>::infinity();
+  };
+  Proximity proximity_to(int geom_id) const;
+  bool touches(int geom_id) const { return proximity_to(geom_id).touching; }
 
   void set_drift(const DriftProfile& profile, std::uint64_t seed);
 

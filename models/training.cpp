@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/random.h"
 #include "core/steering.h"
 #include "proto/error.h"
 
@@ -22,38 +23,70 @@ float heading_to(const MujocoBody& body, float x, float y) {
   return wrap_angle(std::atan2(y - body.y(), x - body.x()) - body.yaw()) / kPi;
 }
 
-// The light task: a lamp placed ahead of the robot, reached within 2 m, then the next one
-// placed; a lamp the robot has walked more than 4.5 m away from is placed again (the same
-// waypoint, from where the robot now is), as the reference's light scene does.
+// The light task. The reference course: a lamp placed ahead of the robot, reached within
+// 2 m, then the next one placed; a lamp the robot has walked more than 4.5 m away from is
+// placed again (the same waypoint, from where the robot now is), as the reference's light
+// scene does. It is a straight walk: a robot that does not seek the light reaches every
+// lamp too. The seeded course: three lamps, each lit when the one before is reached, well
+// off the robot's path (3-4 m away, 60-150 degrees to either side of its heading then),
+// reached within 1 m; after the third the lamp is dark. A robot walking straight never
+// comes within 2.6 m of one.
 class LightTask {
  public:
-  LightTask(MujocoBody& body, float first_bearing_rad) : body_(body) {
+  LightTask(MujocoBody& body, const TrainingConfig& config)
+      : body_(body), course_(config.course), random_(config.seed ^ kCourseSeedSalt) {
     lamp_ = body.world().model()->body_mocapid[body.world().id_of(mjOBJ_BODY, "lamp", "body")];
-    place(first_bearing_rad);
+    if (course_ == Course::kReference)
+      place_reference(config.light_first_bearing_rad);
+    else
+      place_seeded();
   }
-  // Returns true when the lamp was reached this step.
+  // The lamp's part of the sensors; returns true when the lamp was reached this step.
   bool update(Sensors& s) {
-    const float d = distance();
-    const bool reached = d < kReachedM;
-    if (reached) ++next_;
-    if (reached || d > kLostM) place();
-    const float now = distance();
-    s.light_brightness = std::min(1.0f, 3.0f / ((0.5f + now) * (0.5f + now)));
-    s.light_heading = heading_to(body_, lamp_x_, lamp_y_);
+    bool reached = false;
+    if (!dark()) {
+      const float d = distance();
+      reached = d < reached_m();
+      if (reached) ++next_;
+      if (course_ == Course::kReference && (reached || d > kLostM)) place_reference();
+      if (course_ == Course::kSeeded && reached) place_seeded();
+    }
+    s.light_brightness = 0.0f;
+    s.light_heading = 0.0f;
+    if (!dark()) {
+      const float now = distance();
+      s.light_brightness = std::min(1.0f, 3.0f / ((0.5f + now) * (0.5f + now)));
+      s.light_heading = heading_to(body_, lamp_x_, lamp_y_);
+    }
     return reached;
   }
+  bool dark() const { return course_ == Course::kSeeded && next_ >= kSeededLamps; }
 
  private:
-  static constexpr float kReachedM = 2.0f;
+  static constexpr std::uint64_t kCourseSeedSalt = 0x11647c0u;  // the course, not the brain
   static constexpr float kLostM = 4.5f;
+  static constexpr int kSeededLamps = 3;
+  float reached_m() const { return course_ == Course::kReference ? 2.0f : 1.0f; }
   // The current waypoint relative to the robot: 3.5 m ahead in x and a cycling lateral
   // offset, the whole offset turned by `bearing_rad` about the robot.
-  void place(float bearing_rad = 0.0f) {
+  void place_reference(float bearing_rad = 0.0f) {
     static constexpr float kOffsets[] = {0.5f, -0.8f, 1.0f, -1.0f, 0.5f, -0.5f, 0.8f, -0.8f};
     const float ahead = 3.5f, side = kOffsets[next_ % 8];
     const float c = std::cos(bearing_rad), s = std::sin(bearing_rad);
-    lamp_x_ = body_.x() + c * ahead - s * side;
-    lamp_y_ = body_.y() + s * ahead + c * side;
+    move_lamp(body_.x() + c * ahead - s * side, body_.y() + s * ahead + c * side);
+  }
+  void place_seeded() {
+    if (dark()) return hide();
+    const float side = random_.bernoulli(0.5f) ? 1.0f : -1.0f;
+    const float bearing = side * random_.uniform(60.0f, 150.0f) * kPi / 180.0f;
+    const float range = random_.uniform(3.0f, 4.0f);
+    const float angle = body_.yaw() + bearing;
+    move_lamp(body_.x() + range * std::cos(angle), body_.y() + range * std::sin(angle));
+  }
+  void hide() { body_.world().data()->mocap_pos[3 * lamp_ + 2] = -1.0; }  // under the floor
+  void move_lamp(float x, float y) {
+    lamp_x_ = x;
+    lamp_y_ = y;
     double* pos = body_.world().data()->mocap_pos + 3 * lamp_;
     pos[0] = lamp_x_;
     pos[1] = lamp_y_;
@@ -61,14 +94,18 @@ class LightTask {
   float distance() const { return std::hypot(lamp_x_ - body_.x(), lamp_y_ - body_.y()); }
 
   MujocoBody& body_;
+  Course course_;
+  Random random_;
   int lamp_ = 0;
   int next_ = 0;  // index of the current waypoint
   float lamp_x_ = 0.0f, lamp_y_ = 0.0f;
 };
 
 // The ball task: a curriculum of five start positions relative to the robot; a stage is
-// passed when the robot comes within 0.5 m of the ball, and the ball is placed at the
-// next stage's start; an episode ends when the ball is lost (> 8 m) after step 5,000.
+// passed when the robot touches the ball (a MuJoCo contact; the reference passed it within
+// 0.5 m, where the ball was moved on before the robot got there), and after 2 s with it the
+// ball is placed at the next stage's start; an episode ends when the ball is lost (> 8 m) after
+// step 5,000.
 class BallTask {
  public:
   explicit BallTask(MujocoBody& body) : body_(body) {
@@ -76,14 +113,29 @@ class BallTask {
     const int joint = body.world().id_of(mjOBJ_JOINT, "ball", "joint");
     qpos_ = m->jnt_qposadr[joint];
     dof_ = m->jnt_dofadr[joint];
+    geom_ = body.world().id_of(mjOBJ_GEOM, "ball", "geom");
     place();
+  }
+  // After the physics step: the ball's contacts with the robot as MuJoCo has them. A
+  // contact frame is a control step with an active ball-robot contact; an episode is a run
+  // of them; the gap is the nearest surface distance MuJoCo reports within the ball's margin.
+  void observe_contacts(TrainingSummary& summary) {
+    const MujocoBody::Proximity p = body_.proximity_to(geom_);
+    if (p.touching) {
+      touched_ = true;
+      ++summary.ball_contact_frames;
+      if (!touching_) ++summary.ball_contact_episodes;
+    }
+    touching_ = p.touching;
+    if (std::isfinite(p.nearest_gap_m) &&
+        (summary.min_ball_gap_m < 0.0 || p.nearest_gap_m < summary.min_ball_gap_m))
+      summary.min_ball_gap_m = std::max(0.0, p.nearest_gap_m);
   }
   void update(Sensors& s, long step, TrainingSummary& summary) {
     const float d = distance();
-    episode_min_ = std::min(episode_min_, d);
     if (summary.min_ball_distance_m < 0.0 || d < summary.min_ball_distance_m)
       summary.min_ball_distance_m = d;
-    if (d < 0.5f && linger_ < 0) linger_ = kLingerSteps;  // reached: stay with the ball a while
+    if (touched_ && linger_ < 0) linger_ = kLingerSteps;  // touched: stay with the ball a while
     if (linger_ > 0 && --linger_ == 0) {
       linger_ = -1;  // then the next, harder start (the last stage repeats)
       if (stage_ < 4) ++stage_;
@@ -111,7 +163,7 @@ class BallTask {
     d->qpos[qpos_ + 4] = d->qpos[qpos_ + 5] = d->qpos[qpos_ + 6] = 0.0;
     for (int i = 0; i < 6; ++i) d->qvel[dof_ + i] = 0.0;
     mj_forward(body_.world().model(), d);
-    episode_min_ = distance();
+    touched_ = false;
   }
   float ball_x() const { return static_cast<float>(body_.world().data()->qpos[qpos_]); }
   float ball_y() const { return static_cast<float>(body_.world().data()->qpos[qpos_ + 1]); }
@@ -119,9 +171,10 @@ class BallTask {
 
   MujocoBody& body_;
   static constexpr int kLingerSteps = 400;  // 2 s at the ball before the next stage
-  int qpos_ = 0, dof_ = 0, stage_ = 0;
-  int linger_ = -1;  // steps left at a reached ball, -1 while approaching
-  float episode_min_ = 1e9f;
+  int qpos_ = 0, dof_ = 0, geom_ = 0, stage_ = 0;
+  bool touching_ = false;  // an active ball-robot contact on the last step
+  bool touched_ = false;   // this stage's ball was touched: the stage is passed
+  int linger_ = -1;        // steps left at a reached ball, -1 while approaching
 };
 
 // The wall task: trials from the start, facing the wall. A trial ends with a hit (the sonar
@@ -131,8 +184,32 @@ class WallTask {
  public:
   using Outcome = WallTrial::Outcome;
 
-  explicit WallTask(MujocoBody& body)
-      : body_(body), wall_(body.world().id_of(mjOBJ_GEOM, "wall", "geom")) {}
+  WallTask(MujocoBody& body, const TrainingConfig& config)
+      : body_(body),
+        wall_(body.world().id_of(mjOBJ_GEOM, "wall", "geom")),
+        course_(config.course),
+        random_(config.seed ^ kCourseSeedSalt) {
+    if (course_ == Course::kSeeded) start_trial();
+  }
+
+  // The body at the next trial's start: the reference's, facing the wall head-on from the
+  // origin; or seeded, aimed at a point of the wall's face (within 0.5 m of its middle) at
+  // an angle of up to 35 degrees off its normal, from 0.5-0.9 m away along that line. A
+  // glancing approach sees the wall late and along a slant, and the fixed-side turn reflex
+  // turns the robot into the wall on one side: the head-on brake no longer saves a naive
+  // robot every time.
+  void start_trial() {
+    if (course_ == Course::kReference) return body_.reset();
+    const mjModel* m = body_.world().model();
+    const double face_x = m->geom_pos[3 * wall_] - m->geom_size[3 * wall_];
+    const float angle = random_.uniform(-kMaxApproachRad, kMaxApproachRad);
+    const float aim_y = random_.uniform(-0.5f, 0.5f);
+    const float range = random_.uniform(0.5f, 0.9f);
+    body_.reset(static_cast<float>(face_x) - range * std::cos(angle),
+                aim_y - range * std::sin(angle), angle);
+    trial_.approach_deg = angle * 180.0f / kPi;
+    trial_.start_m = range;
+  }
 
   // The sonar's hysteresis (reference wall scene): a reading under 2 m is held for 50 steps
   // after the echo is lost, so a robot turning away does not forget the wall at once.
@@ -150,8 +227,9 @@ class WallTask {
   std::optional<Outcome> update(const Sensors& s, long step, int grace_steps) {
     ++trial_.steps;
     if (obstacle_within(s.range_m, trial_.closest_m)) trial_.closest_m = s.range_m;
-    if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_)))
+    if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_))) {
       return Outcome::kHit;
+    }
     if (obstacle_within(s.range_m, kCloseRangeM)) came_close_ = true;
     clear_steps_ = came_close_ && !obstacle_within(s.range_m, kClearRangeM) ? clear_steps_ + 1 : 0;
     if (clear_steps_ >= kClearSteps) return Outcome::kAvoided;
@@ -162,6 +240,7 @@ class WallTask {
     WallTrial ended = trial_;
     ended.outcome = outcome;
     trial_ = WallTrial{};
+    start_trial();
     came_close_ = false;
     clear_steps_ = 0;
     hold_steps_ = 0;
@@ -176,8 +255,12 @@ class WallTask {
   static constexpr int kClearSteps = 100;
   static constexpr float kHoldBelowM = 2.0f;
   static constexpr int kHoldSteps = 50;
+  static constexpr std::uint64_t kCourseSeedSalt = 0x3a11u;  // the course, not the brain
+  static constexpr float kMaxApproachRad = 35.0f * kPi / 180.0f;
   MujocoBody& body_;
   int wall_ = 0;
+  Course course_;
+  Random random_;
   WallTrial trial_;
   bool came_close_ = false;
   int clear_steps_ = 0;
@@ -218,6 +301,17 @@ SceneKind scene_from_name(std::string_view name) {
               "unknown scene '" + std::string(name) + "' (known: flat, wall, light, ball, hills)");
 }
 
+std::string_view course_name(Course course) {
+  return course == Course::kReference ? "reference" : "seeded";
+}
+
+Course course_from_name(std::string_view name) {
+  if (name == "seeded") return Course::kSeeded;
+  if (name == "reference") return Course::kReference;
+  throw Error(ErrorKind::kInvalidArgument,
+              "unknown course '" + std::string(name) + "' (known: seeded, reference)");
+}
+
 std::string scene_file(SceneKind scene) {
   return "scenes/" + std::string(scene_name(scene)) + ".xml";
 }
@@ -231,9 +325,8 @@ struct SceneRunner::Tasks {
 SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
     : body_(body), config_(config), tasks_(std::make_unique<Tasks>()) {
   if (config.drift) body.set_drift(*config.drift, config.seed);
-  if (config.scene == SceneKind::kLight)
-    tasks_->light.emplace(body, config.light_first_bearing_rad);
-  if (config.scene == SceneKind::kWall) tasks_->wall.emplace(body);
+  if (config.scene == SceneKind::kLight) tasks_->light.emplace(body, config);
+  if (config.scene == SceneKind::kWall) tasks_->wall.emplace(body, config);
   if (config.scene == SceneKind::kBall) tasks_->ball.emplace(body);
   if (config.scene == SceneKind::kHills) {
     // Each seed its own hills; the body starts again on the drawn ground.
@@ -252,8 +345,12 @@ void SceneRunner::sense(long step, Sensors& sensors) {
   body_.read(sensors);
   physics_time_ += Clock::now() - read_start;
   auto& light = tasks_->light;
-  if (light && light->update(sensors)) ++summary_.targets_reached;
-  if (light && step >= kHeadingSettleSteps) {
+  if (light && light->update(sensors)) {
+    ++summary_.targets_reached;
+    summary_.lamp_reached_steps.push_back(step);
+  }
+  // Scored on the reference course only: the seeded one lights every lamp far to one side.
+  if (light && config_.course == Course::kReference && step >= kHeadingSettleSteps) {
     summary_.max_light_heading_error_deg =
         std::max(summary_.max_light_heading_error_deg, 180.0 * std::abs(sensors.light_heading));
   }
@@ -278,6 +375,7 @@ bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepRepor
   }
   summary_.peak_firing_rate = std::max(summary_.peak_firing_rate, report.firing_fraction);
   summary_.distance_m += sensors.forward_progress_m;
+  if (tasks_->ball) tasks_->ball->observe_contacts(summary_);
 
   const bool fallen = body_.fallen();
   if (fallen && !was_fallen_) ++summary_.falls;
@@ -300,7 +398,7 @@ bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepRepor
     if (outcome == WallTrial::Outcome::kAvoided) ++summary_.wall_avoids;
     reset = reset || outcome.has_value();
     if (reset) {
-      body_.reset();  // every trial starts again facing the wall (never against it)
+      // The next trial starts again facing the wall (never against it).
       summary_.wall_trials.push_back(wall->restart(outcome.value_or(WallTrial::Outcome::kOther)));
     }
   } else if (reset) {

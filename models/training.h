@@ -23,6 +23,14 @@ enum class SceneKind { kFlat, kWall, kLight, kBall, kHills };
 std::string_view scene_name(SceneKind scene);
 // Throws Error(kInvalidArgument) naming the known scenes.
 SceneKind scene_from_name(std::string_view name);
+// The light and wall scenes' tasks. Seeded (the default): lamps lit well off the robot's
+// path, and wall trials approached at a seeded angle from a seeded distance, so that a
+// blind robot misses the lamps and a fresh one hits the wall. Reference: the reference's
+// course, lamps ahead and every wall trial head-on from the start.
+enum class Course { kSeeded, kReference };
+std::string_view course_name(Course course);
+// Throws Error(kInvalidArgument) naming the known courses.
+Course course_from_name(std::string_view name);
 // The scene's MJCF file, relative to models_directory().
 std::string scene_file(SceneKind scene);
 
@@ -42,8 +50,11 @@ struct TrainingConfig {
   int stuck_steps = 200;               // slow and tilted this long: reset
   int wall_pause_steps = 50;           // standing still after a wall hit
   int wall_grace_steps = 500;          // hits before this step do not count
-  // Light scene: the first lamp's bearing from the robot's heading (rad, > 0 = left).
-  // 0 is the reference course (3.5 m ahead, 0.5 m left); pi puts it behind the robot.
+  // Light and wall scenes: the seeded course or the reference's (drawn from `seed`, the
+  // same course for every arm of an experiment).
+  Course course = Course::kSeeded;
+  // Light scene, reference course: the first lamp's bearing from the robot's heading (rad,
+  // > 0 = left). 0 is the reference (3.5 m ahead, 0.5 m left); pi puts it behind the robot.
   float light_first_bearing_rad = 0.0f;
   std::optional<DriftProfile> drift;
   StepObserver observer;      // optional, per step
@@ -59,6 +70,10 @@ struct WallTrial {
   enum class Outcome { kHit, kAvoided, kOther, kUnfinished };
   long steps = 0;
   float closest_m = 4.0f;  // nearest sonar reading of the trial
+  // The start's heading off the wall's normal (degrees, > 0 = turned left) and distance
+  // from the wall's face along it; 0 and 0.7 m on the reference course.
+  float approach_deg = 0.0f;
+  float start_m = 0.7f;
   Outcome outcome = Outcome::kUnfinished;
 };
 std::string_view wall_outcome_name(WallTrial::Outcome outcome);
@@ -76,16 +91,23 @@ struct TrainingSummary {
   // The actor's share of the motor command over the second half of the run (at the
   // competence it has earned by then): sum of mean |(1 - w) actor| over sum of mean |u|.
   double actor_share = 0.0;
-  int targets_reached = 0;  // light waypoints
-  // Light scene: the largest |heading| to the lamp after the first 2,000 steps (10 s to
-  // start walking and turn to it), degrees; < 0 without a light or in a shorter run.
+  int targets_reached = 0;               // light waypoints
+  std::vector<long> lamp_reached_steps;  // the step each was reached at
+  // Light scene, reference course: the largest |heading| to the lamp after the first 2,000
+  // steps (10 s to start walking and turn to it), degrees; < 0 without a light, on the
+  // seeded course or in a shorter run.
   double max_light_heading_error_deg = -1.0;
   std::array<int, 4> wall_hits{};      // per quarter of the run
   int wall_avoids = 0;                 // wall trials that turned away without a hit
   std::vector<WallTrial> wall_trials;  // in order; the last may be unfinished
   int tumble_events = 0;
-  double min_ball_distance_m = -1.0;  // < 0: no ball
-  int curriculum_stage = 0;           // ball stage reached (0-based)
+  double min_ball_distance_m = -1.0;  // < 0: no ball; centre of the body to centre of the ball
+  long ball_contact_frames = 0;       // control steps with a ball-robot contact (MuJoCo's)
+  int ball_contact_episodes = 0;      // runs of such steps
+  // The nearest surface gap between the ball and the robot (0 = touched); < 0: never
+  // within the ball geom's margin (0.5 m in scenes/ball.xml) or no ball.
+  double min_ball_gap_m = -1.0;
+  int curriculum_stage = 0;  // ball stage reached (0-based)
   int resets = 0;
   double seconds = 0.0;
   double steps_per_second = 0.0;  // the whole loop

@@ -108,6 +108,7 @@ nlohmann::ordered_json json_summary(const TrainingSummary& s,
   j["mean_da"] = rounded(s.mean_da, 4);
   j["peak_firing_rate"] = rounded(s.peak_firing_rate, 4);
   j["targets_reached"] = s.targets_reached;
+  j["lamp_reached_steps"] = s.lamp_reached_steps;
   j["max_light_heading_error_deg"] = rounded(s.max_light_heading_error_deg, 1);
   j["wall_hits"] = s.wall_hits;
   j["wall_avoids"] = s.wall_avoids;
@@ -115,10 +116,17 @@ nlohmann::ordered_json json_summary(const TrainingSummary& s,
   for (const auto& t : s.wall_trials) {
     j["wall_trials"].push_back({{"steps", t.steps},
                                 {"closest_m", rounded(t.closest_m, 3)},
+                                {"approach_deg", rounded(t.approach_deg, 1)},
+                                {"start_m", rounded(t.start_m, 3)},
                                 {"outcome", std::string(flocke::wall_outcome_name(t.outcome))}});
   }
   j["tumble_events"] = s.tumble_events;
   j["min_ball_distance_m"] = rounded(s.min_ball_distance_m, 4);
+  j["ball_contact_frames"] = s.ball_contact_frames;
+  j["ball_contact_episodes"] = s.ball_contact_episodes;
+  j["min_ball_gap_m"] = s.min_ball_gap_m < 0.0
+                            ? nlohmann::ordered_json()
+                            : nlohmann::ordered_json(rounded(s.min_ball_gap_m, 4));
   j["curriculum_stage"] = s.curriculum_stage;
   j["mean_correction"] = rounded(s.mean_correction, 5);
   j["actor_share"] = rounded(s.actor_share, 3);
@@ -190,8 +198,8 @@ int run_bench(const flocke::Brain& initial_brain, flocke::MujocoBody& body, long
 
 int main(int argc, char** argv) {
   CLI::App app{"flocke-train: train a spiking brain in a MuJoCo world and print what it did"};
-  std::string body_name = "freenove", scene = "flat", cpg = "sine", preset, brain_path, save_path,
-              drift_path, telemetry_path;
+  std::string body_name = "freenove", scene = "flat", course = "seeded", cpg = "sine", preset,
+              brain_path, save_path, drift_path, telemetry_path;
   long steps = 10000;
   std::uint64_t seed = 1;
   bool json = false, bench = false, gait = false;
@@ -199,7 +207,8 @@ int main(int argc, char** argv) {
   double light_bearing_deg = 0.0;
   std::vector<std::string> without, gait_windows;
   app.add_option("--body", body_name, "body: freenove, go2")->capture_default_str();
-  app.add_option("--scene", scene, "scene: flat, wall, light, ball, hills (seeded heightfield)")->capture_default_str();
+  app.add_option("--scene", scene, "scene: flat, wall, light, ball, hills (seeded heightfield)")
+      ->capture_default_str();
   app.add_option("--steps", steps, "control steps of 5 ms")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -213,11 +222,16 @@ int main(int argc, char** argv) {
   app.add_option("--cpg", cpg, "pattern generator of a fresh brain: sine, freenove, mogli")
       ->capture_default_str();
   app.add_option("--drift", drift_path, "hardware drift profile (JSON)");
-  app.add_option("--light-bearing", light_bearing_deg,
-                 "light scene: bearing of the first lamp from the robot's heading, degrees (> 0 "
-                 "left; 180 = behind)")
-      ->capture_default_str()
-      ->check(CLI::Range(-180.0, 180.0));
+  app.add_option("--course", course,
+                 "light and wall scenes: seeded (three lamps 60-150 degrees off the robot's "
+                 "heading, 3-4 m away, reached within 1 m; wall trials at a seeded angle of up to "
+                 "35 degrees) or reference (lamps ahead; every wall trial head-on)")
+      ->capture_default_str();
+  auto* light_bearing = app.add_option(
+      "--light-bearing", light_bearing_deg,
+      "light scene, --course reference: bearing of the first lamp from the robot's heading, "
+      "degrees (> 0 left; 180 = behind)");
+  light_bearing->capture_default_str()->check(CLI::Range(-180.0, 180.0));
   app.add_flag("--json", json, "print one JSON object instead of text");
   app.add_option("--telemetry", telemetry_path,
                  "write every step's Frame to this file (FrameBatch records)");
@@ -248,6 +262,10 @@ int main(int argc, char** argv) {
     config.analyze_gait = gait;
     for (const auto& window : gait_windows)
       config.gait_windows.push_back(parse_gait_window(window, steps));
+    config.course = flocke::course_from_name(course);
+    if (light_bearing->count() > 0 && config.course != flocke::Course::kReference)
+      throw std::invalid_argument(
+          "--light-bearing places the reference course's first lamp: add --course reference");
     config.light_first_bearing_rad =
         static_cast<float>(light_bearing_deg * 3.14159265358979 / 180.0);
     if (!drift_path.empty()) config.drift = flocke::load_drift_profile(drift_path);
@@ -307,8 +325,11 @@ int main(int argc, char** argv) {
       fmt::print(
           "{} on {} ({} CPG{}), {} steps in {:.1f} s ({:.0f} steps/s; its time in physics, {:.0f} "
           "steps/s)\n",
-          body_name, scene, cpg,
-          without.empty() ? "" : fmt::format(", without {}", fmt::join(without, ", ")),
+          body_name,
+          scene_kind == flocke::SceneKind::kLight || scene_kind == flocke::SceneKind::kWall
+              ? fmt::format("{} ({} course)", scene, course)
+              : scene,
+          cpg, without.empty() ? "" : fmt::format(", without {}", fmt::join(without, ", ")),
           summary.steps, summary.seconds, summary.steps_per_second,
           summary.physics_steps_per_second);
       fmt::print("  distance {:.2f} m, falls {}, longest upright streak {}, resets {}\n",
@@ -325,13 +346,17 @@ int main(int argc, char** argv) {
                    summary.window_gaits[w]);
       }
       if (scene_kind == flocke::SceneKind::kLight) {
-        fmt::print(
-            "  light targets reached {}, run-and-tumble events {}, largest heading error after 10 "
-            "s {}\n",
-            summary.targets_reached, summary.tumble_events,
-            summary.max_light_heading_error_deg < 0.0
-                ? std::string("n/a (a run under 10 s)")
-                : fmt::format("{:.0f} deg", summary.max_light_heading_error_deg));
+        fmt::print("  light targets reached {}{} (at steps {}), run-and-tumble events {}\n",
+                   summary.targets_reached, config.course == flocke::Course::kSeeded ? " of 3" : "",
+                   summary.lamp_reached_steps.empty()
+                       ? std::string("none")
+                       : fmt::format("{}", fmt::join(summary.lamp_reached_steps, ", ")),
+                   summary.tumble_events);
+        if (config.course == flocke::Course::kReference)
+          fmt::print("  largest heading error after 10 s {}\n",
+                     summary.max_light_heading_error_deg < 0.0
+                         ? std::string("n/a (a run under 10 s)")
+                         : fmt::format("{:.0f} deg", summary.max_light_heading_error_deg));
       }
       if (scene_kind == flocke::SceneKind::kWall) {
         fmt::print("  wall hits per quarter {} {} {} {}, trials that turned away {}\n",
@@ -339,13 +364,18 @@ int main(int argc, char** argv) {
                    summary.wall_hits[3], summary.wall_avoids);
         for (std::size_t i = 0; i < summary.wall_trials.size(); ++i) {
           const auto& t = summary.wall_trials[i];
-          fmt::print("    trial {}: {} steps, closest {:.2f} m, {}\n", i + 1, t.steps, t.closest_m,
+          fmt::print("    trial {}: from {:.2f} m at {:+.0f} deg, {} steps, closest {:.2f} m, {}\n",
+                     i + 1, t.start_m, t.approach_deg, t.steps, t.closest_m,
                      flocke::wall_outcome_name(t.outcome));
         }
       }
       if (scene_kind == flocke::SceneKind::kBall) {
         fmt::print("  closest to the ball {:.2f} m, curriculum stage {}\n",
                    summary.min_ball_distance_m, summary.curriculum_stage + 1);
+        fmt::print("  ball contact: {} frames in {} episodes, nearest surface gap {}\n",
+                   summary.ball_contact_frames, summary.ball_contact_episodes,
+                   summary.min_ball_gap_m < 0.0 ? std::string("over 0.5 m")
+                                                : fmt::format("{:.3f} m", summary.min_ball_gap_m));
       }
     }
     return 0;

@@ -334,5 +334,25 @@ TEST(BrainSteering, ObstacleAheadBrakesTheGait) {
   EXPECT_FLOAT_EQ(brain.report().gait_amplitude, 1.0f);
 }
 
+// The echo of a ball the robot is walking up to is the ball: no brake, no turn away, so the
+// robot can touch it. An echo nearer than the ball's near side is an obstacle in between.
+TEST(BrainSteering, TheEchoOfTheBallAheadDoesNotBrakeButAnObstacleBeforeItDoes) {
+  const auto amplitude_with_echo = [](float range_m, float ball_distance_m, float ball_heading) {
+    Brain brain(config_with(2));
+    Sensors s;
+    s.ball_visible = true;
+    s.ball_distance_m = ball_distance_m;
+    s.ball_heading = ball_heading;
+    s.range_m = range_m;
+    MotorCommand command;
+    brain.step(s, command);
+    return brain.report().gait_amplitude;
+  };
+  EXPECT_FLOAT_EQ(amplitude_with_echo(0.2f, 0.4f, 0.0f), 1.0f);   // the ball's near side
+  EXPECT_FLOAT_EQ(amplitude_with_echo(0.15f, 0.4f, 0.1f), 1.0f);  // ahead, just off centre
+  EXPECT_LT(amplitude_with_echo(0.2f, 0.4f, 0.5f), 1.0f);  // the ball aside: the echo is else
+  EXPECT_LT(amplitude_with_echo(0.2f, 1.5f, 0.0f), 1.0f);  // something between it and the ball
+}
+
 }  // namespace
 }  // namespace flocke

@@ -197,7 +197,7 @@ Part<ObstacleReflexConfig> obstacle_part() {
   using C = ObstacleReflexConfig;
   return {"obstacle",
           {F(range_max_m), F(reverse_below_m), F(reverse_speed), F(stop_below_m), F(slow_below_m),
-           F(min_amplitude), F(turn_gain)},
+           F(min_amplitude), F(turn_gain), F(target_echo_max_heading), F(target_echo_depth_m)},
           {},
           1};
 }

@@ -82,5 +82,25 @@ TEST(ObstacleReflex, TurnDirectionIsConfigurable) {
   EXPECT_EQ(reflex.respond(0.02f).steer, 0.0f);
 }
 
+TEST(ObstacleReflex, AnEchoIsTheBallOnlyWhenTheBallIsSeenAheadAndNoNearerThanItsNearSide) {
+  const ObstacleReflex reflex;
+  Sensors s;
+  s.range_m = 0.25f;
+  EXPECT_FALSE(reflex.echo_is_target(s));  // no ball in sight
+  s.ball_visible = true;
+  s.ball_distance_m = 0.6f;
+  s.ball_heading = 0.05f;
+  EXPECT_TRUE(reflex.echo_is_target(s));
+  s.ball_heading = -0.2f;  // 36 degrees off: the sonar hears something else
+  EXPECT_FALSE(reflex.echo_is_target(s));
+  s.ball_heading = 0.0f;
+  s.ball_distance_m = 1.0f;  // the echo is 0.75 m short of the ball's centre
+  EXPECT_FALSE(reflex.echo_is_target(s));
+  s.range_m = kRangeMaxM;  // nothing heard: nothing to attribute
+  EXPECT_FALSE(reflex.echo_is_target(s));
+  s.range_m = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(reflex.echo_is_target(s));
+}
+
 }  // namespace
 }  // namespace flocke

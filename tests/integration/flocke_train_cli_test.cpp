@@ -181,6 +181,30 @@ TEST_F(FlockeTrain, UnknownSceneBodyOrMechanismIsAOneLineError) {
   expect_one_line_error(run("--scene moon --steps 10"), "moon");
   expect_one_line_error(run("--body spot --steps 10"), "spot");
   expect_one_line_error(run("--without cortex --steps 10"), "cortex");
+  expect_one_line_error(run("--scene light --course maze --steps 10"), "maze");
+}
+
+// The first lamp's bearing belongs to the reference course; on the seeded one it would be
+// silently ignored, so it is refused with the fix.
+TEST_F(FlockeTrain, ALightBearingOnTheSeededCourseIsRefusedWithTheFix) {
+  expect_one_line_error(run("--scene light --light-bearing 135 --steps 10"), "--course reference");
+  EXPECT_EQ(run("--scene light --course reference --light-bearing 135 --steps 10").exit_code, 0);
+}
+
+TEST_F(FlockeTrain, TheBallRunReportsItsContactsAndTheWallRunEachTrialsStart) {
+  const ProgramRun ball = run("--scene ball --steps 200 --json");
+  ASSERT_EQ(ball.exit_code, 0) << ball.err;
+  const auto b = nlohmann::json::parse(ball.out);
+  EXPECT_EQ(b.at("ball_contact_frames"), 0);  // 1.5 m away: not yet
+  EXPECT_EQ(b.at("ball_contact_episodes"), 0);
+  EXPECT_TRUE(b.at("min_ball_gap_m").is_null());  // beyond the ball's 0.5 m margin
+  const ProgramRun wall = run("--scene wall --steps 200 --json");
+  ASSERT_EQ(wall.exit_code, 0) << wall.err;
+  const auto trial = nlohmann::json::parse(wall.out).at("wall_trials").at(0);
+  EXPECT_TRUE(trial.contains("approach_deg"));
+  EXPECT_GE(trial.at("start_m").get<double>(), 0.5);
+  const ProgramRun text = run("--scene ball --steps 200");
+  EXPECT_NE(text.out.find("ball contact: 0 frames in 0 episodes"), std::string::npos) << text.out;
 }
 
 // A --save into a folder that does not exist is refused before the run, not after it:

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The full seed experiments of issues 3 and 13 (minutes, not part of ctest): every experiment over
+# The full seed experiments of issues 3, 13 and 15 (minutes, not part of ctest): every experiment over
 # several seeds, one JSON summary per run; the control arms (--without) switch off the
 # mechanism an experiment is about. Usage: tests/integration/seed_experiments.sh [build-dir]
 set -euo pipefail
@@ -46,14 +46,27 @@ run_seeds 10 hills-go2-50k          --scene hills --steps 50000 --body go2
 run_seeds 10 hills-go2-50k-cpg-only --scene hills --steps 50000 --body go2 --without network
 run hills-freenove-50k   --scene hills --steps 50000
 run flat-mogli-50k       --scene flat  --steps 50000 --cpg mogli --gait
-run wall-20k             --scene wall  --steps 20000
-run wall-20k-reflex-only --scene wall  --steps 20000 --without avoidance-learning  # control arm
-run light-33k            --scene light --steps 33000
-run light-33k-blind      --scene light --steps 33000 --without phototaxis run-and-tumble  # control arm
-run light-behind-33k     --scene light --steps 33000 --light-bearing 135  # first lamp behind, to the left
-run light-behind-33k-blind --scene light --steps 33000 --light-bearing 135 --without phototaxis run-and-tumble
+# The reference's courses (issue 3): the wall head-on, the lamps ahead.
+run wall-20k             --scene wall  --steps 20000 --course reference
+run wall-20k-reflex-only --scene wall  --steps 20000 --course reference --without avoidance-learning  # control arm
+run light-33k            --scene light --steps 33000 --course reference
+run light-33k-blind      --scene light --steps 33000 --course reference --without phototaxis run-and-tumble  # control arm
+run light-behind-33k     --scene light --steps 33000 --course reference --light-bearing 135  # first lamp behind, to the left
+run light-behind-33k-blind --scene light --steps 33000 --course reference --light-bearing 135 --without phototaxis run-and-tumble
+run light-drift-33k      --scene light --steps 33000 --course reference --drift "$drift"
+run light-drift-33k-blind --scene light --steps 33000 --course reference --drift "$drift" --without phototaxis run-and-tumble
+# Issue 15: the seeded courses, 10 seeds, each arm on the same course.
+run10() { run_seeds 10 "$@"; }
+run10 light-seeded-80k              --scene light --steps 80000
+run10 light-seeded-80k-blind        --scene light --steps 80000 --without phototaxis run-and-tumble  # control arm
+run10 light-seeded-80k-no-tumble    --scene light --steps 80000 --without run-and-tumble  # control arm
+run10 light-seeded-80k-tumble-only  --scene light --steps 80000 --without phototaxis      # what tumbling does alone
+run10 wall-seeded-100k              --scene wall  --steps 100000
+run10 wall-seeded-100k-reflex-only  --scene wall  --steps 100000 --without avoidance-learning  # control arm
+run10 wall-seeded-100k-fixed-gait   --scene wall  --steps 100000 --without r-stdp  # the gait's own learning off
+# Ball contact as MuJoCo sees it (issue 15), with its control arm.
 run ball-freenove-100k   --scene ball  --steps 100000
+run ball-freenove-100k-without-vor --scene ball --steps 100000 --without vor
 run ball-go2-100k        --scene ball  --steps 100000 --body go2
-run light-drift-33k      --scene light --steps 33000 --drift "$drift"
-run light-drift-33k-blind --scene light --steps 33000 --drift "$drift" --without phototaxis run-and-tumble
+run ball-go2-100k-without-vor --scene ball --steps 100000 --body go2 --without vor
 "$train" --bench --steps 20000

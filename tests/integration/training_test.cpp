@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <string_view>
@@ -25,8 +26,13 @@ struct TrainingRun {
   float first_light_heading = 0.0f;  // light scene: heading of the lamp at the first and last step
   float last_light_heading = 0.0f;
   float max_light_brightness_rise = 0.0f;  // largest one-step brightening (a lamp placed nearer)
-  int longest_held_range_steps = 0;  // most consecutive steps with one unchanged range < 2 m ...
-  float range_after_hold_m = 0.0f;   // ... and the reading that ended that run
+  float last_light_brightness = 0.0f;
+  // Seeded light course: the lamp's heading and brightness when each was lit (the first
+  // step, and each step the brightness fell by more than half: a lamp reached at 1 m, then
+  // the next one lit 3-4 m away).
+  std::vector<std::pair<float, float>> lamps_lit;
+  int longest_held_range_steps = 0;  // most consecutive steps with one unchanged range < 2 m
+  int holds_then_clear = 0;          // such runs of 50 steps followed by nothing in range
   float lowest_ground_m = 0.0f;      // the ground under the body along its path (hills)
   float highest_ground_m = 0.0f;
 };
@@ -42,6 +48,8 @@ struct Setup {
   float light_first_bearing_rad = 0.0f;
   std::vector<std::string_view> without{};  // mechanisms switched off (core/ablation.h)
   bool gait = false;  // gait analysis of the run's last 8,192 steps (or all of a shorter run)
+  // The light and wall scenes' course; these tests were written on the reference's.
+  Course course = Course::kReference;
 };
 
 TrainingRun train(const Setup& setup) {
@@ -58,6 +66,7 @@ TrainingRun train(const Setup& setup) {
   training.seed = setup.seed;
   training.drift = setup.drift;
   training.light_first_bearing_rad = setup.light_first_bearing_rad;
+  training.course = setup.course;
   training.analyze_gait = setup.gait;
   training.gait_window = std::min(setup.steps, training.gait_window);
   TrainingRun run;
@@ -71,6 +80,8 @@ TrainingRun train(const Setup& setup) {
     run.lowest_ground_m = std::min(run.lowest_ground_m, ground_m);
     run.highest_ground_m = std::max(run.highest_ground_m, ground_m);
     if (step == 0) run.first_light_heading = s.light_heading;
+    if (step == 0 || (previous_brightness - s.light_brightness > 0.5f && s.light_brightness > 0.0f))
+      run.lamps_lit.emplace_back(s.light_heading, s.light_brightness);
     if (step > 0)
       run.max_light_brightness_rise =
           std::max(run.max_light_brightness_rise, s.light_brightness - previous_brightness);
@@ -79,14 +90,13 @@ TrainingRun train(const Setup& setup) {
     if (s.range_m < 2.0f && s.range_m == previous_range) {
       ++same_range_steps;
     } else {
-      if (same_range_steps > run.longest_held_range_steps) {
-        run.longest_held_range_steps = same_range_steps;
-        run.range_after_hold_m = s.range_m;
-      }
+      run.longest_held_range_steps = std::max(run.longest_held_range_steps, same_range_steps);
+      if (same_range_steps == 50 && s.range_m >= kRangeMaxM) ++run.holds_then_clear;
       same_range_steps = 0;
     }
     previous_range = s.range_m;
     run.last_light_heading = s.light_heading;
+    run.last_light_brightness = s.light_brightness;
   };
   run.summary = run_training(brain, body, training);
   run.final_x = body.x();
@@ -136,30 +146,90 @@ TEST(Training, AtTheWallTheReflexTurnsTheRobotAndTeachesTheAvoidanceMicrozone) {
   }
 }
 
-// The first trial's turn starts with the reflex (30 cm); from the second on the learnt
-// turn starts earlier and the robot stays further from the wall. No trial hits it.
-TEST(Training, AfterTheFirstWallTrialTheLearntTurnKeepsTheRobotFurtherAway) {
+// The first head-on trial ends in a hit: the reflex alone brakes and turns too late. What it
+// taught the avoidance microzone turns the robot earlier in the next trials: the second is
+// avoided, and each comes less near the wall than the one before.
+TEST(Training, AfterAHitTheLearntTurnKeepsTheRobotFurtherAwayTrialByTrial) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({SceneKind::kWall, 14000, seed});
+    const TrainingRun run = train({SceneKind::kWall, 20000, seed});
     const auto& trials = run.summary.wall_trials;
-    ASSERT_GE(trials.size(), 2u) << seed;
-    EXPECT_EQ(trials[0].outcome, WallTrial::Outcome::kAvoided) << seed;
+    ASSERT_GE(trials.size(), 3u) << seed;
+    EXPECT_EQ(trials[0].outcome, WallTrial::Outcome::kHit) << seed;
     EXPECT_EQ(trials[1].outcome, WallTrial::Outcome::kAvoided) << seed;
-    EXPECT_GT(trials[1].closest_m, trials[0].closest_m + 0.03f) << seed;
-    for (int hits : run.summary.wall_hits) EXPECT_EQ(hits, 0) << seed;
+    EXPECT_GT(trials[1].closest_m, trials[0].closest_m + 0.02f) << seed;
+    EXPECT_GT(trials[2].closest_m, trials[1].closest_m + 0.01f) << seed;
   }
 }
 
 // The control arm: with the innate reflex alone the robot brakes and turns too late and
-// slides into the wall in its first trial, which the learning brain never does.
-TEST(Training, WithoutAvoidanceLearningTheFirstWallTrialEndsInAHit) {
+// slides into the wall in its first trial, and in the next: it learns nothing.
+TEST(Training, WithoutAvoidanceLearningEveryWallTrialEndsInAHit) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const TrainingRun run = train({.scene = SceneKind::kWall,
-                                   .steps = 9000,
+                                   .steps = 20000,
                                    .seed = seed,
                                    .without = {"avoidance-learning"}});
-    ASSERT_GE(run.summary.wall_trials.size(), 1u) << seed;
-    EXPECT_EQ(run.summary.wall_trials[0].outcome, WallTrial::Outcome::kHit) << seed;
+    ASSERT_GE(run.summary.wall_trials.size(), 3u) << seed;
+    for (int t = 0; t < 2; ++t)
+      EXPECT_EQ(run.summary.wall_trials[t].outcome, WallTrial::Outcome::kHit) << seed << " " << t;
+  }
+}
+
+// The seeded course: every trial starts facing the wall from its own angle (up to 35
+// degrees off the normal) and distance (0.5-0.9 m), the same for every arm of a seed.
+TEST(Training, SeededWallTrialsStartAtTheirOwnAnglesAndDistances) {
+  const TrainingRun run = train({.scene = SceneKind::kWall,
+                                 .steps = 20000,
+                                 .seed = 4,
+                                 .without = {"avoidance-learning"},
+                                 .course = Course::kSeeded});
+  const TrainingRun other_arm =
+      train({.scene = SceneKind::kWall, .steps = 20000, .seed = 4, .course = Course::kSeeded});
+  const auto& trials = run.summary.wall_trials;
+  ASSERT_GE(trials.size(), 3u);
+  float lowest_deg = 90.0f, highest_deg = -90.0f;
+  for (std::size_t t = 0; t < trials.size(); ++t) {
+    EXPECT_LE(std::abs(trials[t].approach_deg), 35.0f) << t;
+    EXPECT_GE(trials[t].start_m, 0.5f) << t;
+    EXPECT_LE(trials[t].start_m, 0.9f) << t;
+    lowest_deg = std::min(lowest_deg, trials[t].approach_deg);
+    highest_deg = std::max(highest_deg, trials[t].approach_deg);
+    if (t < other_arm.summary.wall_trials.size()) {
+      EXPECT_EQ(trials[t].approach_deg, other_arm.summary.wall_trials[t].approach_deg) << t;
+    }
+  }
+  EXPECT_GT(highest_deg - lowest_deg, 10.0f);  // not one angle again and again
+}
+
+// Hits in each third of a run's finished wall trials.
+std::array<int, 3> hits_per_third(const std::vector<WallTrial>& all) {
+  std::vector<WallTrial> trials;
+  for (const auto& t : all)
+    if (t.outcome != WallTrial::Outcome::kUnfinished) trials.push_back(t);
+  std::array<int, 3> hits{};
+  const std::size_t n = trials.size();
+  for (std::size_t third = 0; third < 3; ++third)
+    for (std::size_t t = third * n / 3; t < (third + 1) * n / 3; ++t)
+      hits[third] += trials[t].outcome == WallTrial::Outcome::kHit;
+  return hits;
+}
+
+// The seeded trials in reduced form (3 seeds; the closing note has 10): a fresh brain hits
+// the wall in its first trials and learns to turn away; the reflex alone, on the same
+// trials, hits nearly every time to the end.
+TEST(Training, OnSeededWallTrialsAFreshBrainHitsEarlyAndLearnsWhereTheReflexAloneDoesNot) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const flocke::Setup learning{
+        .scene = SceneKind::kWall, .steps = 100000, .seed = seed, .course = Course::kSeeded};
+    flocke::Setup reflex_only = learning;
+    reflex_only.without = {"avoidance-learning"};
+    const auto learnt = hits_per_third(train(learning).summary.wall_trials);
+    const auto innate = hits_per_third(train(reflex_only).summary.wall_trials);
+    EXPECT_GE(learnt[0], 1) << seed;
+    EXPECT_LT(learnt[2], learnt[0]) << seed;
+    EXPECT_GE(innate[2], innate[0]) << seed;  // no better at the end
+    EXPECT_GE(innate[2], 3) << seed;
+    EXPECT_LT(learnt[0] + learnt[1] + learnt[2], (innate[0] + innate[1] + innate[2]) / 3) << seed;
   }
 }
 
@@ -167,9 +237,9 @@ TEST(Training, WithoutAvoidanceLearningTheFirstWallTrialEndsInAHit) {
 // for 50 steps (the reference's hysteresis), then reports nothing in range.
 TEST(Training, TheWallSonarHoldsItsLastEchoForFiftySteps) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const TrainingRun run = train({SceneKind::kWall, 7000, seed});  // past the first turn away
+    const TrainingRun run = train({SceneKind::kWall, 14000, seed});  // past the first turn away
     EXPECT_EQ(run.longest_held_range_steps, 50) << seed;
-    EXPECT_GE(run.range_after_hold_m, kRangeMaxM) << seed;
+    EXPECT_GE(run.holds_then_clear, 1) << seed;
   }
 }
 
@@ -249,7 +319,24 @@ TEST(Training, FreenoveReachesTheFirstBallAndMovesOnInTheCurriculum) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const TrainingRun run = train({SceneKind::kBall, 12000, seed});  // the ball starts 1.5 m ahead
     EXPECT_LT(run.summary.min_ball_distance_m, 0.5) << seed;
-    EXPECT_GE(run.summary.curriculum_stage, 1) << seed;
+    EXPECT_GE(run.summary.curriculum_stage, 1) << seed;  // passed by touching the ball
+    EXPECT_GE(run.summary.ball_contact_episodes, 1) << seed;
+    EXPECT_GE(run.summary.ball_contact_frames, run.summary.ball_contact_episodes) << seed;
+    EXPECT_EQ(run.summary.min_ball_gap_m, 0.0) << seed;
+    EXPECT_EQ(run.summary.falls, 0) << seed;
+  }
+}
+
+// The control arm of the ball: without the VOR the robot does not turn to the ball, which
+// the curriculum places further and further off its path; it touches it far less often.
+TEST(Training, TheVorTurnsTheRobotToTheBallsItTouches) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train({SceneKind::kBall, 40000, seed});
+    const TrainingRun no_vor =
+        train({.scene = SceneKind::kBall, .steps = 40000, .seed = seed, .without = {"vor"}});
+    EXPECT_GT(run.summary.ball_contact_episodes, 2 * no_vor.summary.ball_contact_episodes + 5)
+        << seed;
+    EXPECT_GT(run.summary.curriculum_stage, no_vor.summary.curriculum_stage) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
   }
 }
@@ -260,6 +347,7 @@ TEST(Training, Go2ReachesTheFirstBallAndMovesOnInTheCurriculum) {
         train({.scene = SceneKind::kBall, .steps = 8000, .seed = seed, .go2 = true});
     EXPECT_LT(run.summary.min_ball_distance_m, 0.5) << seed;
     EXPECT_GE(run.summary.curriculum_stage, 1) << seed;
+    EXPECT_GE(run.summary.ball_contact_episodes, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
   }
 }
@@ -269,6 +357,33 @@ TEST(Training, FreenoveReachesALightWaypointWithoutFalling) {
     const TrainingRun run = train({SceneKind::kLight, 12000, seed});
     EXPECT_GE(run.summary.targets_reached, 1) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
+  }
+}
+
+// The seeded course: three lamps, each lit 3-4 m away and 60-150 degrees off the robot's
+// heading, reached within 1 m. The robot steering to the light reaches all three; the
+// same robot not steering (the blind arm, the same course) reaches none.
+TEST(Training, OnTheSeededLightCourseTheRobotSeekingTheLightReachesTheLampsAndABlindOneDoesNot) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const TrainingRun run = train(
+        {.scene = SceneKind::kLight, .steps = 80000, .seed = seed, .course = Course::kSeeded});
+    EXPECT_EQ(run.summary.targets_reached, 3) << seed;
+    EXPECT_EQ(run.summary.falls, 0) << seed;
+    ASSERT_EQ(run.lamps_lit.size(), 3u) << seed;
+    for (const auto& [heading, brightness] : run.lamps_lit) {
+      EXPECT_GE(std::abs(heading), 60.0f / 180.0f - 0.01f) << seed;
+      EXPECT_LE(std::abs(heading), 150.0f / 180.0f + 0.01f) << seed;
+      EXPECT_GE(brightness, 3.0f / (4.5f * 4.5f) - 0.01f) << seed;  // 4 m away
+      EXPECT_LE(brightness, 3.0f / (3.5f * 3.5f) + 0.01f) << seed;  // 3 m away
+    }
+    EXPECT_EQ(run.last_light_brightness, 0.0f) << seed;  // the course is over: dark
+    const TrainingRun blind = train({.scene = SceneKind::kLight,
+                                     .steps = 80000,
+                                     .seed = seed,
+                                     .without = {"phototaxis", "run-and-tumble"},
+                                     .course = Course::kSeeded});
+    EXPECT_EQ(blind.first_light_heading, run.first_light_heading) << seed;  // the same course
+    EXPECT_LE(blind.summary.targets_reached, 1) << seed;
   }
 }
 

@@ -313,5 +313,57 @@ TEST(FreenoveModel, ResetPutsBackTheWholeRobotAndLeavesTheBallWhereItIs) {
   EXPECT_FLOAT_EQ(body.y(), 0.2f);
 }
 
+// The ball's margin and equal gap (scenes/ball.xml): MuJoCo reports how far the ball is
+// from the robot, within half a metre, as contacts that push nothing.
+class BallProximity : public ::testing::Test {
+ protected:
+  BallProximity() : body_(freenove_in("ball.xml")) {
+    const mjModel* m = body_.world().model();
+    ball_qpos_ = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "ball")];
+    ball_geom_ = mj_name2id(m, mjOBJ_GEOM, "ball");
+    body_.reset();
+    settle(body_, 200);
+  }
+  // The ball at rest at (x, 0) on the floor; the contacts as MuJoCo finds them there.
+  MujocoBody::Proximity ball_at(double x) {
+    mjData* d = body_.world().data();
+    d->qpos[ball_qpos_] = x;
+    d->qpos[ball_qpos_ + 1] = 0.0;
+    d->qpos[ball_qpos_ + 2] = 0.1;
+    mj_forward(body_.world().model(), d);
+    return body_.proximity_to(ball_geom_);
+  }
+  MujocoBody body_;
+  int ball_qpos_ = 0, ball_geom_ = 0;
+};
+
+TEST_F(BallProximity, AFarBallIsBeyondTheMarginAndANearOneReportsItsGap) {
+  const auto far = ball_at(2.0);
+  EXPECT_FALSE(far.touching);
+  EXPECT_TRUE(std::isinf(far.nearest_gap_m));
+  // Rolled towards the robot a millimetre at a time: the gap closes a millimetre a step
+  // until the first touch.
+  double previous_gap = ball_at(0.6).nearest_gap_m;
+  ASSERT_TRUE(std::isfinite(previous_gap));
+  double x = 0.599;
+  for (; x > 0.0 && !ball_at(x).touching; x -= 0.001) {
+    const double gap = ball_at(x).nearest_gap_m;
+    EXPECT_NEAR(previous_gap - gap, 0.001, 0.0005) << x;  // head-on: the surfaces close 1:1
+    previous_gap = gap;
+  }
+  EXPECT_GT(x, 0.1);  // it met the robot's front, not its centre
+  EXPECT_LT(previous_gap, 0.002);
+  EXPECT_LE(ball_at(x).nearest_gap_m, 0.0);
+}
+
+TEST_F(BallProximity, ABallInsideTheMarginIsNotPushed) {
+  double x = 0.6;
+  while (ball_at(x).nearest_gap_m > 0.01) x -= 0.001;  // 1 cm from the robot
+  mjData* d = body_.world().data();
+  settle(body_, 400);  // 2 s standing beside it
+  EXPECT_NEAR(d->qpos[ball_qpos_], x, 1e-4);
+  EXPECT_NEAR(d->qpos[ball_qpos_ + 1], 0.0, 1e-4);
+}
+
 }  // namespace
 }  // namespace flocke
