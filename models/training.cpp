@@ -178,8 +178,8 @@ class BallTask {
 };
 
 // The wall task: trials from the start, facing the wall. A trial ends with a hit (the sonar
-// under 10 cm, or any part of the robot touching the wall) or with the wall avoided (having
-// come within the reflex's 30 cm, the sonar sees nothing nearer than 0.8 m for 100 steps).
+// under 10 cm, or any part of the robot touching the wall), with the wall avoided (having
+// come within 50 cm, the sonar sees nothing nearer than 0.8 m for 100 steps), or timed out.
 class WallTask {
  public:
   using Outcome = WallTrial::Outcome;
@@ -224,7 +224,7 @@ class WallTask {
   }
 
   // How this step ends the trial (a hit or the wall avoided), if it does.
-  std::optional<Outcome> update(const Sensors& s, long step, int grace_steps) {
+  std::optional<Outcome> update(const Sensors& s, long step, int grace_steps, long max_steps) {
     ++trial_.steps;
     if (obstacle_within(s.range_m, trial_.closest_m)) trial_.closest_m = s.range_m;
     if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_))) {
@@ -233,6 +233,7 @@ class WallTask {
     if (obstacle_within(s.range_m, kCloseRangeM)) came_close_ = true;
     clear_steps_ = came_close_ && !obstacle_within(s.range_m, kClearRangeM) ? clear_steps_ + 1 : 0;
     if (clear_steps_ >= kClearSteps) return Outcome::kAvoided;
+    if (trial_.steps >= max_steps) return Outcome::kTimedOut;
     return std::nullopt;
   }
   // Ends the trial with `outcome` and starts the next.
@@ -250,7 +251,9 @@ class WallTask {
 
  private:
   static constexpr float kHitRangeM = 0.10f;
-  static constexpr float kCloseRangeM = 0.30f;
+  // Near enough that the approach was the trial's: where the learnt turn acts (a trained
+  // brain turns away before the reflex's 30 cm; at 0.30 its trials never ended).
+  static constexpr float kCloseRangeM = 0.50f;
   static constexpr float kClearRangeM = 0.80f;
   static constexpr int kClearSteps = 100;
   static constexpr float kHoldBelowM = 2.0f;
@@ -275,6 +278,7 @@ std::string_view wall_outcome_name(WallTrial::Outcome outcome) {
     case WallTrial::Outcome::kHit: return "hit";
     case WallTrial::Outcome::kAvoided: return "avoided";
     case WallTrial::Outcome::kOther: return "other";
+    case WallTrial::Outcome::kTimedOut: return "timed-out";
     case WallTrial::Outcome::kUnfinished: return "unfinished";
   }
   return "?";
@@ -390,7 +394,8 @@ bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepRepor
   bool reset =
       fallen_steps_ >= config_.reset_after_fallen_steps || stuck_steps_ >= config_.stuck_steps;
   if (auto& wall = tasks_->wall) {
-    const auto outcome = wall->update(sensors, step, config_.wall_grace_steps);
+    const auto outcome =
+        wall->update(sensors, step, config_.wall_grace_steps, config_.wall_trial_max_steps);
     if (outcome == WallTrial::Outcome::kHit) {
       ++summary_.wall_hits[std::min(3L, 4 * step / std::max(1L, config_.steps))];
       pause_steps_ = config_.wall_pause_steps;

@@ -50,6 +50,7 @@ struct TrainingConfig {
   int stuck_steps = 200;               // slow and tilted this long: reset
   int wall_pause_steps = 50;           // standing still after a wall hit
   int wall_grace_steps = 500;          // hits before this step do not count
+  long wall_trial_max_steps = 12000;   // a wall trial this long ends, timed out (60 s)
   // Light and wall scenes: the seeded course or the reference's (drawn from `seed`, the
   // same course for every arm of an experiment).
   Course course = Course::kSeeded;
@@ -67,7 +68,9 @@ struct TrainingConfig {
 
 // One wall trial: from a start facing the wall to a hit, an avoidance or another reset.
 struct WallTrial {
-  enum class Outcome { kHit, kAvoided, kOther, kUnfinished };
+  // kOther: a fall or being stuck; kTimedOut: neither hit nor avoided within
+  // TrainingConfig::wall_trial_max_steps (a robot that wandered off).
+  enum class Outcome { kHit, kAvoided, kOther, kUnfinished, kTimedOut };
   long steps = 0;
   float closest_m = 4.0f;  // nearest sonar reading of the trial
   // The start's heading off the wall's normal (degrees, > 0 = turned left) and distance
