@@ -19,10 +19,11 @@ struct ObstacleReflexConfig {
   // the reference's SpinalCPG and the hardware bridge turn.
   bool turn_left = false;
   // An echo is the seen target, not an obstacle, when the ball is visible within this
-  // |heading| (0.15: 27 degrees) and the echo is no nearer than target_echo_depth_m short
-  // of the ball's centre (the sonar sits ahead of the body's centre and hears the ball's
-  // near surface: 0.2 m short on the Freenove, 0.3 m on the Go2). The robot can then walk
-  // up to the ball and touch it; an obstacle nearer than that still brakes and turns it.
+  // |heading| (0.15: 27 degrees; at 18 the brake came back as the VOR let a near ball drift
+  // off centre, and a Freenove stopped 7 mm short) and the echo is no nearer than
+  // target_echo_depth_m short of the ball's centre (the sonar sits ahead of the body's centre and
+  // hears the ball's near surface: 0.2 m short on the Freenove, 0.3 m on the Go2). The robot can
+  // then walk up to the ball and touch it; an obstacle nearer than that still brakes and turns it.
   float target_echo_max_heading = 0.15f;
   float target_echo_depth_m = 0.5f;
 

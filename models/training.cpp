@@ -118,15 +118,18 @@ class BallTask {
   }
   // After the physics step: the ball's contacts with the robot as MuJoCo has them. A
   // contact frame is a control step with an active ball-robot contact; an episode is a run
-  // of them; the gap is the nearest surface distance MuJoCo reports within the ball's margin.
+  // of them, a gap under 0.1 s (a foot flickering on the ball) not ending it; the gap is the
+  // nearest surface distance MuJoCo reports within the ball's margin.
   void observe_contacts(TrainingSummary& summary) {
     const MujocoBody::Proximity p = body_.proximity_to(geom_);
     if (p.touching) {
       touched_ = true;
       ++summary.ball_contact_frames;
-      if (!touching_) ++summary.ball_contact_episodes;
+      if (steps_apart_ >= kEpisodeGapSteps) ++summary.ball_contact_episodes;
+      steps_apart_ = 0;
+    } else if (steps_apart_ < kEpisodeGapSteps) {
+      ++steps_apart_;
     }
-    touching_ = p.touching;
     if (std::isfinite(p.nearest_gap_m) &&
         (summary.min_ball_gap_m < 0.0 || p.nearest_gap_m < summary.min_ball_gap_m))
       summary.min_ball_gap_m = std::max(0.0, p.nearest_gap_m);
@@ -164,6 +167,7 @@ class BallTask {
     for (int i = 0; i < 6; ++i) d->qvel[dof_ + i] = 0.0;
     mj_forward(body_.world().model(), d);
     touched_ = false;
+    linger_ = -1;  // a ball lost while lingering: the new one must be touched too
   }
   float ball_x() const { return static_cast<float>(body_.world().data()->qpos[qpos_]); }
   float ball_y() const { return static_cast<float>(body_.world().data()->qpos[qpos_ + 1]); }
@@ -172,9 +176,10 @@ class BallTask {
   MujocoBody& body_;
   static constexpr int kLingerSteps = 400;  // 2 s at the ball before the next stage
   int qpos_ = 0, dof_ = 0, geom_ = 0, stage_ = 0;
-  bool touching_ = false;  // an active ball-robot contact on the last step
-  bool touched_ = false;   // this stage's ball was touched: the stage is passed
-  int linger_ = -1;        // steps left at a reached ball, -1 while approaching
+  static constexpr int kEpisodeGapSteps = 20;  // 0.1 s without contact ends an episode
+  int steps_apart_ = kEpisodeGapSteps;         // control steps since the last contact
+  bool touched_ = false;                       // this stage's ball was touched: the stage is passed
+  int linger_ = -1;                            // steps left at a reached ball, -1 while approaching
 };
 
 // The wall task: trials from the start, facing the wall. A trial ends with a hit (the sonar
@@ -230,7 +235,11 @@ class WallTask {
     if (step > grace_steps && (s.range_m < kHitRangeM || body_.touches(wall_))) {
       return Outcome::kHit;
     }
-    if (obstacle_within(s.range_m, kCloseRangeM)) came_close_ = true;
+    // Came close: within 50 cm, and nearer than it started (a start 0.5 m from the wall is
+    // no approach yet).
+    if (trial_.steps == 1) first_range_m_ = s.range_m;
+    if (obstacle_within(s.range_m, std::min(kCloseRangeM, first_range_m_ - kApproachM)))
+      came_close_ = true;
     clear_steps_ = came_close_ && !obstacle_within(s.range_m, kClearRangeM) ? clear_steps_ + 1 : 0;
     if (clear_steps_ >= kClearSteps) return Outcome::kAvoided;
     if (trial_.steps >= max_steps) return Outcome::kTimedOut;
@@ -254,6 +263,7 @@ class WallTask {
   // Near enough that the approach was the trial's: where the learnt turn acts (a trained
   // brain turns away before the reflex's 30 cm; at 0.30 its trials never ended).
   static constexpr float kCloseRangeM = 0.50f;
+  static constexpr float kApproachM = 0.10f;
   static constexpr float kClearRangeM = 0.80f;
   static constexpr int kClearSteps = 100;
   static constexpr float kHoldBelowM = 2.0f;
@@ -266,6 +276,7 @@ class WallTask {
   Random random_;
   WallTrial trial_;
   bool came_close_ = false;
+  float first_range_m_ = kRangeMaxM;  // the sonar at the trial's first step
   int clear_steps_ = 0;
   float held_range_m_ = kRangeMaxM;
   int hold_steps_ = 0;

@@ -39,6 +39,7 @@ std::string summary_json(const TrainingSummary& s, const JobSpec& spec) {
   j["mean_da"] = finite(s.mean_da);
   j["resets"] = s.resets;
   j["scene"] = spec.scene;
+  j["course"] = spec.course;
   j["seed"] = spec.seed;
   j["without"] = spec.without;
   j["steps_per_second"] = finite(s.steps_per_second);
@@ -161,6 +162,7 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
     };
     TrainingConfig config;
     config.scene = scene;
+    config.course = course_from_name(spec.course);
     config.steps = spec.steps;
     config.seed = spec.seed;
     // Every 100 steps: a cancel is seen, the lease renewed and watchers told, however

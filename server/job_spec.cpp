@@ -18,6 +18,8 @@ JobSpec job_spec_from_request(const proto::SubmitJob& request, const std::string
   body_description_by_name(spec.body);  // throws for an unknown body
   spec.scene = request.scene().empty() ? "flat" : request.scene();
   scene_from_name(spec.scene);  // throws naming the scenes
+  spec.course = request.course().empty() ? "seeded" : request.course();
+  course_from_name(spec.course);  // throws naming the courses
   if (request.steps() < 1 || request.steps() > max_steps) {
     throw Error(ErrorKind::kInvalidArgument, "a job runs 1 to " + std::to_string(max_steps) +
                                                  " steps, not " + std::to_string(request.steps()));
@@ -39,6 +41,7 @@ std::string job_spec_json(const JobSpec& spec) {
   j["steps"] = spec.steps;
   j["seed"] = spec.seed;
   j["without"] = spec.without;
+  j["course"] = spec.course;
   return j.dump();
 }
 
@@ -51,6 +54,7 @@ JobSpec job_spec_from_json(const std::string& json) {
     spec.steps = j.at("steps").get<long>();
     spec.seed = j.at("seed").get<std::uint64_t>();
     spec.without = j.at("without").get<std::vector<std::string>>();
+    spec.course = j.value("course", "seeded");  // specs stored before courses had none
     return spec;
   } catch (const nlohmann::json::exception& e) {
     throw Error(ErrorKind::kCorrupt, std::string("a stored job spec does not read: ") + e.what());

@@ -1,5 +1,5 @@
 // What a training job runs, as the job queue keeps it (one JSON object): body, scene,
-// steps, seed and the mechanisms switched off. Checked once, when it is submitted.
+// course, steps, seed and the mechanisms switched off. Checked once, when it is submitted.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +16,7 @@ struct JobSpec {
   long steps = 0;
   std::uint64_t seed = 1;
   std::vector<std::string> without;
+  std::string course = "seeded";  // the light and wall scenes' (models/training.h)
 };
 
 // Error(kInvalidArgument) naming the bad field (an unknown scene or mechanism, steps out

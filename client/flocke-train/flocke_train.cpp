@@ -96,7 +96,7 @@ flocke::GaitWindow parse_gait_window(const std::string& text, long steps) {
 }
 
 // The run's summary as one JSON object, keys in this order.
-nlohmann::ordered_json json_summary(const TrainingSummary& s,
+nlohmann::ordered_json json_summary(const TrainingSummary& s, flocke::Course course,
                                     const std::vector<std::string>& without,
                                     const std::vector<flocke::GaitWindow>& windows) {
   nlohmann::ordered_json j;
@@ -131,6 +131,7 @@ nlohmann::ordered_json json_summary(const TrainingSummary& s,
   j["mean_correction"] = rounded(s.mean_correction, 5);
   j["actor_share"] = rounded(s.actor_share, 3);
   j["steps"] = s.steps;
+  j["course"] = std::string(flocke::course_name(course));  // the light and wall scenes'
   j["resets"] = s.resets;
   j["steps_per_second"] = rounded(s.steps_per_second, 1);
   j["physics_steps_per_second"] = rounded(s.physics_steps_per_second, 1);
@@ -263,9 +264,11 @@ int main(int argc, char** argv) {
     for (const auto& window : gait_windows)
       config.gait_windows.push_back(parse_gait_window(window, steps));
     config.course = flocke::course_from_name(course);
-    if (light_bearing->count() > 0 && config.course != flocke::Course::kReference)
+    if (light_bearing->count() > 0 &&
+        (scene_kind != flocke::SceneKind::kLight || config.course != flocke::Course::kReference))
       throw std::invalid_argument(
-          "--light-bearing places the reference course's first lamp: add --course reference");
+          "--light-bearing places the first lamp of the light scene's reference course: give "
+          "--scene light --course reference");
     config.light_first_bearing_rad =
         static_cast<float>(light_bearing_deg * 3.14159265358979 / 180.0);
     if (!drift_path.empty()) config.drift = flocke::load_drift_profile(drift_path);
@@ -320,14 +323,14 @@ int main(int argc, char** argv) {
     }
 
     if (json) {
-      fmt::print("{}\n", json_summary(summary, without, config.gait_windows).dump());
+      fmt::print("{}\n", json_summary(summary, config.course, without, config.gait_windows).dump());
     } else {
       fmt::print(
           "{} on {} ({} CPG{}), {} steps in {:.1f} s ({:.0f} steps/s; its time in physics, {:.0f} "
           "steps/s)\n",
           body_name,
           scene_kind == flocke::SceneKind::kLight || scene_kind == flocke::SceneKind::kWall
-              ? fmt::format("{} ({} course)", scene, course)
+              ? fmt::format("{} ({} course)", scene, flocke::course_name(config.course))
               : scene,
           cpg, without.empty() ? "" : fmt::format(", without {}", fmt::join(without, ", ")),
           summary.steps, summary.seconds, summary.steps_per_second,

@@ -79,6 +79,7 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     auto* c = job->add_subcommand("submit", "train a brain in MuJoCo on the server");
     auto brain = std::make_shared<std::string>();
     auto scene = std::make_shared<std::string>("flat");
+    auto course = std::make_shared<std::string>("seeded");
     auto steps = std::make_shared<long>(10000);
     auto seed = std::make_shared<std::uint64_t>(1);
     auto base = std::make_shared<std::string>();
@@ -87,6 +88,10 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     auto follow = std::make_shared<bool>(false);
     c->add_option("brain", *brain)->required();
     c->add_option("--scene", *scene, "flat, wall, light, ball, hills")->capture_default_str();
+    c->add_option("--course", *course,
+                  "light and wall scenes: seeded (lamps off the path, angled wall trials) or "
+                  "reference (lamps ahead, head-on trials)")
+        ->capture_default_str();
     c->add_option("--steps", *steps, "control steps of 5 ms")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
@@ -95,11 +100,12 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     c->add_flag("--fresh", *fresh, "start from a fresh brain, not head")->excludes("--base");
     c->add_option("--without", *without, "switch a mechanism off (a control arm); repeatable");
     c->add_flag("--watch", *follow, "follow its progress until it ends");
-    c->callback([&ctx, brain, scene, steps, seed, base, fresh, without, follow] {
+    c->callback([&ctx, brain, scene, course, steps, seed, base, fresh, without, follow] {
       proto::Request r;
       auto* m = r.mutable_submit_job();
       m->set_brain(*brain);
       m->set_scene(*scene);
+      m->set_course(*course);
       m->set_steps(*steps);
       m->set_seed(*seed);
       m->set_base(*base);

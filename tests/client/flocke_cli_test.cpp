@@ -265,6 +265,13 @@ TEST_F(FlockeCli, JobVerbsSubmitWatchListShowAndCancel) {
   EXPECT_EQ(cancelled["status"], "cancelled");
   EXPECT_EQ(flocke({"job", "watch", long_job}).status, 1) << "a cancelled job's watch exited 0";
   EXPECT_EQ(flocke({"job", "submit", "gym", "--scene", "moon"}).status, 1);
+  const auto maze = flocke({"job", "submit", "gym", "--scene", "wall", "--course", "maze"});
+  EXPECT_EQ(maze.status, 1);
+  EXPECT_NE(maze.err.find("known: seeded, reference"), std::string::npos) << maze.err;
+  // The course a job was asked for is the one it keeps and runs.
+  const json reference = flocke_json(
+      {"job", "submit", "gym", "--scene", "wall", "--course", "reference", "--steps", "200"});
+  EXPECT_EQ(json::parse(reference["spec_json"].get<std::string>())["course"], "reference");
 }
 
 TEST_F(FlockeCli, ServerStatusAndTheOneLineErrors) {

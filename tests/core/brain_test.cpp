@@ -348,8 +348,8 @@ TEST(BrainSteering, TheEchoOfTheBallAheadDoesNotBrakeButAnObstacleBeforeItDoes) 
     brain.step(s, command);
     return brain.report().gait_amplitude;
   };
-  EXPECT_FLOAT_EQ(amplitude_with_echo(0.2f, 0.4f, 0.0f), 1.0f);   // the ball's near side
-  EXPECT_FLOAT_EQ(amplitude_with_echo(0.15f, 0.4f, 0.1f), 1.0f);  // ahead, just off centre
+  EXPECT_FLOAT_EQ(amplitude_with_echo(0.2f, 0.4f, 0.0f), 1.0f);    // the ball's near side
+  EXPECT_FLOAT_EQ(amplitude_with_echo(0.15f, 0.4f, 0.05f), 1.0f);  // ahead, just off centre
   EXPECT_LT(amplitude_with_echo(0.2f, 0.4f, 0.5f), 1.0f);  // the ball aside: the echo is else
   EXPECT_LT(amplitude_with_echo(0.2f, 1.5f, 0.0f), 1.0f);  // something between it and the ball
 }

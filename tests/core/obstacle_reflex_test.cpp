@@ -85,7 +85,7 @@ TEST(ObstacleReflex, TurnDirectionIsConfigurable) {
 TEST(ObstacleReflex, AnEchoIsTheBallOnlyWhenTheBallIsSeenAheadAndNoNearerThanItsNearSide) {
   const ObstacleReflex reflex;
   Sensors s;
-  s.range_m = 0.25f;
+  s.range_m = 0.3f;
   EXPECT_FALSE(reflex.echo_is_target(s));  // no ball in sight
   s.ball_visible = true;
   s.ball_distance_m = 0.6f;
@@ -94,7 +94,7 @@ TEST(ObstacleReflex, AnEchoIsTheBallOnlyWhenTheBallIsSeenAheadAndNoNearerThanIts
   s.ball_heading = -0.2f;  // 36 degrees off: the sonar hears something else
   EXPECT_FALSE(reflex.echo_is_target(s));
   s.ball_heading = 0.0f;
-  s.ball_distance_m = 1.0f;  // the echo is 0.75 m short of the ball's centre
+  s.ball_distance_m = 1.0f;  // the echo is 0.7 m short of the ball's centre, beyond 0.5
   EXPECT_FALSE(reflex.echo_is_target(s));
   s.range_m = kRangeMaxM;  // nothing heard: nothing to attribute
   EXPECT_FALSE(reflex.echo_is_target(s));

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -201,7 +202,8 @@ TEST_F(FlockeTrain, TheBallRunReportsItsContactsAndTheWallRunEachTrialsStart) {
   const ProgramRun wall = run("--scene wall --steps 200 --json");
   ASSERT_EQ(wall.exit_code, 0) << wall.err;
   const auto trial = nlohmann::json::parse(wall.out).at("wall_trials").at(0);
-  EXPECT_TRUE(trial.contains("approach_deg"));
+  EXPECT_LE(std::abs(trial.at("approach_deg").get<double>()), 35.0);
+  EXPECT_EQ(nlohmann::json::parse(wall.out).at("course"), "seeded");
   EXPECT_GE(trial.at("start_m").get<double>(), 0.5);
   const ProgramRun text = run("--scene ball --steps 200");
   EXPECT_NE(text.out.find("ball contact: 0 frames in 0 episodes"), std::string::npos) << text.out;

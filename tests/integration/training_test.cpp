@@ -334,8 +334,7 @@ TEST(Training, TheVorTurnsTheRobotToTheBallsItTouches) {
     const TrainingRun run = train({SceneKind::kBall, 40000, seed});
     const TrainingRun no_vor =
         train({.scene = SceneKind::kBall, .steps = 40000, .seed = seed, .without = {"vor"}});
-    EXPECT_GT(run.summary.ball_contact_episodes, 2 * no_vor.summary.ball_contact_episodes + 5)
-        << seed;
+    EXPECT_GT(run.summary.ball_contact_frames, 2 * no_vor.summary.ball_contact_frames + 10) << seed;
     EXPECT_GT(run.summary.curriculum_stage, no_vor.summary.curriculum_stage) << seed;
     EXPECT_EQ(run.summary.falls, 0) << seed;
   }
