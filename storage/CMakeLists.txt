@@ -1,5 +1,5 @@
 # The brain registry: SQLite (WAL, synchronous=FULL), zstd chunks named by SHA-256 (OpenSSL
-# libcrypto), nlohmann-json for the JSON it checks. Depends only on proto/. Its public
+# libcrypto), nlohmann-json for the JSON it checks, fmt for messages. Depends only on proto/. Its public
 # headers are linked into build/include/storage/; internal/ is not, so only storage/'s own
 # sources (and tests of internals) can include it.
 find_package(SQLite3 REQUIRED)
@@ -16,4 +16,4 @@ add_library(flocke_storage STATIC
   internal/schema.cpp internal/version_content.cpp internal/version_id.cpp)
 target_include_directories(flocke_storage PUBLIC ${FLOCKE_INCLUDE_DIR} PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flocke_storage PUBLIC flocke_proto
-  PRIVATE SQLite::SQLite3 OpenSSL::Crypto PkgConfig::ZSTD nlohmann_json::nlohmann_json)
+  PRIVATE SQLite::SQLite3 OpenSSL::Crypto PkgConfig::ZSTD nlohmann_json::nlohmann_json fmt::fmt)

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include <fmt/core.h>
+
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 #include <zstd.h>
@@ -146,12 +148,15 @@ bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& ba
                   std::to_string(kMaxFrameSequence));
   }
   for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(batch.frames(i).time_s())) {
-      throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) +
-                    " has a time that is not a finite number");
+    const double t = batch.frames(i).time_s();
+    if (!(t >= 0 && t <= kMaxFrameTimeS)) {  // NaN fails both
+      throw invalid(fmt::format(
+          "frame {} of the batch from {} has time_s {}: a frame's time is seconds since its "
+          "session started, 0 to {:g}",
+          i, first, t, kMaxFrameTimeS));
     }
     // Reads by time pick batches by their first and last frame's times.
-    if (i > 0 && batch.frames(i).time_s() < batch.frames(i - 1).time_s()) {
+    if (i > 0 && t < batch.frames(i - 1).time_s()) {
       throw invalid("frame " + std::to_string(i) + " of the batch from " + std::to_string(first) +
                     " is earlier than the frame before it");
     }
@@ -162,52 +167,138 @@ bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& ba
     }
   }
   const std::uint64_t last = first + static_cast<std::uint64_t>(n) - 1;
-  Codec& c = *codec_;
-  c.serialized.clear();
-  batch.SerializeToString(&c.serialized);
-  const auto* bytes = reinterpret_cast<const std::uint8_t*>(c.serialized.data());
-  const ChunkHash hash = sha256({bytes, c.serialized.size()});
-
   require_takes_frames(session);
+
+  // Stored batches never overlap one another, so the ones this batch overlaps are the one
+  // that starts at or before it (if it reaches into it) and those that start inside it.
+  struct Stored {
+    std::uint64_t first, last;
+    std::vector<std::uint8_t> hash, payload;
+  };
+  std::vector<Stored> overlapping;
+  const auto take = [&](Statement& q) {
+    overlapping.push_back(Stored{static_cast<std::uint64_t>(q.column_int(0)),
+                                 static_cast<std::uint64_t>(q.column_int(1)),
+                                 {q.column_blob_view(2).begin(), q.column_blob_view(2).end()},
+                                 {q.column_blob_view(3).begin(), q.column_blob_view(3).end()}});
+  };
   {
-    // The stored batch that starts at or before this one, and any that starts inside it.
     auto before = db_.cached(
-        "SELECT first_sequence, last_sequence, hash FROM frame_batches WHERE session_id = ? AND "
-        "first_sequence <= ? "
-        "ORDER BY first_sequence DESC LIMIT 1");
-    before->bind(1, session).bind(2, static_cast<std::int64_t>(last));
-    if (before->step() && static_cast<std::uint64_t>(before->column_int(1)) >= first) {
-      const auto stored = before->column_blob_view(2);
-      if (static_cast<std::uint64_t>(before->column_int(0)) == first &&
-          stored.size() == hash.size() && std::equal(stored.begin(), stored.end(), hash.begin())) {
-        return false;  // a resend: already stored, nothing written
+        "SELECT first_sequence, last_sequence, hash, payload FROM frame_batches WHERE "
+        "session_id = ? AND first_sequence <= ? ORDER BY first_sequence DESC LIMIT 1");
+    before->bind(1, session).bind(2, static_cast<std::int64_t>(first));
+    if (before->step() && static_cast<std::uint64_t>(before->column_int(1)) >= first)
+      take(*before);
+    auto inside = db_.cached(
+        "SELECT first_sequence, last_sequence, hash, payload FROM frame_batches WHERE "
+        "session_id = ? AND first_sequence > ? AND first_sequence <= ? ORDER BY first_sequence");
+    inside->bind(1, session).bind(2, static_cast<std::int64_t>(first));
+    inside->bind(3, static_cast<std::int64_t>(last));
+    while (inside->step()) take(*inside);
+  }
+  if (overlapping.empty()) {
+    insert_frames(session, batch, 0, n);
+    return true;
+  }
+
+  // The common resend: the very batch again. Compared by hash, without decoding.
+  Codec& c = *codec_;
+  if (overlapping.size() == 1 && overlapping[0].first == first && overlapping[0].last == last) {
+    c.serialized.clear();
+    batch.SerializeToString(&c.serialized);
+    const ChunkHash hash = sha256(
+        {reinterpret_cast<const std::uint8_t*>(c.serialized.data()), c.serialized.size()});
+    if (std::equal(hash.begin(), hash.end(), overlapping[0].hash.begin(),
+                   overlapping[0].hash.end()))
+      return false;
+  }
+  // Otherwise every frame both hold must be the same, byte for byte (NaN payloads too).
+  proto::FrameBatch stored;
+  for (const Stored& s : overlapping) {
+    decode_batch(session, s.payload, static_cast<std::int64_t>(s.first), stored);
+    for (const proto::Frame& old : stored.frames()) {
+      const std::uint64_t seq = old.sequence();
+      if (seq < first || seq > last) continue;
+      const proto::Frame& mine = batch.frames(static_cast<int>(seq - first));
+      if (mine.SerializeAsString() != old.SerializeAsString()) {
+        throw StorageError(StorageErrorKind::kConflict,
+                           fmt::format("session {}: frame {} differs from the stored frame {} "
+                                       "(the batch of frames {}-{} overlaps stored frames {}-{})",
+                                       session, seq, seq, first, last, s.first, s.last));
       }
-      throw StorageError(StorageErrorKind::kConflict,
-                         "session " + std::to_string(session) + ": frames " +
-                             std::to_string(first) + "-" + std::to_string(last) +
-                             " overlap stored frames " + std::to_string(before->column_int(0)) +
-                             "-" + std::to_string(before->column_int(1)) + " with other content");
     }
   }
+  // Store the frames no stored batch holds, as batches of their own.
+  bool stored_any = false;
+  std::uint64_t next = first;  // the first sequence not yet covered
+  for (const Stored& s : overlapping) {
+    if (s.first > next) {
+      insert_frames(session, batch, static_cast<int>(next - first), static_cast<int>(s.first - first));
+      stored_any = true;
+    }
+    next = std::max(next, s.last + 1);
+  }
+  if (next <= last) {
+    insert_frames(session, batch, static_cast<int>(next - first), n);
+    stored_any = true;
+  }
+  return stored_any;
+}
+
+void SessionLog::insert_frames(std::int64_t session, const proto::FrameBatch& batch, int from,
+                               int to) {
+  Codec& c = *codec_;
+  const proto::FrameBatch* whole = &batch;
+  proto::FrameBatch part;
+  if (from != 0 || to != batch.frames_size()) {
+    part.set_first_sequence(batch.frames(from).sequence());
+    for (int i = from; i < to; ++i) *part.add_frames() = batch.frames(i);
+    whole = &part;
+  }
+  const int n = to - from;
+  c.serialized.clear();
+  whole->SerializeToString(&c.serialized);
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(c.serialized.data());
+  const ChunkHash hash = sha256({bytes, c.serialized.size()});
   c.compressed.resize(ZSTD_compressBound(c.serialized.size()));
   const std::size_t size =
       ZSTD_compressCCtx(c.cctx, c.compressed.data(), c.compressed.size(), c.serialized.data(),
                         c.serialized.size(), kFrameZstdLevel);
   if (ZSTD_isError(size))
     throw StorageError(StorageErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(size));
+  const std::uint64_t first = whole->first_sequence();
   auto insert = db_.cached(
       "INSERT INTO frame_batches (session_id, first_sequence, last_sequence, frame_count, "
       "first_time_s, last_time_s, "
       "hash, payload) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
   insert->bind(1, session)
       .bind(2, static_cast<std::int64_t>(first))
-      .bind(3, static_cast<std::int64_t>(last));
+      .bind(3, static_cast<std::int64_t>(first + static_cast<std::uint64_t>(n) - 1));
   insert->bind(4, static_cast<std::int64_t>(n))
-      .bind(5, batch.frames(0).time_s())
-      .bind(6, batch.frames(n - 1).time_s());
+      .bind(5, whole->frames(0).time_s())
+      .bind(6, whole->frames(n - 1).time_s());
   insert->bind_blob(7, hash).bind_blob(8, {c.compressed.data(), size});
   insert->run();
-  return true;
+}
+
+void SessionLog::decode_batch(std::int64_t session, std::span<const std::uint8_t> payload,
+                              std::int64_t first_sequence, proto::FrameBatch& out) {
+  Codec& c = *codec_;
+  const unsigned long long size = ZSTD_getFrameContentSize(payload.data(), payload.size());
+  if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN || size > (1ull << 30)) {
+    throw StorageError(StorageErrorKind::kCorrupt,
+                       "session " + std::to_string(session) + ": frame batch from " +
+                           std::to_string(first_sequence) + " does not decompress");
+  }
+  c.plain.resize(size);
+  const std::size_t n =
+      ZSTD_decompressDCtx(c.dctx, c.plain.data(), c.plain.size(), payload.data(), payload.size());
+  if (ZSTD_isError(n) || n != size || !out.ParseFromString(c.plain)) {
+    throw StorageError(StorageErrorKind::kCorrupt, "session " + std::to_string(session) +
+                                                       ": frame batch from " +
+                                                       std::to_string(first_sequence) +
+                                                       " does not decode");
+  }
 }
 
 void SessionLog::end(std::int64_t session, SessionStatus status, std::string_view end_version,
@@ -332,36 +423,29 @@ std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRa
   ReadTransaction snapshot(db_);
   status_of(session);  // a clear error for an unknown session
   auto q = db_.prepare(
-      "SELECT payload, first_sequence FROM frame_batches WHERE session_id = ? AND last_sequence >= "
-      "? AND "
-      "first_sequence <= ? AND last_time_s >= ? AND first_time_s <= ? ORDER BY first_sequence");
+      "SELECT payload, first_sequence FROM frame_batches WHERE session_id = ?1 AND "
+      "last_sequence >= ?2 AND first_sequence <= ?3 AND (?4 IS NULL OR last_time_s >= ?4) AND "
+      "(?5 IS NULL OR first_time_s <= ?5) ORDER BY first_sequence");
   const auto clamp64 = [](std::uint64_t v) {
     return static_cast<std::int64_t>(std::min<std::uint64_t>(v, INT64_MAX));
   };
   q.bind(1, session).bind(2, clamp64(range.first_sequence)).bind(3, clamp64(range.last_sequence));
-  q.bind(4, range.from_s).bind(5, range.to_s);
+  const auto bind_time = [&q](int index, const std::optional<double>& t) {
+    if (t)
+      q.bind(index, *t);
+    else
+      q.bind_null(index);
+  };
+  bind_time(4, range.from_s);
+  bind_time(5, range.to_s);
   std::vector<proto::Frame> out;
-  Codec& c = *codec_;
   proto::FrameBatch batch;
   while (q.step()) {
-    const auto payload = q.column_blob_view(0);
-    const unsigned long long size = ZSTD_getFrameContentSize(payload.data(), payload.size());
-    if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN || size > (1ull << 30)) {
-      throw StorageError(StorageErrorKind::kCorrupt,
-                         "session " + std::to_string(session) + ": frame batch from " +
-                             std::to_string(q.column_int(1)) + " does not decompress");
-    }
-    c.plain.resize(size);
-    const std::size_t n =
-        ZSTD_decompressDCtx(c.dctx, c.plain.data(), c.plain.size(), payload.data(), payload.size());
-    if (ZSTD_isError(n) || n != size || !batch.ParseFromString(c.plain)) {
-      throw StorageError(StorageErrorKind::kCorrupt,
-                         "session " + std::to_string(session) + ": frame batch from " +
-                             std::to_string(q.column_int(1)) + " does not decode");
-    }
+    decode_batch(session, q.column_blob_view(0), q.column_int(1), batch);
     for (const proto::Frame& f : batch.frames()) {
       if (f.sequence() < range.first_sequence || f.sequence() > range.last_sequence) continue;
-      if (f.time_s() < range.from_s || f.time_s() > range.to_s) continue;
+      if (range.from_s && f.time_s() < *range.from_s) continue;
+      if (range.to_s && f.time_s() > *range.to_s) continue;
       out.push_back(f);
     }
   }

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <ostream>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,18 +42,22 @@ struct SessionInfo {
   std::int64_t stored_bytes = 0;  // compressed frame batches
 };
 
-// Which frames to read: sequence numbers [first, last], or times [from, to] in seconds.
+// Which frames to read: sequence numbers [first, last], and times [from, to] in seconds
+// when given. The default reads every stored frame.
 struct FrameRange {
   std::uint64_t first_sequence = 0;
   std::uint64_t last_sequence = UINT64_MAX;
-  double from_s = -1e300;
-  double to_s = 1e300;
+  std::optional<double> from_s;
+  std::optional<double> to_s;
 };
 
 // Frames a single batch may hold, so one bad client cannot make a huge row.
 inline constexpr int kMaxFramesPerBatch = 10000;
 // Sequence numbers run from 0 to this (stored as SQLite's signed 64-bit integers).
 inline constexpr std::uint64_t kMaxFrameSequence = (1ull << 62);
+// A frame's time_s is seconds since its session started: 0 to this (31 years), so it is
+// a time every reader can hold (MCAP's nanoseconds in 64 bits, CSV, a range query).
+inline constexpr double kMaxFrameTimeS = 1e9;
 
 // Which sessions list() returns (newest first): all fields are optional filters.
 struct SessionFilter {
@@ -82,9 +87,12 @@ class SessionLog {
   std::int64_t start(std::string_view brain, std::string_view robot, SessionKind kind,
                      std::string_view start_version);
   // Stores a batch (frames with consecutive sequence numbers from batch.first_sequence,
-  // each at most kMaxFrameSequence, with finite times that never go back). A batch already
-  // stored is a no-op and returns false; one that overlaps stored frames with other
-  // content is StorageError(kConflict); a session that is not live, kInvalidArgument.
+  // each at most kMaxFrameSequence, with times from 0 to kMaxFrameTimeS that never go
+  // back). Frames already stored are compared, not stored again: the batch returns false
+  // when it held no new frame, whatever batches its frames were first sent in; a frame
+  // that differs from the stored one of its sequence is StorageError(kConflict) naming
+  // that sequence, and nothing of the batch is stored. A session that is not live is
+  // kInvalidArgument.
   bool append(std::int64_t session, const proto::FrameBatch& batch);
   // append() of many batches (of any sessions) in one transaction, so one fsync covers
   // them all (the server's group commit). Each batch gets its own result or error; if
@@ -116,6 +124,11 @@ class SessionLog {
   bool append_locked(std::int64_t session, const proto::FrameBatch& batch);
   // Throws unless the session takes frames (live, not interrupted).
   void require_takes_frames(std::int64_t session);
+  // Writes frames [from, to) of `batch` as one stored batch (no check of what is stored).
+  void insert_frames(std::int64_t session, const proto::FrameBatch& batch, int from, int to);
+  // The frames of a stored batch's payload; StorageError(kCorrupt) if it does not decode.
+  void decode_batch(std::int64_t session, std::span<const std::uint8_t> payload,
+                    std::int64_t first_sequence, proto::FrameBatch& out);
 
   struct Codec;
   Database& db_;

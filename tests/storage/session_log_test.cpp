@@ -63,24 +63,51 @@ TEST_F(Sessions, ABatchSentTwiceIsStoredOnce) {
   EXPECT_EQ(log().frames(id).size(), 50u);
 }
 
-TEST_F(Sessions, ABatchThatOverlapsStoredFramesWithOtherContentIsAConflict) {
+TEST_F(Sessions, ABatchThatOverlapsStoredFramesWithOtherContentIsAConflictNamingTheFrame) {
   const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
   log().append(id, batches_[0]);
   proto::FrameBatch changed = batches_[0];
   changed.mutable_frames(3)->set_dopamine(9.0f);
-  EXPECT_THROW(log().append(id, changed), StorageError);
-  proto::FrameBatch shifted;  // frames 25..74 overlap 0..49
-  shifted.set_first_sequence(25);
-  for (int i = 0; i < 50; ++i) {
-    *shifted.add_frames() = batches_[(25 + i) / 50].frames((25 + i) % 50);
-  }
   try {
-    log().append(id, shifted);
-    ADD_FAILURE() << "an overlapping batch was stored";
+    log().append(id, changed);
+    ADD_FAILURE() << "a changed frame was stored";
   } catch (const StorageError& e) {
     EXPECT_EQ(e.kind(), StorageErrorKind::kConflict) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame 3 differs"), std::string::npos) << e.what();
   }
+  // A change past the stored frames is refused too, and nothing of the batch is stored.
+  proto::FrameBatch longer;
+  longer.set_first_sequence(40);
+  for (int i = 40; i < 60; ++i) *longer.add_frames() = batches_[i / 50].frames(i % 50);
+  longer.mutable_frames(5)->set_reward(-1.0f);  // frame 45
+  EXPECT_THROW(log().append(id, longer), StorageError);
   EXPECT_EQ(log().frames(id).size(), 50u);
+}
+
+// Frames from batches [lo, hi) of batches_, cut as one batch.
+proto::FrameBatch cut(const std::vector<proto::FrameBatch>& batches, int lo, int hi) {
+  proto::FrameBatch out;
+  out.set_first_sequence(static_cast<std::uint64_t>(lo));
+  for (int i = lo; i < hi; ++i) *out.add_frames() = batches[i / 50].frames(i % 50);
+  return out;
+}
+
+TEST_F(Sessions, TheSameFramesCutIntoOtherBatchesAreStoredOnce) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  ASSERT_TRUE(log().append(id, batches_[0]));             // 0-49
+  EXPECT_TRUE(log().append(id, cut(batches_, 25, 75)));   // 50-74 are new
+  EXPECT_FALSE(log().append(id, cut(batches_, 10, 60)));  // all stored
+  EXPECT_FALSE(log().append(id, cut(batches_, 0, 75)));
+  ASSERT_TRUE(log().append(id, cut(batches_, 100, 110)));
+  EXPECT_TRUE(log().append(id, cut(batches_, 70, 120)));  // fills 75-99 and 110-119
+  const auto frames = log().frames(id);
+  ASSERT_EQ(frames.size(), 120u);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    ASSERT_EQ(frames[i].SerializeAsString(),
+              batches_[i / 50].frames(static_cast<int>(i % 50)).SerializeAsString())
+        << i;
+  }
+  EXPECT_EQ(log().info(id).frame_count, 120);
 }
 
 TEST_F(Sessions, RangesBySequenceAndByTime) {
@@ -139,7 +166,7 @@ TEST_F(Sessions, BadInputGivesTypedErrors) {
   EXPECT_THROW(log().end(id, SessionStatus::kEnded, "", "{}"), StorageError);
 }
 
-void expect_invalid(const std::function<void()>& f, const char* what) {
+void expect_invalid(const std::function<void()>& f, const std::string& what) {
   try {
     f();
     ADD_FAILURE() << "accepted " << what;
@@ -159,7 +186,7 @@ TEST_F(Sessions, ASummaryThatIsNotOneJsonObjectIsRefused) {
 }
 
 // Sequence numbers cannot wrap around 2^64 or leave SQLite's signed range, and a frame's
-// time must be a number the range reads can compare.
+// time must be a number the range reads can compare and every reader can hold.
 TEST_F(Sessions, SequencesThatWouldWrapAndTimesThatAreNotNumbersAreRefused) {
   const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
   const auto batch_at = [&](std::uint64_t first, int frames) {
@@ -178,6 +205,12 @@ TEST_F(Sessions, SequencesThatWouldWrapAndTimesThatAreNotNumbersAreRefused) {
   proto::FrameBatch no_time = batch_at(0, 3);
   no_time.mutable_frames(1)->set_time_s(std::numeric_limits<double>::quiet_NaN());
   expect_invalid([&] { log().append(id, no_time); }, "a NaN time");
+  // A time every reader can hold: seconds since the session started, 0 to kMaxFrameTimeS.
+  for (const double t : {-1.0, -1e-300, kMaxFrameTimeS * (1 + 1e-15), 1e300, 1e308}) {
+    proto::FrameBatch odd = batch_at(0, 3);
+    odd.mutable_frames(2)->set_time_s(t);
+    expect_invalid([&] { log().append(id, odd); }, "time_s " + std::to_string(t));
+  }
   // Reads by time pick a batch by its first and last frame: a time that goes back would
   // hide frames from them.
   proto::FrameBatch backwards = batch_at(0, 3);
@@ -186,11 +219,16 @@ TEST_F(Sessions, SequencesThatWouldWrapAndTimesThatAreNotNumbersAreRefused) {
   backwards.mutable_frames(2)->set_time_s(3.0);
   expect_invalid([&] { log().append(id, backwards); }, "times that go back");
   EXPECT_EQ(log().info(id).frame_count, 0);
-  // The last sequence number itself is fine, and reads back.
+  // The last sequence number and the edges of time are fine, and read back.
+  proto::FrameBatch edges = batch_at(0, 2);
+  edges.mutable_frames(0)->set_time_s(0);
+  edges.mutable_frames(1)->set_time_s(kMaxFrameTimeS);
+  EXPECT_TRUE(log().append(id, edges));
   EXPECT_TRUE(log().append(id, batch_at(kMaxFrameSequence, 1)));
   const auto frames = log().frames(id);
-  ASSERT_EQ(frames.size(), 1u);
-  EXPECT_EQ(frames[0].sequence(), kMaxFrameSequence);
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_EQ(frames[1].time_s(), kMaxFrameTimeS);
+  EXPECT_EQ(frames[2].sequence(), kMaxFrameSequence);
 }
 
 }  // namespace
