@@ -8,7 +8,9 @@
 #include <cstdint>
 #include <span>
 #include <type_traits>
+#include <string_view>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace flocke {
 namespace {
@@ -30,6 +32,8 @@ class TensorWriter {
   void optional(const std::string& name, const T& value) {
     (*this)(name, value);
   }
+  // A tensor older states hold and nothing reads any more: never written.
+  void retired(const std::string&) {}
 
  private:
   static void write(proto::Tensor& t, float v) { t.add_floats(v); }
@@ -69,27 +73,48 @@ class TensorWriter {
 class TensorReader {
  public:
   static constexpr bool kReads = true;
-  explicit TensorReader(const proto::BrainState& in) {
-    for (const auto& t : in.tensors()) by_name_[t.name()] = &t;
+  explicit TensorReader(const proto::BrainState& in) : in_(in) {
+    for (const auto& t : in.tensors()) {
+      if (!by_name_.emplace(t.name(), &t).second)
+        throw BrainStateError("brain state has tensor '" + t.name() + "' twice");
+    }
   }
 
   template <typename T>
   void operator()(const std::string& name, T& value) {
-    read(find(name), value);
+    const auto it = by_name_.find(name);
+    if (it == by_name_.end()) throw BrainStateError("brain state has no tensor '" + name + "'");
+    read(*it->second, value);
+    named_.insert(it->first);
   }
   // A tensor that states saved before it existed lack: read if present, else the value
   // keeps its fresh default.
   template <typename T>
   void optional(const std::string& name, T& value) {
-    if (const auto it = by_name_.find(name); it != by_name_.end()) read(*it->second, value);
+    if (const auto it = by_name_.find(name); it != by_name_.end()) {
+      read(*it->second, value);
+      named_.insert(it->first);
+    }
+  }
+  // A tensor older states hold and nothing reads any more: accepted and ignored.
+  void retired(const std::string& name) {
+    if (const auto it = by_name_.find(name); it != by_name_.end()) named_.insert(it->first);
+  }
+
+  // Once every visit is done: a tensor the layout does not name (a typo, another build's
+  // state, padding) is refused rather than stored and carried along unseen.
+  void require_every_tensor_named(const std::string& preset) const {
+    if (named_.size() == by_name_.size()) return;
+    for (const auto& t : in_.tensors()) {
+      if (!named_.count(t.name())) {
+        throw BrainStateError("brain state has " + std::to_string(by_name_.size() - named_.size()) +
+                              " tensors the '" + preset + "' layout does not name, the first '" +
+                              t.name() + "'");
+      }
+    }
   }
 
  private:
-  const proto::Tensor& find(const std::string& name) const {
-    const auto it = by_name_.find(name);
-    if (it == by_name_.end()) throw BrainStateError("brain state has no tensor '" + name + "'");
-    return *it->second;
-  }
   static void expect_size(const proto::Tensor& t, std::size_t got, std::size_t want) {
     if (got != want) {
       throw BrainStateError("brain state tensor '" + t.name() + "' has " + std::to_string(got) +
@@ -166,7 +191,10 @@ class TensorReader {
     }
   }
 
-  std::unordered_map<std::string, const proto::Tensor*> by_name_;
+  const proto::BrainState& in_;
+  // Views of the names in `in_`, which outlives the reader.
+  std::unordered_map<std::string_view, const proto::Tensor*> by_name_;
+  std::unordered_set<std::string_view> named_;
 };
 
 // Synapse structure and signs: read before the network exists.
@@ -256,6 +284,8 @@ template <typename V, typename S>
 void visit_decoder(V& v, S& s) {
   // Optional: a brain saved before the learnt readout had a rate-deviation decoder, whose
   // tensors (decoder.*) are ignored; its readout starts fresh and learns again.
+  v.retired("decoder.rate");
+  v.retired("decoder.baseline");
   v.optional("readout.rate", s.rate);
   v.optional("readout.mean_rate", s.mean_rate);
   v.optional("readout.weight", s.weight);
@@ -568,6 +598,7 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
 
   Brain brain(config, std::move(topology), Random(config.seed));
   visit_brain(reader, brain);
+  reader.require_every_tensor_named(preset.name);
   if (const auto misfit = brain.cerebellum().state_misfit(brain.cerebellum().state());
       !misfit.empty()) {
     throw BrainStateError("brain state " + std::string(misfit) + " (the '" + preset.name +

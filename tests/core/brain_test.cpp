@@ -261,6 +261,41 @@ TEST(BrainPersistence, ABrainSavedBeforeTheReadoutLoadsWithAFreshOne) {
   EXPECT_EQ(loaded.gate().competence(), trained.gate().competence());
 }
 
+// A state holding a tensor its layout does not name (padding, a typo, another build's
+// state) is refused, naming it and how many there are; the same tensor twice too. Only
+// the decoder.* of brains saved before the readout are known to be retired.
+TEST(BrainPersistence, TensorsTheLayoutDoesNotNameOrNamesTwiceAreRefused) {
+  const proto::BrainState good = save_brain_state(Brain(config_with(1)));
+  proto::BrainState padded = good;
+  for (const char* name : {"snn.vv", "junk", "decoder.rates"}) {
+    proto::Tensor* t = padded.add_tensors();
+    t->set_name(name);
+    t->add_floats(0.5f);
+  }
+  try {
+    check_brain_state(padded);
+    FAIL() << "a padded state passed";
+  } catch (const BrainStateError& e) {
+    EXPECT_NE(std::string(e.what()).find("3 tensors"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'snn.vv'"), std::string::npos) << e.what();
+  }
+  proto::BrainState twice = good;
+  *twice.add_tensors() = good.tensors(5);
+  try {
+    restore_brain(twice, config_with(1));
+    FAIL() << "a state with a tensor twice restored";
+  } catch (const BrainStateError& e) {
+    EXPECT_NE(std::string(e.what()).find(good.tensors(5).name()), std::string::npos) << e.what();
+  }
+  proto::BrainState retired = good;
+  for (const char* name : {"decoder.rate", "decoder.baseline"}) {
+    proto::Tensor* t = retired.add_tensors();
+    t->set_name(name);
+    t->add_floats(0.5f);
+  }
+  EXPECT_NO_THROW(check_brain_state(retired));
+}
+
 TEST(BrainPersistence, UnknownConfiguredPresetIsABrainStateError) {
   const proto::BrainState state = save_brain_state(Brain(config_with(1)));
   EXPECT_THROW(restore_brain(state, config_with(1, CpgKind::kSine, "freenove-999")),
