@@ -344,6 +344,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     case R::kRefLog: {
       const auto& r = request.ref_log();
       require_read(reg, caller, r.brain());
+      response.mutable_ref_log();
       for (const auto& m : reg.ref_log(r.brain(), or_head(r.ref())))
         *response.mutable_ref_log()->add_moves() = to_wire(m);
       break;
@@ -400,6 +401,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
       filter.robot = caller.role == Role::kRobot ? caller.name : r.robot();
       filter.live_only = r.live_only();
       filter.limit = r.limit() == 0 ? 100 : static_cast<int>(std::min(r.limit(), 100000u));
+      response.mutable_sessions();  // the reply kind, also for an empty list
       for (const auto& s : reg.sessions().list(filter))
         *response.mutable_sessions()->add_sessions() = to_wire(s);
       break;
@@ -478,6 +480,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     }
     case R::kListJobs: {
       if (caller.role == Role::kRobot) throw denied(caller, "list jobs");
+      response.mutable_jobs();
       for (const auto& j : reg.jobs().list()) *response.mutable_jobs()->add_jobs() = to_wire(j);
       break;
     }
@@ -531,6 +534,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     }
     case R::kListPrincipals: {
       require_admin(caller, "list robots and users");
+      response.mutable_principals();
       for (const auto& p : reg.accounts().list())
         *response.mutable_principals()->add_principals() =
             to_wire(p, reg.accounts().grants(p.name));

@@ -710,6 +710,10 @@ std::vector<RefMove> BrainRegistry::ref_log(std::string_view brain, std::string_
     out.push_back(RefMove{q.column_text(0), q.column_text(1), q.column_text(2), q.column_text(3),
                           q.column_text(4), q.column_int(5)});
   }
+  if (out.empty() && !this->ref(brain, ref)) {
+    throw StorageError(StorageErrorKind::kNotFound,
+                       "brain " + in_quotes(brain) + " has no ref " + in_quotes(ref));
+  }
   return out;
 }
 

@@ -191,7 +191,7 @@ class BrainRegistry {
   // Undoes the ref's last move (a rollback included): it goes back where it was before;
   // kNotFound naming the version if retention has removed it.
   std::string undo(std::string_view brain, std::string_view ref, std::string_view who);
-  // The ref's moves, newest first.
+  // The ref's moves, newest first; kNotFound for a ref the brain does not have.
   std::vector<RefMove> ref_log(std::string_view brain, std::string_view ref);
 
   // Per tensor: how many values differ between two versions, and by how much.

@@ -5,6 +5,7 @@
 // One store serves the whole run; it starts with brain "rex" (freenove) granted to dog-1,
 // a live session of dog-1 (id 1) and a queued job (id 1), and the brain, the robot and its
 // grant are put back whenever an input has removed them, so robot paths stay reachable.
+// An answer must have the reply kind proto/README.md documents for its request.
 #include <google/protobuf/stubs/logging.h>
 #include <stdlib.h>  // mkdtemp
 
@@ -92,6 +93,38 @@ void restore_fixture() {
   }
 }
 
+// The reply kind proto/README.md documents for each request the dispatcher answers.
+flocke::proto::Response::KindCase documented_reply(flocke::proto::Request::KindCase kind) {
+  using Q = flocke::proto::Request;
+  using A = flocke::proto::Response;
+  switch (kind) {
+    case Q::kServerStatus: return A::kServerStatus;
+    case Q::kCreateBrain: case Q::kShowBrain: return A::kBrain;
+    case Q::kListBrains: return A::kBrains;
+    case Q::kBrainLog: return A::kVersions;
+    case Q::kDiff: return A::kDiff;
+    case Q::kTag: case Q::kRollback: case Q::kUndo: return A::kRef;
+    case Q::kDeleteBrain: case Q::kGrant: case Q::kRevoke: case Q::kRemovePrincipal:
+      return A::kDone;
+    case Q::kImportBrain: case Q::kPush: return A::kPushed;
+    case Q::kPull: return A::kPulled;
+    case Q::kRefLog: return A::kRefLog;
+    case Q::kStartSession: return A::kSessionStarted;
+    case Q::kEndSession: case Q::kResumeSession: case Q::kShowSession: case Q::kStopSession:
+    case Q::kWatchSession:
+      return A::kSession;
+    case Q::kListSessions: return A::kSessions;
+    case Q::kExportSession: return A::kCsv;
+    case Q::kReadFrames: return A::kFrames;
+    case Q::kSubmitJob: case Q::kShowJob: case Q::kWatchJob: case Q::kCancelJob: return A::kJob;
+    case Q::kListJobs: return A::kJobs;
+    case Q::kAddPrincipal: case Q::kRotateToken: return A::kToken;
+    case Q::kListPrincipals: return A::kPrincipals;
+    case Q::kHello: case Q::kPing: case Q::kAppendFrames: case Q::KIND_NOT_SET: break;
+  }
+  return A::KIND_NOT_SET;  // the dispatcher refuses these
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -135,6 +168,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // The connection frames every reply: it must serialise.
     std::string bytes;
     if (!response.SerializeToString(&bytes)) fail("a response does not serialise");
+    // Every answer has the kind the docs give its request, also an empty list.
+    if (response.kind_case() != documented_reply(request.kind_case()))
+      fail("a reply of kind " + std::to_string(response.kind_case()) + " to " +
+           request.ShortDebugString().substr(0, 200));
     if (verbose) std::fprintf(stderr, "%s: ok, %zu bytes\n", caller.name.c_str(), bytes.size());
   } catch (const flocke::Error& e) {
     // The expected refusal: the connection answers it with an ErrorReply.

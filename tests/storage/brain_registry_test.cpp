@@ -251,6 +251,7 @@ TEST_F(Registry, TheRefLogSaysWhoMovedWhatWhenAndWhy) {
   EXPECT_NE(log[0].why.find("regression on the wall task"), std::string::npos);
   EXPECT_GT(log[0].at_unix_ms, 0);
   EXPECT_EQ(log[2].old_version, "");  // the first push created head
+  expect_kind(StorageErrorKind::kNotFound, [&] { reg().ref_log("rex", "stable"); });
 }
 
 TEST_F(Registry, MoveRefIsACompareAndSwap) {
