@@ -8,8 +8,10 @@ find_package(nlohmann_json REQUIRED)
 find_package(tomlplusplus REQUIRED)
 flocke_link_folder(server)
 add_library(flocke_server STATIC
-  connection.cpp frame_ingest.cpp http_endpoint.cpp job_runner.cpp job_spec.cpp metrics.cpp
-  request_dispatcher.cpp server.cpp server_config.cpp server_context.cpp watch_hub.cpp wire_convert.cpp)
+  connection.cpp connection_limits.cpp event_sink.cpp frame_ingest.cpp http_endpoint.cpp
+  job_runner.cpp job_spec.cpp log_text.cpp login_throttle.cpp memory_trim.cpp metrics.cpp
+  request_dispatcher.cpp
+  server.cpp server_config.cpp server_context.cpp watch_hub.cpp wire_convert.cpp write_queue.cpp)
 target_include_directories(flocke_server PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_compile_definitions(flocke_server PUBLIC FLOCKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(flocke_server PUBLIC flocke_proto flocke_core flocke_models flocke_storage

@@ -16,6 +16,7 @@
 #include "models/mujoco_body.h"
 #include "models/training.h"
 #include "server/job_spec.h"
+#include "server/log_text.h"
 
 namespace flocke::server {
 namespace {
@@ -116,7 +117,8 @@ void JobRunner::work(int index) {
 
 void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) {
   const std::int64_t id = job.id;
-  spdlog::info("job {}: {} (attempt {}) on {}", id, job.spec_json, job.attempts, worker);
+  spdlog::info("job {}: {} (attempt {}) on {}", id, log_text(job.spec_json, 1000), job.attempts,
+               worker);
   auto reg = context_.pool.acquire();
   storage::SessionLog& sessions = reg->sessions();
   std::int64_t session = 0;
@@ -235,7 +237,7 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
         progress_event(id, stop.shutdown ? "queued" : "cancelled", 0, spec.steps, nullptr, nullptr),
         false);
   } catch (const std::exception& e) {
-    spdlog::warn("job {}: failed: {}", id, e.what());
+    spdlog::warn("job {}: failed: {}", id, log_text(e.what()));
     try {
       if (session != 0)
         sessions.end(session, storage::SessionStatus::kAborted, "", R"({"reason": "failed"})");

@@ -28,13 +28,48 @@ std::string Metrics::prometheus_text(const Gauges& g) const {
          "Frame batches received again and stored once.", load(batches_resent));
   metric("flocke_pushes_total", "counter", "Brain pushes.", load(pushes));
   metric("flocke_pulls_total", "counter", "Brain pulls.", load(pulls));
-  metric("flocke_requests_total", "counter", "Requests answered.", load(requests));
+  metric("flocke_requests_total", "counter", "Requests answered (not Ping or AppendFrames).",
+         load(requests));
   metric("flocke_request_errors_total", "counter", "Requests answered with an error.",
          load(request_errors));
   metric("flocke_bad_frames_total", "counter", "Frames that were not a valid Envelope.",
          load(bad_frames));
   metric("flocke_events_skipped_total", "counter", "Events a slow viewer skipped.",
          load(events_skipped));
+  metric("flocke_connections_refused_total", "counter",
+         "Connections refused over max_connections or max_connections_per_address.",
+         load(connections_refused));
+  metric("flocke_failed_logins_total", "counter", "Hellos refused (a wrong token or version).",
+         load(failed_logins));
+  metric("flocke_logins_delayed_total", "counter",
+         "Hellos that waited because their address had sent wrong tokens.", load(logins_delayed));
+  metric("flocke_connections_closed_unread_total", "counter",
+         "Connections closed because their replies went unread for write_stall_timeout.",
+         load(connections_closed_unread));
+  metric("flocke_requests_delayed_total", "counter",
+         "Requests that waited while their address's unsent replies were over "
+         "reply_queue_bytes_per_address.",
+         load(requests_delayed));
+  metric("flocke_max_connections", "gauge", "Setting: connections the server holds.",
+         limits.max_connections);
+  metric("flocke_max_connections_per_address", "gauge",
+         "Setting: connections the server holds from one address.",
+         limits.max_connections_per_address);
+  metric("flocke_max_hello_frame_bytes", "gauge", "Setting: the largest frame before Hello.",
+         limits.max_hello_frame_bytes);
+  metric("flocke_max_frame_bytes", "gauge", "Setting: the largest frame after Hello.",
+         limits.max_frame_bytes);
+  metric("flocke_reply_queue_bytes", "gauge",
+         "Setting: unsent bytes past which a connection's requests wait.", limits.reply_queue_bytes);
+  metric("flocke_reply_queue_bytes_per_address", "gauge",
+         "Setting: unsent reply bytes of one address past which its requests wait.",
+         limits.reply_queue_bytes_per_address);
+  metric("flocke_viewer_queue_bytes", "gauge",
+         "Setting: unsent bytes past which a viewer skips events.", limits.viewer_queue_bytes);
+  metric("flocke_frame_window", "gauge", "Setting: a connection's frame batches being stored.",
+         limits.frame_window);
+  metric("flocke_frame_window_bytes", "gauge", "Setting: ... and their bytes.",
+         limits.frame_window_bytes);
   metric("flocke_jobs_queued", "gauge", "Training jobs waiting.", g.queued_jobs);
   metric("flocke_jobs_running", "gauge", "Training jobs running.", g.running_jobs);
   metric("flocke_store_bytes", "gauge", "Size of the store's files.", g.store_bytes);

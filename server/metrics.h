@@ -29,6 +29,11 @@ class Metrics {
   std::atomic<std::uint64_t> request_errors{0};
   std::atomic<std::uint64_t> bad_frames{0};
   std::atomic<std::uint64_t> events_skipped{0};
+  std::atomic<std::uint64_t> connections_refused{0};   // over max_connections(_per_address)
+  std::atomic<std::uint64_t> failed_logins{0};         // Hellos refused
+  std::atomic<std::uint64_t> logins_delayed{0};        // Hellos that waited for their address
+  std::atomic<std::uint64_t> connections_closed_unread{0};  // write_stall_timeout
+  std::atomic<std::uint64_t> requests_delayed{0};  // reply_queue_bytes_per_address
 
   // Gauges the server fills in when it is scraped.
   struct Gauges {
@@ -38,6 +43,19 @@ class Metrics {
     std::int64_t store_bytes = 0;
     double uptime_s = 0;
   };
+  // The limits a hostile client meets, from the config (for /metrics, beside what they count).
+  struct Limits {
+    std::uint64_t max_connections = 0;
+    std::uint64_t max_connections_per_address = 0;
+    std::uint64_t max_hello_frame_bytes = 0;
+    std::uint64_t max_frame_bytes = 0;
+    std::uint64_t reply_queue_bytes = 0;
+    std::uint64_t reply_queue_bytes_per_address = 0;
+    std::uint64_t viewer_queue_bytes = 0;
+    std::uint64_t frame_window = 0;
+    std::uint64_t frame_window_bytes = 0;
+  };
+  Limits limits;  // set once at start
   std::string prometheus_text(const Gauges& gauges) const;
 
  private:

@@ -105,33 +105,34 @@ proto::FrameBatch read_frame_page(storage::BrainRegistry& reg, const proto::Read
       r.limit() == 0 ? kDefaultReadFrames : std::min(r.limit(), kMaxReadFrames);
   const std::uint64_t from = r.from_sequence();
   const std::uint64_t last_possible = storage::kMaxFrameSequence;
-  std::vector<proto::Frame> frames;
+  proto::FrameBatch out;
   // Sequences are dense in a normal session, so [from, from + limit) holds the page; past a
   // gap the window doubles, so the work grows with the gap, not with the rest of the session.
   for (std::uint64_t width = limit; from <= last_possible; width *= 2) {
     storage::FrameRange range;
     range.first_sequence = from;
     range.last_sequence = width - 1 >= last_possible - from ? last_possible : from + width - 1;
-    frames = reg.sessions().frames(r.session_id(), range);
-    if (!frames.empty() || range.last_sequence == last_possible) break;
+    reg.sessions().frames_into(r.session_id(), range, limit, out);
+    if (out.frames_size() > 0 || range.last_sequence == last_possible) break;
   }
-  proto::FrameBatch out;
-  if (frames.empty()) {
+  if (out.frames_size() == 0) {
     out.set_first_sequence(from);
     return out;
   }
-  out.set_first_sequence(frames.front().sequence());
+  out.set_first_sequence(out.frames(0).sequence());
   const std::size_t budget_bytes = max_frame_bytes - kReadFramesOverheadBytes;
   std::size_t bytes = 0;
-  for (std::size_t i = 0; i < frames.size() && i < limit; ++i) {
-    bytes += frames[i].ByteSizeLong() + 6;  // its tag and length prefix, at most
-    if (bytes > budget_bytes) break;
-    *out.add_frames() = std::move(frames[i]);
-  }
-  if (out.frames_size() == 0) {
-    throw Error(ErrorKind::kTooLarge, "frame " + std::to_string(frames.front().sequence()) +
-                                          " of session " + std::to_string(r.session_id()) +
-                                          " does not fit in one wire frame of this server");
+  for (int i = 0; i < out.frames_size(); ++i) {
+    bytes += out.frames(i).ByteSizeLong() + 6;  // its tag and length prefix, at most
+    if (bytes > budget_bytes) {
+      if (i == 0) {
+        throw Error(ErrorKind::kTooLarge, "frame " + std::to_string(out.frames(0).sequence()) +
+                                              " of session " + std::to_string(r.session_id()) +
+                                              " does not fit in one wire frame of this server");
+      }
+      out.mutable_frames()->DeleteSubrange(i, out.frames_size() - i);
+      break;
+    }
   }
   return out;
 }

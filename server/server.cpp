@@ -91,19 +91,26 @@ struct Server::Impl {
           }
           boost::system::error_code peer_ec;
           const auto remote = socket.remote_endpoint(peer_ec);
+          const std::string address = peer_ec ? std::string("?") : remote.address().to_string();
           const std::string peer =
-              peer_ec ? std::string("a client")
-                      : remote.address().to_string() + ":" + std::to_string(remote.port());
+              peer_ec ? std::string("a client") : address + ":" + std::to_string(remote.port());
+          std::string refusal;
+          auto place = context.connection_limits.admit(address, refusal);
+          if (!place) {
+            refuse(std::move(socket), address, peer, refusal);
+            accept();
+            return;
+          }
           std::shared_ptr<ClientConnection> connection;
           if (tls) {
             auto c = std::make_shared<TlsConnection>(
                 context, storage_threads, asio::ssl::stream<tcp::socket>(std::move(socket), *tls),
-                peer);
+                std::move(place), address, peer);
             c->start();
             connection = c;
           } else {
             auto c = std::make_shared<PlainConnection>(context, storage_threads, std::move(socket),
-                                                       peer);
+                                                       std::move(place), address, peer);
             c->start();
             connection = c;
           }
@@ -114,6 +121,29 @@ struct Server::Impl {
           }
           accept();
         });
+  }
+
+  // A connection over a cap: told why (on plain TCP; a TLS peer would first need a
+  // handshake, which is what a flood wants) and closed. Logged once per 10 s at most.
+  void refuse(tcp::socket socket, const std::string& address, const std::string& peer,
+              const std::string& why) {
+    context.metrics.connections_refused.fetch_add(1, std::memory_order_relaxed);
+    ++refusals_unlogged;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_refusal_log >= std::chrono::seconds(10)) {
+      spdlog::warn("refused {} connection(s), the last from {}: {}", refusals_unlogged, address,
+                   why);
+      refusals_unlogged = 0;
+      last_refusal_log = now;
+    }
+    if (tls) {
+      boost::system::error_code ec;
+      socket.close(ec);
+      return;
+    }
+    std::make_shared<PlainConnection>(context, storage_threads, std::move(socket), nullptr, address,
+                                      peer)
+        ->start_refused(why);
   }
 
   Metrics::Gauges gauges() {
@@ -171,6 +201,7 @@ struct Server::Impl {
   }
 
   asio::io_context io;
+  MemoryTrim memory_trim{io};
   ServerContext context;
   asio::thread_pool storage_threads;
   tcp::acceptor acceptor;
@@ -181,6 +212,9 @@ struct Server::Impl {
   std::mutex connections_mutex;
   std::vector<std::weak_ptr<ClientConnection>> connections;
   std::atomic<bool> stop_requested{false};
+  // Written by the accept handler only, which never runs twice at once.
+  std::chrono::steady_clock::time_point last_refusal_log{};
+  std::uint64_t refusals_unlogged = 0;
   std::thread shutdown_thread;
   bool created_admin = false;
 };
@@ -233,6 +267,7 @@ Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(con
                    admin_token_file().string());
     }
   }
+  s.context.memory_trim = &s.memory_trim;
   s.jobs = std::make_unique<JobRunner>(s.context, c.workers);
   s.context.jobs = s.jobs.get();
   s.accept();

@@ -42,6 +42,18 @@ void ServerConfig::validate() const {
   if (max_frame_bytes < 1024 || max_frame_bytes > (1u << 30))
     throw invalid("max_frame_bytes must be 1024 to 1 GiB");
   if (frame_window < 1 || frame_window > 4096) throw invalid("frame_window must be 1-4096");
+  if (frame_window_bytes < (64u << 10)) throw invalid("frame_window_bytes must be at least 65536");
+  if (max_connections < 1 || max_connections > 1'000'000)
+    throw invalid("max_connections must be 1 to 1,000,000");
+  if (max_connections_per_address < 1 || max_connections_per_address > max_connections)
+    throw invalid("max_connections_per_address must be 1 to max_connections");
+  if (max_hello_frame_bytes < 256 || max_hello_frame_bytes > max_frame_bytes)
+    throw invalid("max_hello_frame_bytes must be 256 to max_frame_bytes");
+  if (hello_timeout.count() <= 0 || write_stall_timeout.count() <= 0)
+    throw invalid("timeouts must be positive");
+  if (reply_queue_bytes < 4096) throw invalid("reply_queue_bytes must be at least 4096");
+  if (reply_queue_bytes_per_address < reply_queue_bytes)
+    throw invalid("reply_queue_bytes_per_address must be at least reply_queue_bytes");
   if (job_lease.count() < 1000) throw invalid("job_lease_s must be at least 1");
 }
 
@@ -66,7 +78,11 @@ void apply_config_file(const std::filesystem::path& path, ServerConfig& config) 
     return *v;
   };
   const auto ms = [&](std::string_view key) {
-    return std::chrono::milliseconds(1000 * number(key));
+    return std::chrono::milliseconds(1000 * std::clamp<std::int64_t>(number(key), -1, 1ll << 31));
+  };
+  // A count or a size: negative is 0, which validate() refuses by name.
+  const auto bytes = [&](std::string_view key) {
+    return static_cast<std::size_t>(std::max<std::int64_t>(0, number(key)));
   };
   for (const auto& [key_node, value] : table) {
     const std::string key(key_node.str());
@@ -104,7 +120,24 @@ void apply_config_file(const std::filesystem::path& path, ServerConfig& config) 
     else if (key == "job_lease_s")
       config.job_lease = ms(key);
     else if (key == "viewer_queue_bytes")
-      config.viewer_queue_bytes = static_cast<std::size_t>(std::max<std::int64_t>(0, number(key)));
+      config.viewer_queue_bytes = bytes(key);
+    else if (key == "frame_window_bytes")
+      config.frame_window_bytes = bytes(key);
+    else if (key == "max_connections")
+      config.max_connections = bytes(key);
+    else if (key == "max_connections_per_address")
+      config.max_connections_per_address = bytes(key);
+    else if (key == "max_hello_frame_bytes")
+      config.max_hello_frame_bytes =
+          static_cast<std::uint32_t>(std::clamp<std::int64_t>(number(key), 0, 1ll << 31));
+    else if (key == "hello_timeout_s")
+      config.hello_timeout = ms(key);
+    else if (key == "reply_queue_bytes")
+      config.reply_queue_bytes = bytes(key);
+    else if (key == "reply_queue_bytes_per_address")
+      config.reply_queue_bytes_per_address = bytes(key);
+    else if (key == "write_stall_timeout_s")
+      config.write_stall_timeout = ms(key);
     else
       throw invalid(path.string() + ": unknown setting '" + key + "'");
   }

@@ -37,7 +37,16 @@ struct ServerConfig {
   std::chrono::milliseconds heartbeat{15'000};        // clients ping when idle this long
   std::uint32_t max_frame_bytes = 64u << 20;
   int frame_window = 32;  // frame batches of one connection waiting to be stored
+  std::size_t frame_window_bytes = 16u << 20;  // ... and their bytes: past either, reading waits
   std::size_t viewer_queue_bytes = 4u << 20;  // a slow viewer skips events beyond this
+  // Hostile clients: what one may hold of the server before and after Hello.
+  std::size_t max_connections = 10'000;
+  std::size_t max_connections_per_address = 2'500;
+  std::uint32_t max_hello_frame_bytes = 4096;       // the frames a client may send before Hello
+  std::chrono::milliseconds hello_timeout{10'000};  // from connecting to a whole Hello frame
+  std::size_t reply_queue_bytes = 1u << 20;  // unsent bytes past which requests wait unread
+  std::size_t reply_queue_bytes_per_address = 4u << 20;  // ... of all of one address's
+  std::chrono::milliseconds write_stall_timeout{60'000};  // over that, nothing sent: closed
   std::chrono::milliseconds job_lease{15'000};
   long job_frames_per_batch = 100;
   long max_job_steps = 10'000'000;
@@ -49,7 +58,10 @@ struct ServerConfig {
 
 // Settings from a TOML file (keys as the flags: data, listen, http, tls_cert, tls_key,
 // workers, io_threads, storage_threads, idle_timeout_s, request_timeout_s, heartbeat_s,
-// max_frame_bytes, frame_window, job_lease_s, viewer_queue_bytes); unknown keys are an error.
+// max_frame_bytes, frame_window, frame_window_bytes, job_lease_s, viewer_queue_bytes,
+// max_connections, max_connections_per_address, max_hello_frame_bytes, hello_timeout_s,
+// reply_queue_bytes, reply_queue_bytes_per_address, write_stall_timeout_s); unknown keys
+// are an error.
 void apply_config_file(const std::filesystem::path& path, ServerConfig& config);
 
 }  // namespace flocke::server

@@ -1,11 +1,15 @@
 // What every part of a running server shares: its settings, the store (a pool of
-// registries), the watch hub, the metrics, the ingest thread and the job runner.
+// registries), the watch hub, the metrics, the ingest thread, the connection caps, the
+// wrong-token throttle and the job runner.
 #pragma once
 
 #include <chrono>
 #include <filesystem>
 
+#include "server/connection_limits.h"
 #include "server/frame_ingest.h"
+#include "server/login_throttle.h"
+#include "server/memory_trim.h"
 #include "server/metrics.h"
 #include "server/server_config.h"
 #include "server/watch_hub.h"
@@ -30,7 +34,10 @@ struct ServerContext {
   WatchHub hub;
   Metrics metrics;
   FrameIngest ingest;
+  ConnectionLimits connection_limits;
+  LoginThrottle logins;
   JobControl* jobs = nullptr;  // set once the runner exists
+  MemoryTrim* memory_trim = nullptr;  // set by the server (none in the fuzz target)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 
   double uptime_s() const;

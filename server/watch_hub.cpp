@@ -5,11 +5,20 @@
 
 namespace flocke::server {
 
-void WatchHub::send_all(std::vector<Watcher>& watchers, const proto::Event& event, bool droppable) {
+void WatchHub::send_all(std::vector<Watcher>& watchers, proto::Event event, bool droppable) {
   std::erase_if(watchers, [](const Watcher& w) { return w.sink.expired(); });
+  if (watchers.empty()) return;
+  // Serialised once: a watcher costs a pointer, not a copy, and one that is behind only
+  // a counter (its connection skips it before anything is queued).
+  const auto shared = share_event(std::move(event));
   for (const Watcher& w : watchers) {
-    if (auto sink = w.sink.lock()) sink->deliver(w.request_id, event, droppable);
+    if (auto sink = w.sink.lock()) sink->deliver(w.request_id, shared, droppable);
   }
+}
+
+void WatchHub::send_one(const Watcher& watcher, proto::Event event) {
+  if (auto sink = watcher.sink.lock())
+    sink->deliver(watcher.request_id, share_event(std::move(event)), false);
 }
 
 void WatchHub::watch_job(std::int64_t job, Watcher watcher) {
@@ -36,7 +45,7 @@ void WatchHub::publish_frames(std::int64_t session, const proto::FrameBatch& bat
   if (it == sessions_.end()) return;
   proto::Event event;
   *event.mutable_frames() = batch;
-  send_all(it->second, event, true);
+  send_all(it->second, std::move(event), true);
   if (it->second.empty()) sessions_.erase(it);
 }
 
@@ -57,11 +66,9 @@ void WatchHub::attach_robot(std::int64_t session, Watcher robot) {
   std::lock_guard lock(mutex_);
   robots_[session] = robot;
   if (const auto stop = pending_stops_.find(session); stop != pending_stops_.end()) {
-    if (auto sink = robot.sink.lock()) {
-      proto::Event event;
-      *event.mutable_stop() = stop->second;
-      sink->deliver(robot.request_id, event, false);
-    }
+    proto::Event event;
+    *event.mutable_stop() = stop->second;
+    send_one(robot, std::move(event));
   }
 }
 
@@ -74,12 +81,10 @@ bool WatchHub::request_stop(std::int64_t session, const proto::StopRequested& st
   std::lock_guard lock(mutex_);
   pending_stops_[session] = stop;
   const auto it = robots_.find(session);
-  if (it == robots_.end()) return false;
-  auto sink = it->second.sink.lock();
-  if (!sink) return false;
+  if (it == robots_.end() || it->second.sink.expired()) return false;
   proto::Event event;
   *event.mutable_stop() = stop;
-  sink->deliver(it->second.request_id, event, false);
+  send_one(it->second, std::move(event));
   return true;
 }
 

@@ -38,7 +38,8 @@ class WatchHub {
   std::size_t session_watchers(std::int64_t session);
 
  private:
-  static void send_all(std::vector<Watcher>& watchers, const proto::Event& event, bool droppable);
+  static void send_all(std::vector<Watcher>& watchers, proto::Event event, bool droppable);
+  static void send_one(const Watcher& watcher, proto::Event event);
   std::mutex mutex_;
   std::map<std::int64_t, std::vector<Watcher>> jobs_;
   std::map<std::int64_t, std::vector<Watcher>> sessions_;

@@ -61,6 +61,19 @@ struct SessionLog::Codec {
   std::string serialized;
   std::vector<std::uint8_t> compressed;
   std::string plain;
+
+  // The buffers stay for the next batch, unless a large one grew them: a registry of the
+  // pool then holds megabytes it rarely needs.
+  void shrink() {
+    constexpr std::size_t kKeepBytes = 256 * 1024;
+    if (serialized.capacity() > kKeepBytes) std::string().swap(serialized);
+    if (compressed.capacity() > kKeepBytes) std::vector<std::uint8_t>().swap(compressed);
+    if (plain.capacity() > kKeepBytes) std::string().swap(plain);
+  }
+  struct ShrinkAfter {
+    Codec& codec;
+    ~ShrinkAfter() { codec.shrink(); }
+  };
 };
 
 SessionLog::SessionLog(Database& db, Clock clock, const RegistryLimits& limits)
@@ -92,6 +105,7 @@ std::int64_t SessionLog::start(std::string_view brain, std::string_view robot, S
 
 bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
   const auto use = db_.use();
+  const Codec::ShrinkAfter shrink{*codec_};
   WriteTransaction tx(db_);
   const bool stored = append_locked(session, batch);
   if (stored) tx.commit();
@@ -100,6 +114,7 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
 
 void SessionLog::append_all(std::vector<BatchAppend>& batches) {
   const auto use = db_.use();
+  const Codec::ShrinkAfter shrink{*codec_};
   WriteTransaction tx(db_);
   for (BatchAppend& b : batches) {
     try {
@@ -419,7 +434,18 @@ void SessionLog::resume(std::int64_t session) {
 }
 
 std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRange& range) {
+  proto::FrameBatch all;
+  frames_into(session, range, SIZE_MAX, all);
+  std::vector<proto::Frame> out;
+  out.reserve(static_cast<std::size_t>(all.frames_size()));
+  for (proto::Frame& f : *all.mutable_frames()) out.push_back(std::move(f));
+  return out;
+}
+
+void SessionLog::frames_into(std::int64_t session, const FrameRange& range, std::size_t max_frames,
+                             proto::FrameBatch& out) {
   const auto use = db_.use();
+  const Codec::ShrinkAfter shrink{*codec_};
   ReadTransaction snapshot(db_);
   status_of(session);  // a clear error for an unknown session
   auto q = db_.prepare(
@@ -438,18 +464,19 @@ std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRa
   };
   bind_time(4, range.from_s);
   bind_time(5, range.to_s);
-  std::vector<proto::Frame> out;
   proto::FrameBatch batch;
-  while (q.step()) {
+  std::size_t taken = 0;
+  while (taken < max_frames && q.step()) {
     decode_batch(session, q.column_blob_view(0), q.column_int(1), batch);
-    for (const proto::Frame& f : batch.frames()) {
+    for (proto::Frame& f : *batch.mutable_frames()) {
+      if (taken == max_frames) break;
       if (f.sequence() < range.first_sequence || f.sequence() > range.last_sequence) continue;
       if (range.from_s && f.time_s() < *range.from_s) continue;
       if (range.to_s && f.time_s() > *range.to_s) continue;
-      out.push_back(f);
+      *out.add_frames() = std::move(f);
+      ++taken;
     }
   }
-  return out;
 }
 
 void SessionLog::export_csv(std::int64_t session, std::ostream& out, const FrameRange& range) {

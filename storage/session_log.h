@@ -47,8 +47,8 @@ struct SessionInfo {
 struct FrameRange {
   std::uint64_t first_sequence = 0;
   std::uint64_t last_sequence = UINT64_MAX;
-  std::optional<double> from_s;
-  std::optional<double> to_s;
+  std::optional<double> from_s = std::nullopt;
+  std::optional<double> to_s = std::nullopt;
 };
 
 // Frames a single batch may hold, so one bad client cannot make a huge row.
@@ -114,6 +114,10 @@ class SessionLog {
   std::vector<SessionInfo> of_brain(std::string_view brain);
   std::vector<SessionInfo> list(const SessionFilter& filter);
   std::vector<proto::Frame> frames(std::int64_t session, const FrameRange& range = {});
+  // The same frames appended to `out`, at most `max_frames` of them: a page of a long
+  // session without a copy of each frame on the way.
+  void frames_into(std::int64_t session, const FrameRange& range, std::size_t max_frames,
+                   proto::FrameBatch& out);
   // One header line, then one line per frame.
   void export_csv(std::int64_t session, std::ostream& out, const FrameRange& range = {});
 

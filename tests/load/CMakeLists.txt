@@ -13,3 +13,13 @@ add_test(NAME flocke-load.short
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_load.sh --server-bin $<TARGET_FILE:flocke-server>
           --load-bin $<TARGET_FILE:flocke-load> -- --robots 20 --seconds 5 --check)
 set_tests_properties(flocke-load.short PROPERTIES LABELS server TIMEOUT 180)
+
+# flocke-hostile: the memory hostile patterns make a server hold (run_hostile.sh runs them).
+add_executable(flocke-hostile flocke_hostile.cpp)
+target_link_libraries(flocke-hostile PRIVATE flocke_proto CLI11::CLI11 fmt::fmt
+  nlohmann_json::nlohmann_json Threads::Threads)
+set_target_properties(flocke-hostile PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# The hostile patterns and the robot beside silent watchers, small: it runs, nothing timed.
+add_test(NAME flocke-hostile.short
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_hostile.sh --short --build ${PROJECT_BINARY_DIR})
+set_tests_properties(flocke-hostile.short PROPERTIES LABELS server TIMEOUT 300)

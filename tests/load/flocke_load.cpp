@@ -40,6 +40,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "../server/raw_client.h"
 #include "proto/api.pb.h"
 #include "proto/error.h"
 #include "proto/framing.h"
@@ -79,6 +80,7 @@ struct Options {
   double grace_s = 30;         // a robot this far behind its schedule's end stops sending
   double ack_timeout_s = 30;   // after the last batch, how long to wait for its acks
   double setup_timeout_s = 120;
+  int silent_watchers = 0;  // connections that watch the sessions and never read
   bool check = false;
 };
 
@@ -223,10 +225,14 @@ struct Run {
   double machine_at_t0 = 0, machine_at_end = 0;
   std::map<int, double> threads_at_t0, threads_at_end;
   std::size_t frame_bytes = 0, batch_bytes = 0;
+  // Watchers of the robots' sessions that never read (a viewer must never slow a robot).
+  std::vector<std::unique_ptr<flocke::testing::RawClient>> silent_watchers;
+  int silent_watching = 0;  // those whose WatchSession was answered
 
   explicit Run(Options o) : options(std::move(o)) {}
 
   void robot_settled(int robot);
+  void open_silent_watchers();
   void robot_finished(bool streamed);
   void robot_closed();
   void give_go();
@@ -653,10 +659,42 @@ void Run::robot_settled(int robot) {
   if (++settled == static_cast<int>(robots.size())) give_go();
 }
 
+// --silent-watchers connections, each watching one robot's session in turn: Hello,
+// WatchSession and its answer read, then nothing more is ever read (a 4 kB receive
+// buffer, so the server feels it at once). Before go, so the run measures them watching.
+void Run::open_silent_watchers() {
+  if (options.silent_watchers <= 0 || robots.empty()) return;
+  if (!endpoint.address().is_loopback()) {
+    fmt::print(stderr, "flocke-load: --silent-watchers needs a server on 127.0.0.1; none opened\n");
+    return;
+  }
+  for (int i = 0; i < options.silent_watchers; ++i) {
+    const std::int64_t session = robots[static_cast<std::size_t>(i) % robots.size()]->stats().session;
+    if (session == 0) continue;
+    auto w = std::make_unique<flocke::testing::RawClient>(endpoint.port(), 4096);
+    w->hello(options.token);
+    const auto hello = w->read(std::chrono::seconds(10));
+    if (!hello || !hello->response().has_hello()) continue;
+    proto::Request watch;
+    watch.mutable_watch_session()->set_session_id(session);
+    w->send_request(2, watch);
+    for (int tries = 0; tries < 100; ++tries) {
+      const auto e = w->read(std::chrono::seconds(10));
+      if (!e) break;
+      if (e->request_id() == 2 && !e->has_event()) {
+        silent_watching += e->response().has_session();
+        break;
+      }
+    }
+    silent_watchers.push_back(std::move(w));
+  }
+}
+
 void Run::give_go() {
   if (started) return;
   started = true;
   setup_deadline.cancel();
+  open_silent_watchers();
   setup_done = Clock::now();
   t0 = setup_done + std::chrono::milliseconds(100);
   cpu_at_t0 = sample_process(options.server_pid);
@@ -802,6 +840,9 @@ int main(int argc, char** argv) {
   app.add_option("--setup-timeout", o.setup_timeout_s,
                  "start anyway after this long with the robots that connected")
       ->capture_default_str();
+  app.add_option("--silent-watchers", o.silent_watchers,
+                 "connections that watch the robots' sessions and never read a byte")
+      ->check(CLI::Range(0, 100000));
   app.add_flag("--check", o.check,
                "exit 1 unless every robot connected and ended its session, nothing was lost, "
                "doubled or refused, and there were no errors (never checks timing)");
@@ -944,7 +985,9 @@ int main(int argc, char** argv) {
                       {"rate_hz", o.rate_hz},       {"batch_frames", o.batch_frames},
                       {"seconds", o.seconds},       {"brain", o.brain},
                       {"brain_was", brain_note},    {"window", o.window},
-                      {"threads", o.threads},       {"spread_s", o.spread_s}};
+                      {"threads", o.threads},       {"spread_s", o.spread_s},
+                      {"silent_watchers", o.silent_watchers}};
+      j["silent_watching"] = run.silent_watching;
       j["robots_connected"] = connected;
       j["sessions_ended"] = ended;
       j["setup_s"] = setup_s;
@@ -992,6 +1035,9 @@ int main(int argc, char** argv) {
                  o.threads == 1 ? "" : "s", o.brain, brain_note);
       fmt::print("setup:    {}/{} robots connected and in a session after {:.2f} s; {} ended, {} shown\n",
                  connected, o.robots, setup_s, ended, shown);
+      if (o.silent_watchers > 0)
+        fmt::print("watchers: {}/{} silent watchers watching the sessions, never reading\n",
+                   run.silent_watching, o.silent_watchers);
       fmt::print("frames:   planned {}, sent {}, acked {}, stored by the server {}{}\n",
                  sum.frames_planned, sum.frames_sent, sum.frames_acked, stored,
                  shown < connected

@@ -9,8 +9,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+
+#include <cerrno>
+
 #include <chrono>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "proto/api.pb.h"
@@ -22,10 +27,19 @@ class RawClient {
  public:
   // receive_buffer_bytes > 0 shrinks the socket's receive buffer (before connecting, so
   // the TCP window stays small): a peer that stops reading is then felt at once.
-  explicit RawClient(unsigned port, int receive_buffer_bytes = 0) {
+  // source_address (such as "127.0.0.2", any of 127/8 on Linux) plays another host.
+  explicit RawClient(unsigned port, int receive_buffer_bytes = 0,
+                     const char* source_address = nullptr) {
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     if (receive_buffer_bytes > 0)
       ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer_bytes, sizeof receive_buffer_bytes);
+    if (source_address) {
+      sockaddr_in source{};
+      source.sin_family = AF_INET;
+      ::inet_pton(AF_INET, source_address, &source.sin_addr);
+      if (::bind(fd_, reinterpret_cast<sockaddr*>(&source), sizeof source) != 0)
+        throw std::runtime_error(std::string("cannot bind to ") + source_address);
+    }
     sockaddr_in address{};
     address.sin_family = AF_INET;
     address.sin_port = htons(static_cast<std::uint16_t>(port));
@@ -46,6 +60,25 @@ class RawClient {
       if (n <= 0) return;  // the server may already have closed: that is for read() to tell
       done += static_cast<std::size_t>(n);
     }
+  }
+  // Writes as much of `bytes` as the peer takes within `timeout` (it stops taking them when
+  // it stops reading); returns how many bytes went.
+  std::size_t write_for(const std::string& bytes, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) break;
+      pollfd p{fd_, POLLOUT, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) break;
+      const ssize_t n =
+          ::send(fd_, bytes.data() + done, bytes.size() - done, MSG_NOSIGNAL | MSG_DONTWAIT);
+      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) continue;
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    return done;
   }
   void send(const proto::Envelope& envelope) {
     std::string bytes;

@@ -1,5 +1,6 @@
 // A running flocke-server for a test, an admin connection to it, and the few set-up
-// steps most server tests share: a brain, a robot granted brains, a user of a role.
+// steps most server tests share: a brain, a robot granted brains, a user of a role, a
+// robot streaming a session.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "client/lib/server_connection.h"
+#include "client/lib/session_stream.h"
 #include "server_process.h"
 
 namespace flocke::testing {
@@ -64,6 +66,17 @@ class ServerTest : public ::testing::Test {
       admin_->call(g);
     }
     return token;
+  }
+  // Brain "rex" and robot "dog-1" granted it, streaming a live session in batches of
+  // `frames_per_batch` (spooled under the test's folder).
+  std::unique_ptr<client::SessionStream> start_robot_stream(int frames_per_batch) {
+    create_brain("rex");
+    client::SessionOptions o;
+    o.connect = options(add_robot("dog-1", {"rex"}));
+    o.brain = "rex";
+    o.spool_dir = dir_ / "spool";
+    o.frames_per_batch = frames_per_batch;
+    return client::SessionStream::start(o);
   }
   proto::Pulled pull(client::ServerConnection& c, const std::string& brain,
                      const std::string& spec = "") {

@@ -11,31 +11,13 @@
 #include "core/brain_state.h"
 #include "raw_client.h"
 #include "server_fixture.h"
+#include "server_probes.h"
 
 namespace flocke {
 namespace {
 
-std::string http_get(unsigned port, const std::string& path) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) return "";
-  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
-  ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
-  std::string reply;
-  char buffer[65536];
-  for (ssize_t n; (n = ::recv(fd, buffer, sizeof buffer, 0)) > 0;)
-    reply.append(buffer, static_cast<std::size_t>(n));
-  ::close(fd);
-  return reply;
-}
-
-double metric(const std::string& page, const std::string& name) {
-  const auto at = page.find("\n" + name + " ");
-  return at == std::string::npos ? -1 : std::stod(page.substr(at + name.size() + 2));
-}
+using testing::http_get;
+using testing::metric;
 
 class Viewers : public testing::ServerTest {
  protected:
@@ -47,14 +29,7 @@ class Viewers : public testing::ServerTest {
 };
 
 TEST_F(Viewers, TwoViewersGetTheFramesAStalledOneIsSkippedAndTheRobotIsNotSlowed) {
-  create_brain("rex");
-  const std::string robot = add_robot("dog-1", {"rex"});
-  client::SessionOptions o;
-  o.connect = options(robot);
-  o.brain = "rex";
-  o.spool_dir = dir_ / "spool";
-  o.frames_per_batch = 200;
-  auto stream = client::SessionStream::start(o);
+  auto stream = start_robot_stream(200);
 
   // A viewer that subscribes and then never reads a byte.
   testing::RawClient stalled(server_->port(), 4096);
