@@ -1,5 +1,5 @@
-# libFuzzer targets for what a peer controls byte by byte: the record framing and the
-# request dispatcher (see README.md). They need clang and every library built with
+# libFuzzer targets for what a peer controls byte by byte: the record framing, the
+# request dispatcher and the session log's appends (see README.md). They need clang and every library built with
 # -fsanitize=address,fuzzer-no-link, so they live in a build of their own that
 # run_fuzz.sh configures (CC=clang, -DFLOCKE_FUZZ=ON, the sanitizer in CMAKE_CXX_FLAGS);
 # the normal GCC build only registers a ctest test that runs that script for 30 s a target.
@@ -15,7 +15,9 @@ if(FLOCKE_FUZZ AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   target_link_libraries(fuzz_frame_decoder PRIVATE flocke_proto)
   add_executable(fuzz_request_dispatcher fuzz_request_dispatcher.cpp)
   target_link_libraries(fuzz_request_dispatcher PRIVATE flocke_server)
-  foreach(target fuzz_frame_decoder fuzz_request_dispatcher)
+  add_executable(fuzz_frame_appends fuzz_frame_appends.cpp)
+  target_link_libraries(fuzz_frame_appends PRIVATE flocke_storage)
+  foreach(target fuzz_frame_decoder fuzz_request_dispatcher fuzz_frame_appends)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer,address)
   endforeach()
   # Writes the seed corpora (corpus/<target>/); an ordinary program.

@@ -1,6 +1,7 @@
 // Writes the seed corpora of the fuzz targets: one valid Request of every kind (for each
-// caller) for fuzz_request_dispatcher, and framed Envelope streams of every body kind, cut
-// into pieces several ways, for fuzz_frame_decoder. Valid inputs get the fuzzer past the
+// caller) for fuzz_request_dispatcher, framed Envelope streams of every body kind, cut
+// into pieces several ways, for fuzz_frame_decoder, and resends cut several ways for
+// fuzz_frame_appends. Valid inputs get the fuzzer past the
 // parsing into the handlers at once. The committed corpus/ was made with
 //   build-fuzz/tests/fuzz/fuzz_make_seeds tests/fuzz/corpus
 #include <cstdint>
@@ -254,6 +255,22 @@ int main(int argc, char** argv) {
   write(decoder_dir / "too-large", decoder_input("", std::string("\x00\x20\x00\x01xx", 6)));
   write(decoder_dir / "corrupt", decoder_input("", std::string("\x00\x00\x00\x03\xff\xff\xff", 7)));
   written += 6;
+
+  // Appends as [first][count - 1][which]: a batch, its resend, the same frames cut
+  // otherwise, a gap filled across both sides, a changed frame.
+  const fs::path appends_dir = fs::path(argv[1]) / "fuzz_frame_appends";
+  fs::create_directories(appends_dir);
+  const auto appends = [](std::initializer_list<int> bytes) {
+    std::string out;
+    for (int b : bytes) out += static_cast<char>(b);
+    return out;
+  };
+  write(appends_dir / "resend", appends({0, 9, 0, 0, 9, 0}));
+  write(appends_dir / "other-cuts", appends({0, 9, 0, 5, 9, 0, 2, 3, 0}));
+  write(appends_dir / "gap-filled", appends({0, 4, 0, 10, 4, 0, 3, 9, 0}));
+  write(appends_dir / "changed", appends({0, 9, 0, 4, 9, 4, 8, 4, 0}));
+  write(appends_dir / "one-more", appends({0, 9, 0, 5, 5, 0}));  // a resend and one new frame
+  written += 5;
   std::printf("wrote %d seeds under %s\n", written, argv[1]);
   return 0;
 }

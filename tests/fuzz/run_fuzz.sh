@@ -6,30 +6,36 @@
 # clang or libFuzzer is missing (ctest counts that as skipped).
 #
 #   tests/fuzz/run_fuzz.sh [--seconds N] [--build-dir DIR] [--jobs N] [--target NAME] [--out DIR]
+#                          [--parallel]
 # --out DIR keeps each target's libFuzzer log and final corpus there (DIR/<target>.log,
-# DIR/<target>/); --target runs one target only.
+# DIR/<target>/); --target (repeatable) runs those targets only; --parallel runs them at
+# the same time instead of one after the other (give it as many as there are cores).
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 seconds=30
 build_dir=$root/build-fuzz
 jobs=2
-targets=(fuzz_frame_decoder fuzz_request_dispatcher)
+targets=(fuzz_frame_decoder fuzz_request_dispatcher fuzz_frame_appends)
 out=
+parallel=0
+chosen=()
 
-usage() { sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 while [[ $# -gt 0 ]]; do
   case $1 in
     --seconds) seconds=$2; shift 2 ;;
     --build-dir) build_dir=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
-    --target) targets=("$2"); shift 2 ;;
+    --target) chosen+=("$2"); shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --parallel) parallel=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run_fuzz.sh: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
 [[ $seconds =~ ^[0-9]+$ && $seconds -gt 0 ]] || { echo "run_fuzz.sh: --seconds takes a positive integer" >&2; exit 2; }
+[[ ${#chosen[@]} -gt 0 ]] && targets=("${chosen[@]}")
 build_dir=$(mkdir -p "$build_dir" && cd "$build_dir" && pwd)
 # Never reconfigure someone's GCC build: only an empty folder or a fuzz build will do.
 if [[ -f $build_dir/CMakeCache.txt ]] && ! grep -q '^FLOCKE_FUZZ:[A-Z]*=ON' "$build_dir/CMakeCache.txt"; then
@@ -56,19 +62,22 @@ echo "== build ${targets[*]}"
 nice -n 10 cmake --build "$build_dir" -j "$jobs" --target "${targets[@]}" >"$work/build.log" 2>&1 ||
   { tail -n 60 "$work/build.log"; exit 1; }
 
-crashed=()
-for target in "${targets[@]}"; do
-  corpus=$work/corpus/$target
-  artifacts=$build_dir/fuzz-artifacts/$target
+# One target's run and its report; a crash leaves $work/$target.crashed.
+run_target() {
+  local target=$1
+  local corpus=$work/corpus/$target
+  local artifacts=$build_dir/fuzz-artifacts/$target
   mkdir -p "$corpus" "$artifacts" "$work/tmp-$target"
   cp "$root/tests/fuzz/corpus/$target"/* "$corpus"/ 2>/dev/null || true
+  local seeds
   seeds=$(ls "$corpus" | wc -l)
   echo "== $target: $seconds s from $seeds seeds"
-  # TMPDIR: where the dispatcher target keeps its store; removed with $work.
-  status=0
+  # TMPDIR: where the store-backed targets keep their store; removed with $work.
+  local status=0
   (cd "$work" && TMPDIR="$work/tmp-$target" nice -n 10 "$build_dir/tests/fuzz/$target" \
      -max_total_time="$seconds" -timeout=10 -print_final_stats=1 \
      -artifact_prefix="$artifacts/" "$corpus") >"$work/$target.log" 2>&1 || status=$?
+  local runs rate rss cov units bytes
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/$target.log")
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$work/$target.log")
   rss=$(sed -n 's/^stat::peak_rss_mb: *//p' "$work/$target.log")
@@ -79,7 +88,7 @@ for target in "${targets[@]}"; do
     echo "$target: ok, ${runs:-?} executions, ${rate:-?} exec/s, corpus $units inputs" \
          "($bytes bytes, $((units - seeds)) new), ${cov:-? edges}, peak RSS ${rss:-?} MB"
   else
-    crashed+=("$target")
+    touch "$work/$target.crashed"
     echo "$target: CRASHED (exit $status) after ${runs:-?} executions"
     # The report: our own message, if any, through the sanitizer's SUMMARY line.
     sed -n '/^fuzz_[a-z_]*: \|==ERROR\|^==[0-9]*== ERROR/,/^SUMMARY/p' "$work/$target.log" |
@@ -94,6 +103,18 @@ for target in "${targets[@]}"; do
     cp "$work/$target.log" "$out/"
     cp "$corpus"/* "$out/$target/" 2>/dev/null || true
   fi
+}
+
+if [[ $parallel -eq 1 ]]; then
+  for target in "${targets[@]}"; do run_target "$target" >"$work/$target.report" 2>&1 & done
+  wait
+  for target in "${targets[@]}"; do cat "$work/$target.report"; done
+else
+  for target in "${targets[@]}"; do run_target "$target"; done
+fi
+crashed=()
+for target in "${targets[@]}"; do
+  [[ -e $work/$target.crashed ]] && crashed+=("$target")
 done
 
 if [[ ${#crashed[@]} -gt 0 ]]; then

@@ -63,6 +63,18 @@ TEST_F(Security, ARobotReachesOnlyItsOwnBrainsAndSessions) {
   proto::Request start_other;
   start_other.mutable_start_session()->set_brain("max");
   EXPECT_EQ(error_of(*one, start_other), ErrorKind::kPermissionDenied);
+  // A brain that does not exist reads the same as one not granted: names cannot be probed.
+  for (const char* name : {"no-such-brain", "max"}) {
+    proto::Request show_brain;
+    show_brain.mutable_show_brain()->set_name(name);
+    EXPECT_EQ(error_of(*one, show_brain), ErrorKind::kPermissionDenied) << name;
+    proto::Request pull_any;
+    pull_any.mutable_pull()->set_brain(name);
+    EXPECT_EQ(error_of(*one, pull_any), ErrorKind::kPermissionDenied) << name;
+    proto::Request ref_log;
+    ref_log.mutable_ref_log()->set_brain(name);
+    EXPECT_EQ(error_of(*one, ref_log), ErrorKind::kPermissionDenied) << name;
+  }
 
   proto::Request start;
   start.mutable_start_session()->set_brain("max");
