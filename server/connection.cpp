@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
 
+#include <cerrno>
+
 #include <boost/beast/core/stream_traits.hpp>
 
 #include "proto/framing.h"
@@ -21,6 +23,8 @@ namespace {
 constexpr std::size_t kBodyPieceBytes = 64 * 1024;
 // How long a connection closing after its last answer takes in what the peer still sends.
 constexpr auto kLingerTime = std::chrono::seconds(1);
+// The most a connection closing after an error or a drain waits for its last answers.
+constexpr auto kCloseDeadline = std::chrono::seconds(10);
 // A frame read or replies queued of this size leave free memory behind worth trimming.
 constexpr std::size_t kHeavyBytes = 1 << 20;
 }  // namespace
@@ -35,13 +39,13 @@ Connection<Stream>::Connection(ServerContext& context, asio::thread_pool& storag
       read_timer_(stream_.get_executor()),
       stall_timer_(stream_.get_executor()),
       login_timer_(stream_.get_executor()),
-      retry_timer_(stream_.get_executor()),
       place_(std::move(place)),
       address_(std::move(address)),
       peer_(std::move(peer)),
       dispatcher_(context),
       hello_deadline_(Clock::now() + context.config.hello_timeout),
       last_write_progress_(Clock::now()) {
+  context_.connection_objects.fetch_add(1);
   if (!place_) return;
   context_.metrics.connections.fetch_add(1, std::memory_order_relaxed);
   context_.metrics.connections_total.fetch_add(1, std::memory_order_relaxed);
@@ -50,10 +54,15 @@ Connection<Stream>::Connection(ServerContext& context, asio::thread_pool& storag
 template <class Stream>
 Connection<Stream>::~Connection() {
   if (heavy_ && context_.memory_trim) context_.memory_trim->soon();
-  if (!place_) return;
-  context_.metrics.connections.fetch_sub(1, std::memory_order_relaxed);
-  place_->queued_reply_bytes.fetch_sub(accounted_reply_bytes_, std::memory_order_relaxed);
-  context_.connection_limits.release(place_);
+  if (place_) {
+    context_.metrics.connections.fetch_sub(1, std::memory_order_relaxed);
+    place_->add_reply_bytes(-accounted_reply_bytes_, reply_budget());
+    place_->queued_event_bytes.fetch_sub(accounted_event_bytes_);
+    context_.connection_limits.release(place_);
+  } else {
+    context_.refusals_open.fetch_sub(1);
+  }
+  context_.connection_objects.fetch_sub(1);  // last: the server's shutdown waits for it
 }
 
 template <class Stream>
@@ -211,9 +220,18 @@ void Connection<Stream>::handle_request(std::uint64_t id, proto::Request request
     }
     busy_ = true;  // nothing more is read until the Hello is answered
     const auto wait = context_.logins.admit(address_, Clock::now());
-    if (wait > Clock::duration::zero()) {
+    if (!wait) {
+      context_.metrics.connections_refused.fetch_add(1, std::memory_order_relaxed);
+      busy_ = false;
+      fail_and_close(id, Error(ErrorKind::kUnavailable,
+                               "Hellos from " + address_ +
+                                   " wait their turn after wrong tokens, and the queue is full; "
+                                   "try again in a few seconds"));
+      return;
+    }
+    if (*wait > Clock::duration::zero()) {
       context_.metrics.logins_delayed.fetch_add(1, std::memory_order_relaxed);
-      login_timer_.expires_after(wait);
+      login_timer_.expires_after(*wait);
       login_timer_.async_wait([self = this->shared_from_this(), id,
                                hello = std::move(*request.mutable_hello())](
                                   const boost::system::error_code& ec) mutable {
@@ -316,11 +334,9 @@ void Connection<Stream>::run_on_storage(std::uint64_t id, proto::Request request
                                 request = std::move(request)]() mutable {
     // Checked when the work would start, so however many connections an address opens,
     // its unread replies stay near the bound (plus what the storage threads are making).
-    if (self->place_ && self->place_->queued_reply_bytes.load(std::memory_order_relaxed) >
-                            static_cast<std::int64_t>(
-                                self->context_.config.reply_queue_bytes_per_address)) {
+    if (self->place_ && self->place_->queued_reply_bytes() > self->reply_budget()) {
       asio::post(self->stream_.get_executor(), [self, id, request = std::move(request)]() mutable {
-        self->retry_on_storage(id, std::move(request));
+        self->wait_for_address(id, std::move(request));
       });
       return;
     }
@@ -370,22 +386,49 @@ void Connection<Stream>::run_on_storage(std::uint64_t id, proto::Request request
 }
 
 template <class Stream>
-void Connection<Stream>::retry_on_storage(std::uint64_t id, proto::Request request) {
+void Connection<Stream>::wait_for_address(std::uint64_t id, proto::Request request) {
   if (closed_) return;
-  // Nothing is read while a request waits, so a peer that left is only seen by looking.
-  char byte;
-  if (::recv(boost::beast::get_lowest_layer(stream_).native_handle(), &byte, 1,
-             MSG_PEEK | MSG_DONTWAIT) == 0) {
-    shut();
-    return;
-  }
   if (!request_waited_) context_.metrics.requests_delayed.fetch_add(1, std::memory_order_relaxed);
   request_waited_ = true;
-  retry_timer_.expires_after(std::chrono::milliseconds(50));
-  retry_timer_.async_wait([self = this->shared_from_this(), id, request = std::move(request)](
-                              const boost::system::error_code& ec) mutable {
-    if (!ec && !self->closed_) self->run_on_storage(id, std::move(request));
-  });
+  waiting_request_.emplace(id, std::move(request));
+  // Woken when the address's replies go under the budget (by whichever connection sends
+  // or closes), not by polling.
+  const bool waits =
+      place_->wait_for_room(reply_budget(), [weak = this->weak_from_this()] {
+        if (auto self = weak.lock())
+          asio::post(self->stream_.get_executor(), [self] { self->resume_waiting(); });
+      });
+  if (!waits) resume_waiting();
+}
+
+template <class Stream>
+void Connection<Stream>::resume_waiting() {
+  if (closed_ || !waiting_request_) return;
+  // Nothing was read while the request waited, so a peer that left is only seen by looking;
+  // its answer would be work for nobody.
+  char byte;
+  const ssize_t peeked = ::recv(boost::beast::get_lowest_layer(stream_).native_handle(), &byte, 1,
+                                MSG_PEEK | MSG_DONTWAIT);
+  if (peeked == 0 || (peeked < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
+    shut();  // closed or reset
+    return;
+  }
+  auto [id, request] = std::move(*waiting_request_);
+  waiting_request_.reset();
+  run_on_storage(id, std::move(request));
+}
+
+template <class Stream>
+std::int64_t Connection<Stream>::reply_budget() const {
+  return static_cast<std::int64_t>(context_.config.reply_queue_bytes_per_address);
+}
+
+template <class Stream>
+bool Connection<Stream>::behind() const {
+  // Its own queue, or what all connections of its address hold of events.
+  return queued_bytes_.load(std::memory_order_relaxed) > context_.config.viewer_queue_bytes ||
+         (place_ && place_->queued_event_bytes.load(std::memory_order_relaxed) >
+                        static_cast<std::int64_t>(context_.config.viewer_queue_bytes_per_address));
 }
 
 template <class Stream>
@@ -398,8 +441,11 @@ void Connection<Stream>::account_replies() {
   }
   if (!place_) return;
   const auto owned = static_cast<std::int64_t>(writes_.held_owned_bytes());
-  place_->queued_reply_bytes.fetch_add(owned - accounted_reply_bytes_, std::memory_order_relaxed);
+  const auto events = static_cast<std::int64_t>(writes_.held_bytes()) - owned;
+  place_->add_reply_bytes(owned - accounted_reply_bytes_, reply_budget());
+  place_->queued_event_bytes.fetch_add(events - accounted_event_bytes_);
   accounted_reply_bytes_ = owned;
+  accounted_event_bytes_ = events;
 }
 
 template <class Stream>
@@ -459,7 +505,10 @@ void Connection<Stream>::maybe_continue() {
   }
   if (draining_ || close_after_write_) {
     if (!busy_ && inflight_batches_ == 0 && !parked_) {
-      close_after_write_ = true;
+      if (!close_after_write_) {
+        close_after_write_ = true;
+        arm_close_deadline();
+      }
       if (!writing_ && writes_.empty()) finish_close();
     }
     return;
@@ -469,10 +518,8 @@ void Connection<Stream>::maybe_continue() {
       inflight_batch_bytes_ >= c.frame_window_bytes)
     return;
   // Replies the client does not take: its next request waits in TCP, not in our memory.
-  if (writes_.held_bytes() > c.reply_queue_bytes) {
-    watch_for_stall();
-    return;
-  }
+  // (Events have their own bound: past viewer_queue_bytes they are skipped.)
+  if (writes_.held_owned_bytes() > c.reply_queue_bytes) return;
   read_header();
 }
 
@@ -485,19 +532,29 @@ void Connection<Stream>::watch_for_stall() {
     auto self = weak.lock();
     if (!self) return;
     self->stall_watched_ = false;
-    if (ec || self->closed_) return;
-    if (self->writes_.held_bytes() <= self->context_.config.reply_queue_bytes) return;  // caught up
+    if (ec || self->closed_ || !self->writing_) return;  // nothing waits to be taken
     if (Clock::now() - self->last_write_progress_ < self->context_.config.write_stall_timeout) {
       self->watch_for_stall();  // it took some since: wait the rest
       return;
     }
     self->context_.metrics.connections_closed_unread.fetch_add(1, std::memory_order_relaxed);
-    spdlog::info("{}: closed: {} bytes of replies not taken for {} s", self->peer_,
+    spdlog::info("{}: closed: {} bytes waiting, none taken for {} s", self->peer_,
                  self->writes_.held_bytes(),
                  std::chrono::duration_cast<std::chrono::seconds>(
                      self->context_.config.write_stall_timeout)
                      .count());
     self->shut();
+  });
+}
+
+template <class Stream>
+void Connection<Stream>::arm_close_deadline() {
+  // A connection on its way out gets this long to take its last answers, whatever it does.
+  read_timer_.expires_after(std::min<Clock::duration>(kCloseDeadline,
+                                                      context_.config.write_stall_timeout));
+  read_timer_.async_wait([weak = this->weak_from_this()](const boost::system::error_code& ec) {
+    auto self = weak.lock();
+    if (self && ec != asio::error::operation_aborted) self->shut();
   });
 }
 
@@ -516,6 +573,7 @@ void Connection<Stream>::fail_and_close(std::uint64_t id, const Error& error) {
   answer_error(id, error);
   close_after_write_ = true;
   reading_ = false;
+  arm_close_deadline();
   write_next();
 }
 
@@ -548,7 +606,7 @@ void Connection<Stream>::send_event(std::uint64_t request_id,
                                     const std::shared_ptr<const SharedEvent>& event,
                                     bool droppable) {
   if (closed_) return;
-  if (droppable && writes_.held_bytes() > context_.config.viewer_queue_bytes) {
+  if (droppable && behind()) {
     count_skipped(*event);
     return;
   }
@@ -584,10 +642,12 @@ void Connection<Stream>::write_next() {
   }
   writing_ = true;
   last_write_progress_ = Clock::now();
+  watch_for_stall();  // a write the peer never takes closes the connection
   stream_.async_write_some(
       writes_.begin_write(),
       [self = this->shared_from_this()](const boost::system::error_code& ec, std::size_t written) {
         self->writing_ = false;
+        if (written > 0) self->last_write_progress_ = Clock::now();
         self->writes_.end_write(written);
         self->account_replies();
         if (ec) {
@@ -603,8 +663,7 @@ template <class Stream>
 void Connection<Stream>::deliver(std::uint64_t request_id,
                                  std::shared_ptr<const SharedEvent> event, bool droppable) {
   // A watcher that is behind costs the publisher a counter, nothing queued or copied.
-  if (droppable &&
-      queued_bytes_.load(std::memory_order_relaxed) > context_.config.viewer_queue_bytes) {
+  if (droppable && behind()) {
     count_skipped(*event);
     return;
   }
@@ -674,7 +733,6 @@ void Connection<Stream>::shut() {
   read_timer_.cancel();
   stall_timer_.cancel();
   login_timer_.cancel();
-  retry_timer_.cancel();
   boost::system::error_code ec;
   auto& socket = boost::beast::get_lowest_layer(stream_);
   socket.shutdown(tcp::socket::shutdown_both, ec);

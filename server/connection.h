@@ -6,12 +6,15 @@
 //
 // What a hostile client can hold of it is bounded: before Hello only a frame of
 // max_hello_frame_bytes is read (a larger header is refused unread) and the Hello must
-// arrive within hello_timeout; after it, a large frame is held only as far as it has
-// arrived; a Hello from an address that sent wrong tokens waits its turn (LoginThrottle);
-// requests are not read while more than reply_queue_bytes are unsent (back-pressure
-// through TCP, as for frame batches), and a connection that takes none of them for
-// write_stall_timeout is closed; droppable events are skipped past viewer_queue_bytes,
-// before anything is queued, and an event sent to many watchers is serialised once.
+// arrive within hello_timeout; after it, a large frame is read in pieces as it arrives; a
+// Hello from an address that sent wrong tokens waits its turn (LoginThrottle); requests
+// are not read while more than reply_queue_bytes of replies are queued (back-pressure
+// through TCP, as for frame batches), nor started while the address's replies are over
+// reply_queue_bytes_per_address (they wait to be woken); a connection that takes nothing
+// of what waits for write_stall_timeout is closed, and one closing gets 10 s at most;
+// droppable events are skipped past viewer_queue_bytes (or the address's
+// viewer_queue_bytes_per_address) before anything is queued, and an event sent to many
+// watchers is serialised once.
 #pragma once
 
 #include <utility>  // before Boost 1.74 Asio, whose awaitable.hpp uses std::exchange
@@ -82,7 +85,10 @@ class Connection : public ClientConnection,
   void on_hello_checked(std::uint64_t id, std::optional<Caller> caller,
                         std::optional<Error> error, const std::string& client);
   void run_on_storage(std::uint64_t id, proto::Request request);
-  void retry_on_storage(std::uint64_t id, proto::Request request);
+  void wait_for_address(std::uint64_t id, proto::Request request);
+  void resume_waiting();
+  std::int64_t reply_budget() const;
+  bool behind() const;  // droppable events are skipped
   void account_replies();
   void append_frames(std::uint64_t id, proto::Request request, std::size_t frame_bytes);
   void answer_error(std::uint64_t id, const Error& error);
@@ -94,6 +100,7 @@ class Connection : public ClientConnection,
   void write_next();
   void maybe_continue();
   void watch_for_stall();
+  void arm_close_deadline();
   void arm_read_timer(Clock::time_point deadline);
   void fail_and_close(std::uint64_t id, const Error& error);
   void finish_close();
@@ -103,10 +110,9 @@ class Connection : public ClientConnection,
   ServerContext& context_;
   boost::asio::thread_pool& storage_threads_;
   Stream stream_;
-  boost::asio::steady_timer read_timer_;   // Hello, idle and frame deadlines
+  boost::asio::steady_timer read_timer_;   // Hello, idle, frame and closing deadlines
   boost::asio::steady_timer stall_timer_;  // replies unread
   boost::asio::steady_timer login_timer_;  // a Hello waiting its address's turn
-  boost::asio::steady_timer retry_timer_;  // a request waiting for its address's replies
   std::shared_ptr<ConnectionLimits::Address> place_;
   std::string address_;
   std::string peer_;
@@ -120,6 +126,7 @@ class Connection : public ClientConnection,
   bool reading_body_ = false;
   bool busy_ = false;  // a request (or a Hello) is being answered
   bool request_waited_ = false;  // ... and it waited for its address's replies
+  std::optional<std::pair<std::uint64_t, proto::Request>> waiting_request_;  // ... waits now
   int inflight_batches_ = 0;
   std::size_t inflight_batch_bytes_ = 0;
   std::optional<std::pair<std::uint64_t, proto::Request>> parked_;  // waits for the batches
@@ -135,6 +142,7 @@ class Connection : public ClientConnection,
   WriteQueue writes_;
   bool writing_ = false;
   std::int64_t accounted_reply_bytes_ = 0;  // writes_.held_owned_bytes() as place_ has it
+  std::int64_t accounted_event_bytes_ = 0;  // and the rest of writes_.held_bytes()
   bool heavy_ = false;  // large frames or replies since the last memory trim
   bool stall_watched_ = false;
   Clock::time_point last_write_progress_;

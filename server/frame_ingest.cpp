@@ -18,6 +18,23 @@ FrameIngest::FrameIngest(storage::RegistryPool& pool, Metrics& metrics, WatchHub
 
 FrameIngest::~FrameIngest() { stop(); }
 
+void FrameIngest::publish_new_frames(std::int64_t session, const proto::FrameBatch& batch,
+                                     const std::vector<storage::FrameSpan>& spans) {
+  for (const storage::FrameSpan& span : spans) {
+    metrics_.frames_in.fetch_add(static_cast<std::uint64_t>(span.to - span.from),
+                                 std::memory_order_relaxed);
+    if (span.from == 0 && span.to == batch.frames_size()) {
+      hub_.publish_frames(session, batch);  // the whole batch was new: no copy
+      continue;
+    }
+    // Part of a resend: watchers get the frames they have not had, once.
+    proto::FrameBatch part;
+    part.set_first_sequence(batch.frames(span.from).sequence());
+    for (int i = span.from; i < span.to; ++i) *part.add_frames() = batch.frames(i);
+    hub_.publish_frames(session, part);
+  }
+}
+
 void FrameIngest::submit(std::int64_t session, std::shared_ptr<const proto::FrameBatch> batch,
                          Done done) {
   {
@@ -74,9 +91,7 @@ void FrameIngest::run() {
       if (!a.error) {
         if (a.stored) {
           metrics_.batches_in.fetch_add(1, std::memory_order_relaxed);
-          metrics_.frames_in.fetch_add(static_cast<std::uint64_t>(taken[i].batch->frames_size()),
-                                       std::memory_order_relaxed);
-          hub_.publish_frames(taken[i].session, *taken[i].batch);
+          publish_new_frames(taken[i].session, *taken[i].batch, a.new_frames);
         } else {
           metrics_.batches_resent.fetch_add(1, std::memory_order_relaxed);
         }

@@ -11,10 +11,12 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "proto/error.h"
 #include "proto/frame.pb.h"
 #include "storage/registry_pool.h"
+#include "storage/session_log.h"
 
 namespace flocke::server {
 
@@ -43,6 +45,9 @@ class FrameIngest {
     Done done;
   };
   void run();
+  // Counts the frames of `spans` and gives them to the batch's watchers.
+  void publish_new_frames(std::int64_t session, const proto::FrameBatch& batch,
+                          const std::vector<storage::FrameSpan>& spans);
 
   storage::RegistryPool& pool_;
   Metrics& metrics_;

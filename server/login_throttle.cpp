@@ -14,8 +14,8 @@ LoginThrottle::Clock::duration LoginThrottle::delay_after(int failures) const {
   return std::min<Clock::duration>(delay, policy_.max_delay);
 }
 
-LoginThrottle::Clock::duration LoginThrottle::admit(const std::string& address,
-                                                    Clock::time_point now) {
+std::optional<LoginThrottle::Clock::duration> LoginThrottle::admit(const std::string& address,
+                                                                   Clock::time_point now) {
   std::lock_guard lock(mutex_);
   const auto it = records_.find(address);
   if (it == records_.end()) return Clock::duration::zero();
@@ -26,6 +26,7 @@ LoginThrottle::Clock::duration LoginThrottle::admit(const std::string& address,
   }
   if (r.failures < policy_.free_failures) return Clock::duration::zero();
   const Clock::time_point slot = std::max(now, r.next_check);
+  if (slot - now > policy_.max_delay) return std::nullopt;
   r.next_check = slot + delay_after(r.failures);
   return slot - now;
 }
@@ -63,17 +64,15 @@ void LoginThrottle::succeeded(const std::string& address) {
 
 void LoginThrottle::make_room(Clock::time_point now) {
   if (records_.size() < policy_.max_addresses) return;
-  std::erase_if(records_, [&](const auto& entry) {
-    return now - entry.second.last_failure > policy_.forget_after;
-  });
-  // Still full (guesses from very many addresses): the oldest memory goes.
-  while (records_.size() >= policy_.max_addresses) {
-    const auto oldest = std::min_element(records_.begin(), records_.end(), [](const auto& a,
-                                                                              const auto& b) {
-      return a.second.last_failure < b.second.last_failure;
+  // The forgotten go first, in one sweep a minute at most (a sweep reads every record).
+  if (now - last_sweep_ >= std::chrono::minutes(1)) {
+    last_sweep_ = now;
+    std::erase_if(records_, [&](const auto& entry) {
+      return now - entry.second.last_failure > policy_.forget_after;
     });
-    records_.erase(oldest);
   }
+  // Still full (guesses from very many addresses): any one goes, in constant time.
+  if (records_.size() >= policy_.max_addresses) records_.erase(records_.begin());
 }
 
 }  // namespace flocke::server

@@ -10,7 +10,7 @@ namespace flocke::server {
 void MemoryTrim::soon() {
   if (pending_.exchange(true)) return;
   boost::asio::post(timer_.get_executor(), [this] {
-    timer_.expires_after(std::chrono::milliseconds(250));
+    timer_.expires_after(std::chrono::seconds(1));  // at most one trim a second
     timer_.async_wait([this](const boost::system::error_code& ec) {
       pending_ = false;
       if (ec) return;

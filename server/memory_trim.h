@@ -1,7 +1,7 @@
 // Freed memory back to the system. glibc keeps what a large reply, a large frame or a
 // burst of connections freed in its arenas, so after a hostile burst the server's RSS
 // would stay at its peak; malloc_trim hands the free pages back. Requests coalesce: one
-// trim runs on the io threads a moment after the last request, at most one at a time.
+// trim runs on the io threads a second after the first request, so at most one a second.
 #pragma once
 
 #include <utility>  // before Boost 1.74 Asio, whose awaitable.hpp uses std::exchange

@@ -66,6 +66,9 @@ std::string Metrics::prometheus_text(const Gauges& g) const {
          limits.reply_queue_bytes_per_address);
   metric("flocke_viewer_queue_bytes", "gauge",
          "Setting: unsent bytes past which a viewer skips events.", limits.viewer_queue_bytes);
+  metric("flocke_viewer_queue_bytes_per_address", "gauge",
+         "Setting: events queued for one address's viewers past which they skip events.",
+         limits.viewer_queue_bytes_per_address);
   metric("flocke_frame_window", "gauge", "Setting: a connection's frame batches being stored.",
          limits.frame_window);
   metric("flocke_frame_window_bytes", "gauge", "Setting: ... and their bytes.",

@@ -52,6 +52,7 @@ class Metrics {
     std::uint64_t reply_queue_bytes = 0;
     std::uint64_t reply_queue_bytes_per_address = 0;
     std::uint64_t viewer_queue_bytes = 0;
+    std::uint64_t viewer_queue_bytes_per_address = 0;
     std::uint64_t frame_window = 0;
     std::uint64_t frame_window_bytes = 0;
   };

@@ -30,6 +30,17 @@ using tcp = asio::ip::tcp;
 namespace {
 
 constexpr auto kDrainTimeout = std::chrono::seconds(10);
+// After it, connections still open are closed; their handlers finish within this.
+constexpr auto kCloseTimeout = std::chrono::seconds(5);
+constexpr int kMaxRefusalsOpen = 64;
+
+// Waits until no Connection object is left, or the deadline; true when none is.
+bool wait_for_connections(const ServerContext& context,
+                          std::chrono::steady_clock::time_point deadline) {
+  while (context.connection_objects.load() > 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  return context.connection_objects.load() == 0;
+}
 
 // Writes the token readable by the owner only (0600), durably, replacing any old file.
 void write_token_file(const std::filesystem::path& path, const std::string& token) {
@@ -91,9 +102,11 @@ struct Server::Impl {
           }
           boost::system::error_code peer_ec;
           const auto remote = socket.remote_endpoint(peer_ec);
-          const std::string address = peer_ec ? std::string("?") : remote.address().to_string();
-          const std::string peer =
-              peer_ec ? std::string("a client") : address + ":" + std::to_string(remote.port());
+          // Caps and budgets count by address_key: an IPv4 address or an IPv6 /64.
+          const std::string address = peer_ec ? std::string("?") : address_key(remote.address());
+          const std::string peer = peer_ec ? std::string("a client")
+                                           : remote.address().to_string() + ":" +
+                                                 std::to_string(remote.port());
           std::string refusal;
           auto place = context.connection_limits.admit(address, refusal);
           if (!place) {
@@ -124,7 +137,9 @@ struct Server::Impl {
   }
 
   // A connection over a cap: told why (on plain TCP; a TLS peer would first need a
-  // handshake, which is what a flood wants) and closed. Logged once per 10 s at most.
+  // handshake, which is what a flood wants) and closed. Only kMaxRefusalsOpen are told at
+  // once; past them a flood is closed at once, so it cannot take descriptors by the refusal
+  // either. Logged once per 10 s at most.
   void refuse(tcp::socket socket, const std::string& address, const std::string& peer,
               const std::string& why) {
     context.metrics.connections_refused.fetch_add(1, std::memory_order_relaxed);
@@ -136,11 +151,12 @@ struct Server::Impl {
       refusals_unlogged = 0;
       last_refusal_log = now;
     }
-    if (tls) {
+    if (tls || context.refusals_open.load() >= kMaxRefusalsOpen) {
       boost::system::error_code ec;
       socket.close(ec);
       return;
     }
+    context.refusals_open.fetch_add(1);
     std::make_shared<PlainConnection>(context, storage_threads, std::move(socket), nullptr, address,
                                       peer)
         ->start_refused(why);
@@ -170,22 +186,26 @@ struct Server::Impl {
       accept_retry.cancel();
       if (http) http->close();
     });
-    std::vector<std::shared_ptr<ClientConnection>> open;
+    std::vector<std::weak_ptr<ClientConnection>> open;
     {
       std::lock_guard lock(connections_mutex);
-      for (auto& w : connections) {
-        if (auto c = w.lock()) open.push_back(std::move(c));
-      }
-      connections.clear();
+      open.swap(connections);
     }
-    for (auto& c : open) c->drain();
-    open.clear();
-    const auto deadline = std::chrono::steady_clock::now() + kDrainTimeout;
-    while (context.metrics.connections.load() > 0 && std::chrono::steady_clock::now() < deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    if (context.metrics.connections.load() > 0)
+    for (auto& w : open) {
+      if (auto c = w.lock()) c->drain();
+    }
+    // Every connection must be gone while io still runs: a handler still holding one when
+    // io stops would end it after the context it uses.
+    if (!wait_for_connections(context, std::chrono::steady_clock::now() + kDrainTimeout)) {
       spdlog::warn("{} connections did not finish within {} s; closing them",
-                   context.metrics.connections.load(), kDrainTimeout.count());
+                   context.connection_objects.load(), kDrainTimeout.count());
+      for (auto& w : open) {
+        if (auto c = w.lock()) c->close();
+      }
+      if (!wait_for_connections(context, std::chrono::steady_clock::now() + kCloseTimeout))
+        spdlog::error("{} connections still open after closing them",
+                      context.connection_objects.load());
+    }
     if (jobs) jobs->stop();
     context.ingest.stop();
     storage_threads.join();

@@ -54,6 +54,8 @@ void ServerConfig::validate() const {
   if (reply_queue_bytes < 4096) throw invalid("reply_queue_bytes must be at least 4096");
   if (reply_queue_bytes_per_address < reply_queue_bytes)
     throw invalid("reply_queue_bytes_per_address must be at least reply_queue_bytes");
+  if (viewer_queue_bytes_per_address < viewer_queue_bytes)
+    throw invalid("viewer_queue_bytes_per_address must be at least viewer_queue_bytes");
   if (job_lease.count() < 1000) throw invalid("job_lease_s must be at least 1");
 }
 
@@ -121,6 +123,8 @@ void apply_config_file(const std::filesystem::path& path, ServerConfig& config) 
       config.job_lease = ms(key);
     else if (key == "viewer_queue_bytes")
       config.viewer_queue_bytes = bytes(key);
+    else if (key == "viewer_queue_bytes_per_address")
+      config.viewer_queue_bytes_per_address = bytes(key);
     else if (key == "frame_window_bytes")
       config.frame_window_bytes = bytes(key);
     else if (key == "max_connections")

@@ -39,6 +39,7 @@ struct ServerConfig {
   int frame_window = 32;  // frame batches of one connection waiting to be stored
   std::size_t frame_window_bytes = 16u << 20;  // ... and their bytes: past either, reading waits
   std::size_t viewer_queue_bytes = 4u << 20;  // a slow viewer skips events beyond this
+  std::size_t viewer_queue_bytes_per_address = 64u << 20;  // ... or its address's viewers
   // Hostile clients: what one may hold of the server before and after Hello.
   std::size_t max_connections = 10'000;
   std::size_t max_connections_per_address = 2'500;
@@ -59,6 +60,7 @@ struct ServerConfig {
 // Settings from a TOML file (keys as the flags: data, listen, http, tls_cert, tls_key,
 // workers, io_threads, storage_threads, idle_timeout_s, request_timeout_s, heartbeat_s,
 // max_frame_bytes, frame_window, frame_window_bytes, job_lease_s, viewer_queue_bytes,
+// viewer_queue_bytes_per_address,
 // max_connections, max_connections_per_address, max_hello_frame_bytes, hello_timeout_s,
 // reply_queue_bytes, reply_queue_bytes_per_address, write_stall_timeout_s); unknown keys
 // are an error.

@@ -19,6 +19,7 @@ ServerContext::ServerContext(ServerConfig settings, storage::RegistryOptions sto
   l.reply_queue_bytes = config.reply_queue_bytes;
   l.reply_queue_bytes_per_address = config.reply_queue_bytes_per_address;
   l.viewer_queue_bytes = config.viewer_queue_bytes;
+  l.viewer_queue_bytes_per_address = config.viewer_queue_bytes_per_address;
   l.frame_window = static_cast<std::uint64_t>(config.frame_window);
   l.frame_window_bytes = config.frame_window_bytes;
 }

@@ -3,6 +3,7 @@
 // wrong-token throttle and the job runner.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 
@@ -36,6 +37,8 @@ struct ServerContext {
   FrameIngest ingest;
   ConnectionLimits connection_limits;
   LoginThrottle logins;
+  std::atomic<int> connection_objects{0};  // every Connection alive, refused ones too
+  std::atomic<int> refusals_open{0};       // refused connections still saying why
   JobControl* jobs = nullptr;  // set once the runner exists
   MemoryTrim* memory_trim = nullptr;  // set by the server (none in the fuzz target)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();

@@ -107,7 +107,8 @@ bool SessionLog::append(std::int64_t session, const proto::FrameBatch& batch) {
   const auto use = db_.use();
   const Codec::ShrinkAfter shrink{*codec_};
   WriteTransaction tx(db_);
-  const bool stored = append_locked(session, batch);
+  std::vector<FrameSpan> spans;
+  const bool stored = append_locked(session, batch, spans);
   if (stored) tx.commit();
   return stored;
 }
@@ -118,7 +119,7 @@ void SessionLog::append_all(std::vector<BatchAppend>& batches) {
   WriteTransaction tx(db_);
   for (BatchAppend& b : batches) {
     try {
-      b.stored = append_locked(b.session, *b.batch);
+      b.stored = append_locked(b.session, *b.batch, b.new_frames);
     } catch (const Error& e) {
       b.error = e;  // nothing of this batch was written; the others go on
     }
@@ -128,6 +129,7 @@ void SessionLog::append_all(std::vector<BatchAppend>& batches) {
   } catch (const Error& e) {
     for (BatchAppend& b : batches) {
       b.stored = false;
+      b.new_frames.clear();
       b.error = e;
     }
   }
@@ -149,7 +151,9 @@ void SessionLog::require_takes_frames(std::int64_t session) {
   }
 }
 
-bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& batch) {
+bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& batch,
+                               std::vector<FrameSpan>& stored_spans) {
+  stored_spans.clear();
   const int n = batch.frames_size();
   if (n == 0 || n > kMaxFramesPerBatch) {
     throw invalid("a frame batch holds 1 to " + std::to_string(kMaxFramesPerBatch) +
@@ -213,6 +217,7 @@ bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& ba
   }
   if (overlapping.empty()) {
     insert_frames(session, batch, 0, n);
+    stored_spans.push_back(FrameSpan{0, n});
     return true;
   }
 
@@ -243,21 +248,26 @@ bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& ba
       }
     }
   }
-  // Store the frames no stored batch holds, as batches of their own.
-  bool stored_any = false;
+  // The frames no stored batch holds, as batches of their own.
   std::uint64_t next = first;  // the first sequence not yet covered
   for (const Stored& s : overlapping) {
-    if (s.first > next) {
-      insert_frames(session, batch, static_cast<int>(next - first), static_cast<int>(s.first - first));
-      stored_any = true;
-    }
+    if (s.first > next)
+      stored_spans.push_back(FrameSpan{static_cast<int>(next - first), static_cast<int>(s.first - first)});
     next = std::max(next, s.last + 1);
   }
-  if (next <= last) {
-    insert_frames(session, batch, static_cast<int>(next - first), n);
-    stored_any = true;
+  if (next <= last) stored_spans.push_back(FrameSpan{static_cast<int>(next - first), n});
+  // Several inserts are one batch's: all of them, or (an error half way) none.
+  db_.exec("SAVEPOINT new_frames");
+  try {
+    for (const FrameSpan& span : stored_spans) insert_frames(session, batch, span.from, span.to);
+  } catch (...) {
+    stored_spans.clear();
+    db_.exec("ROLLBACK TO new_frames");
+    db_.exec("RELEASE new_frames");
+    throw;
   }
-  return stored_any;
+  db_.exec("RELEASE new_frames");
+  return !stored_spans.empty();
 }
 
 void SessionLog::insert_frames(std::int64_t session, const proto::FrameBatch& batch, int from,

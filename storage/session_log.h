@@ -67,11 +67,20 @@ struct SessionFilter {
   int limit = 1000;
 };
 
-// One batch of append_all(): what it returned (stored, or a resend) or the error it threw.
+// Frames [from, to) of a batch, by their index in it.
+struct FrameSpan {
+  int from = 0;
+  int to = 0;
+  bool operator==(const FrameSpan&) const = default;
+};
+
+// One batch of append_all(): what it returned (stored, or a resend) or the error it threw,
+// and which of its frames were new (the rest were stored already).
 struct BatchAppend {
   std::int64_t session = 0;
   const proto::FrameBatch* batch = nullptr;
   bool stored = false;
+  std::vector<FrameSpan> new_frames;
   std::optional<Error> error;
 };
 
@@ -124,8 +133,10 @@ class SessionLog {
  private:
   // The session's status name; StorageError(kNotFound) for an unknown session.
   std::string status_of(std::int64_t session);
-  // append() inside the caller's write transaction; throws before writing anything.
-  bool append_locked(std::int64_t session, const proto::FrameBatch& batch);
+  // append() inside the caller's write transaction, the new frames' spans to `stored`;
+  // throws with nothing of the batch written.
+  bool append_locked(std::int64_t session, const proto::FrameBatch& batch,
+                     std::vector<FrameSpan>& stored);
   // Throws unless the session takes frames (live, not interrupted).
   void require_takes_frames(std::int64_t session);
   // Writes frames [from, to) of `batch` as one stored batch (no check of what is stored).

@@ -206,6 +206,13 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
       return;
     }
     std::lock_guard lock(mutex);
+    if (id == 0 && envelope.has_error()) {
+      // About the whole link (over a connection cap, a frame refused): the close follows,
+      // and every open request fails with this, not with a bare "closed".
+      link_error = Error(error_kind_of(envelope.error().code()),
+                         "flocke-server at " + options.server + ": " + envelope.error().message());
+      return;
+    }
     const auto it = waiters.find(id);
     if (it == waiters.end()) return;  // a Pong, or an answer nobody waits for
     if (envelope.has_error()) {
@@ -221,11 +228,13 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
   // The link is gone: every open request fails, every watch ends.
   void fail(const std::string& reason) {
     std::map<std::uint64_t, Waiter> orphans;
+    std::optional<Error> server_said;
     {
       std::lock_guard lock(mutex);
       if (!open && waiters.empty()) return;
       open = false;
-      why = reason;
+      why = link_error ? link_error->what() : reason;
+      server_said = link_error;
       orphans.swap(waiters);
     }
     boost::system::error_code ignored;
@@ -236,7 +245,8 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
     for (auto& [id, w] : orphans) {
       if (!w.answered) {
         w.answer.set_exception(std::make_exception_ptr(
-            unavailable("lost the link to " + options.server + ": " + reason)));
+            server_said ? *server_said
+                        : unavailable("lost the link to " + options.server + ": " + reason)));
       }
       if (w.on_event) w.on_event(ended);
     }
@@ -259,6 +269,7 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
   EventHandler stop_handler;
   std::atomic<bool> open{false};
   std::string why;
+  std::optional<Error> link_error;  // what the server said of the whole link (request_id 0)
   std::atomic<std::uint64_t> next_id{1};
   std::deque<std::string> writes;
   bool writing = false;

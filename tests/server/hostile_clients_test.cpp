@@ -3,7 +3,9 @@
 // the edges, empty lists, strings that would forge log lines, token guessing, and brain
 // states padded with tensors no brain has. Each test names the bound or the reply the
 // docs (proto/README.md) promise.
+#include <algorithm>
 #include <future>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -70,6 +72,18 @@ proto::Request append_request(std::int64_t session, std::uint64_t first, int cou
     *batch->add_frames() = frame_at(s, seconds_per_frame * static_cast<double>(s));
   }
   return r;
+}
+
+// `count` framed Ping requests, ids from 2 on.
+std::string framed_pings(int count) {
+  std::string out;
+  for (int i = 0; i < count; ++i) {
+    proto::Envelope e;
+    e.set_request_id(static_cast<std::uint64_t>(i + 2));
+    e.mutable_request()->mutable_ping();
+    framing::append_record(e, out);
+  }
+  return out;
 }
 
 class HostileClients : public testing::ServerTest {
@@ -161,6 +175,14 @@ TEST_F(HostileClientsCapped, ConnectionsOverTheCapsAreRefusedWithUnavailableAndC
   EXPECT_EQ(try_hello(held, "127.0.0.3", &message), proto::UNAVAILABLE);
   EXPECT_NE(message.find("max_connections"), std::string::npos) << message;
   held.pop_back();
+  // The client library says why, not only that the link closed.
+  try {
+    connect(server_->admin_token());
+    ADD_FAILURE() << "a connection over the cap was let in";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kUnavailable);
+    EXPECT_NE(std::string(e.what()).find("max_connections"), std::string::npos) << e.what();
+  }
   // A connection that closes frees its place.
   held.erase(held.begin());
   proto::ErrorCode code = proto::UNAVAILABLE;
@@ -214,13 +236,7 @@ TEST_F(HostileClients, PingsWhosePongsAreNeverReadStopBeingRead) {
   RawClient pinger(server_->port(), 4096);
   pinger.hello(server_->admin_token());
   ASSERT_TRUE(pinger.read());
-  std::string pings;
-  for (int i = 0; i < 2'000'000; ++i) {
-    proto::Envelope e;
-    e.set_request_id(static_cast<std::uint64_t>(i + 2));
-    e.mutable_request()->mutable_ping();
-    framing::append_record(e, pings);
-  }
+  const std::string pings = framed_pings(2'000'000);
   const std::int64_t before = server_rss();
   PeakResidentBytes peak(server_->pid());
   // Write until the server takes nothing for 2 s (or 20 s have passed): past the kernel's
@@ -277,6 +293,32 @@ TEST_F(HostileClientsStall, AConnectionWhoseRepliesStayUnreadIsClosedAfterTheTim
   EXPECT_EQ(metric(metrics_page(), "flocke_connections_closed_unread_total"), 1);
 }
 
+TEST_F(HostileClientsStall, AConnectionClosingAfterAnErrorThatTakesNothingIsClosedAtTheDeadline) {
+  RawClient pinger(server_->port(), 4096);
+  pinger.hello(server_->admin_token());
+  ASSERT_TRUE(pinger.read());
+  // Pongs that fill its socket buffers, but under 1 MiB.
+  const std::string pings = framed_pings(300'000);
+  pinger.write_for(pings, std::chrono::seconds(10));
+  pinger.write_bytes(std::string("\x00\x00\x00\x02\xff\xff", 6));  // a bad frame: PROTOCOL, close
+  double open = 2;
+  for (int i = 0; i < 150 && open > 1; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    open = metric(metrics_page(), "flocke_connections");
+  }
+  EXPECT_EQ(open, 1) << "a connection closing with answers nobody takes stayed open";
+}
+
+TEST_F(HostileClients, AServerStoppedBesideAClientThatTakesNothingStopsCleanly) {
+  RawClient pinger(server_->port(), 4096);
+  pinger.hello(server_->admin_token());
+  ASSERT_TRUE(pinger.read());
+  const std::string pings = framed_pings(600'000);
+  pinger.write_for(pings, std::chrono::seconds(5));
+  admin_.reset();
+  EXPECT_EQ(server_->stop(), 0) << server_->log();
+}
+
 // ---- 3. Silent watchers ----
 
 TEST_F(HostileClients, TwoHundredSilentWatchersAreSkippedAndHoldLittleMemory) {
@@ -314,6 +356,48 @@ TEST_F(HostileClients, TwoHundredSilentWatchersAreSkippedAndHoldLittleMemory) {
   EXPECT_EQ(got + skipped, kFrames) << "frames neither delivered nor reported skipped";
 }
 
+class HostileClientsSlowViewer : public HostileClients {
+ protected:
+  std::vector<std::string> server_flags() override {
+    const auto config = dir_ / "server.toml";
+    std::ofstream(config) << "viewer_queue_bytes = 262144\nreply_queue_bytes = 65536\n";
+    return {"--config", config.string()};
+  }
+};
+
+TEST_F(HostileClientsSlowViewer, AViewerSlowerThanTheRobotStillHasItsRequestsAnswered) {
+  auto stream = start_robot_stream(50);
+  std::atomic<bool> streaming{true};
+  std::thread robot([&] {
+    // About 5,000 frames a second, for 10 s: more events than the viewer reads.
+    for (std::uint64_t i = 0; i < 50'000 && streaming; ++i) {
+      stream->add(frame_at(i, 0.0002 * static_cast<double>(i)));
+      if (i % 50 == 49) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  RawClient viewer(server_->port(), 4096);
+  viewer.hello(server_->admin_token());
+  ASSERT_TRUE(viewer.read());
+  proto::Request watch;
+  watch.mutable_watch_session()->set_session_id(stream->id());
+  viewer.send_request(2, watch);
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // its queue fills with events
+  proto::Request list;
+  list.mutable_list_brains();
+  const auto sent = std::chrono::steady_clock::now();
+  viewer.send_request(3, list);
+  // It reads about 200 kB/s (4 kB every 20 ms), slower than the events come.
+  bool answered = false;
+  while (!answered && std::chrono::steady_clock::now() - sent < std::chrono::seconds(8)) {
+    const auto e = viewer.read(std::chrono::milliseconds(20));
+    answered = e && e->request_id() == 3 && e->response().has_brains();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  streaming = false;  // the stream was planned for 10 s: the answer came while it ran
+  robot.join();
+  EXPECT_TRUE(answered) << "a slow viewer's request waited for the robot to stop";
+}
+
 // ---- 4. Frame times ----
 
 TEST_F(HostileClients, AFrameTimeOutsideTheDocumentedRangeIsRefusedAndEveryAckedFrameReadsBack) {
@@ -346,6 +430,19 @@ TEST_F(HostileClients, AFrameTimeOutsideTheDocumentedRangeIsRefusedAndEveryAcked
 TEST_F(HostileClients, TheSameFramesCutIntoOtherBatchesAreStoredOnceAndARealDifferenceIsNamed) {
   create_brain("rex");
   const std::int64_t session = start_session(*admin_);
+  // A watcher sees each frame once, however it was resent.
+  std::mutex seen_mutex;
+  std::vector<std::uint64_t> seen;
+  auto viewer = connect(server_->admin_token());
+  proto::Request watch;
+  watch.mutable_watch_session()->set_session_id(session);
+  viewer
+      ->send_watch(watch,
+                   [&](const proto::Event& e) {
+                     std::lock_guard lock(seen_mutex);
+                     for (const auto& f : e.frames().frames()) seen.push_back(f.sequence());
+                   })
+      .get();
   ASSERT_TRUE(admin_->call(append_request(session, 0, 100)).frames_ack().stored());
   // Half resent, half new: the new half is stored.
   EXPECT_TRUE(admin_->call(append_request(session, 50, 100)).frames_ack().stored());
@@ -374,6 +471,19 @@ TEST_F(HostileClients, TheSameFramesCutIntoOtherBatchesAreStoredOnceAndARealDiff
               frame_at(static_cast<std::uint64_t>(i), 0.02 * i).SerializeAsString())
         << "frame " << i;
   }
+  for (int i = 0; i < 200; ++i) {
+    {
+      std::lock_guard lock(seen_mutex);
+      if (seen.size() >= 220) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::lock_guard lock(seen_mutex);
+  std::vector<std::uint64_t> sorted = seen;
+  std::sort(sorted.begin(), sorted.end());
+  ASSERT_EQ(sorted.size(), 220u) << "a watcher got frames twice, or missed some";
+  for (std::uint64_t i = 0; i < 220; ++i) ASSERT_EQ(sorted[i], i);
+  EXPECT_EQ(metric(metrics_page(), "flocke_frames_received_total"), 220);
 }
 
 // ---- 6. Reply kinds ----

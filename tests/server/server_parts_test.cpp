@@ -36,7 +36,7 @@ TEST(LogText, LongTextIsCutAndSaysHowLongItWas) {
 }
 
 TEST(LoginThrottle, AfterTheFreeFailuresEachHelloWaitsLongerAndHellosAtOnceWaitInTurn) {
-  LoginThrottle throttle;  // 3 free, then 100 ms doubling, up to 10 s
+  LoginThrottle throttle;  // 3 free, then 100 ms doubling, up to 4 s
   auto t = LoginThrottle::Clock::time_point() + 1h;
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(throttle.admit("10.0.0.1", t), 0s) << i;
@@ -49,10 +49,30 @@ TEST(LoginThrottle, AfterTheFreeFailuresEachHelloWaitsLongerAndHellosAtOnceWaitI
   // A second Hello sent at the same moment waits behind the first.
   EXPECT_EQ(throttle.admit("10.0.0.1", t), 200ms + 200ms);
   EXPECT_EQ(throttle.admit("10.0.0.2", t), 0s) << "another address waits for nobody";
-  EXPECT_EQ(throttle.delay_after(40), 10s) << "the delay has a cap";
+  EXPECT_EQ(throttle.delay_after(40), 4s) << "the delay has a cap";
   // A good token forgets the address.
   throttle.succeeded("10.0.0.1");
   EXPECT_EQ(throttle.admit("10.0.0.1", t), 0s);
+}
+
+TEST(LoginThrottle, HellosQueuedMoreThanOneCapAheadAreTurnedAway) {
+  LoginThrottle throttle;
+  auto t = LoginThrottle::Clock::time_point() + 1h;
+  for (int i = 0; i < 10; ++i) throttle.failed("10.0.0.1", t);  // the delay is at its cap
+  int admitted = 0, turned_away = 0;
+  for (int i = 0; i < 20; ++i) {
+    const auto wait = throttle.admit("10.0.0.1", t);
+    if (!wait) {
+      ++turned_away;
+      continue;
+    }
+    ++admitted;
+    EXPECT_LE(*wait, throttle.delay_after(10)) << "a Hello waits at most one cap";
+  }
+  EXPECT_EQ(admitted, 1);
+  EXPECT_EQ(turned_away, 19);
+  // Once the queue has moved on, the address is admitted again.
+  EXPECT_TRUE(throttle.admit("10.0.0.1", t + 5s).has_value());
 }
 
 TEST(LoginThrottle, AQuietSpellForgetsAnAddress) {
@@ -83,9 +103,37 @@ TEST(LoginThrottle, AddressesAreRememberedOnlyUpToTheCap) {
     for (int k = 0; k < 4; ++k) throttle.failed("10.0." + std::to_string(i) + ".1", t + i * 1ms);
   }
   t += 10s;
-  // The newest are remembered (and delayed); the oldest were let go.
+  // The newest is remembered (and delayed); at most 100 are.
   EXPECT_GT(throttle.admit("10.0.9999.1", t), 0s);
-  EXPECT_EQ(throttle.admit("10.0.0.1", t), 0s);
+  int remembered = 0;
+  for (int i = 0; i < 10'000; ++i)
+    remembered += throttle.admit("10.0." + std::to_string(i) + ".1", t) != 0s;
+  EXPECT_LE(remembered, 100);
+}
+
+TEST(ConnectionLimits, AnAddressIsAnIpv4AddressOrAnIpv6Slash64) {
+  using boost::asio::ip::make_address;
+  EXPECT_EQ(address_key(make_address("192.0.2.7")), "192.0.2.7");
+  EXPECT_EQ(address_key(make_address("::ffff:192.0.2.7")), "192.0.2.7");
+  EXPECT_EQ(address_key(make_address("2001:db8:1:2:aaaa::1")), "2001:db8:1:2::/64");
+  EXPECT_EQ(address_key(make_address("2001:db8:1:2:ffff:ffff:ffff:ffff")), "2001:db8:1:2::/64");
+  EXPECT_EQ(address_key(make_address("::1")), "0:0:0:0::/64");
+}
+
+TEST(ConnectionLimits, AWaiterIsWokenOnceTheAddressRepliesGoUnderTheBudget) {
+  ConnectionLimits limits(10, 10);
+  std::string why;
+  auto place = limits.admit("10.0.0.1", why);
+  EXPECT_FALSE(place->wait_for_room(100, [] {})) << "under the budget: no wait";
+  place->add_reply_bytes(150, 100);
+  int woken = 0;
+  EXPECT_TRUE(place->wait_for_room(100, [&] { ++woken; }));
+  place->add_reply_bytes(-40, 100);  // 110: still over
+  EXPECT_EQ(woken, 0);
+  place->add_reply_bytes(-10, 100);  // 100: under
+  EXPECT_EQ(woken, 1);
+  place->add_reply_bytes(-100, 100);
+  EXPECT_EQ(woken, 1) << "a waiter is woken once";
 }
 
 TEST(ConnectionLimits, PlacesAreCappedInAllAndPerAddressAndComeBack) {
