@@ -189,31 +189,27 @@ bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& ba
   require_takes_frames(session);
 
   // Stored batches never overlap one another, so the ones this batch overlaps are the one
-  // that starts at or before it (if it reaches into it) and those that start inside it.
+  // that starts at or before it (if it reaches into it) and those that start inside it: one
+  // statement, two seeks on the key, usually no row.
   struct Stored {
     std::uint64_t first, last;
     std::vector<std::uint8_t> hash, payload;
   };
   std::vector<Stored> overlapping;
-  const auto take = [&](Statement& q) {
-    overlapping.push_back(Stored{static_cast<std::uint64_t>(q.column_int(0)),
-                                 static_cast<std::uint64_t>(q.column_int(1)),
-                                 {q.column_blob_view(2).begin(), q.column_blob_view(2).end()},
-                                 {q.column_blob_view(3).begin(), q.column_blob_view(3).end()}});
-  };
   {
-    auto before = db_.cached(
+    auto q = db_.cached(
         "SELECT first_sequence, last_sequence, hash, payload FROM frame_batches WHERE "
-        "session_id = ? AND first_sequence <= ? ORDER BY first_sequence DESC LIMIT 1");
-    before->bind(1, session).bind(2, static_cast<std::int64_t>(first));
-    if (before->step() && static_cast<std::uint64_t>(before->column_int(1)) >= first)
-      take(*before);
-    auto inside = db_.cached(
-        "SELECT first_sequence, last_sequence, hash, payload FROM frame_batches WHERE "
-        "session_id = ? AND first_sequence > ? AND first_sequence <= ? ORDER BY first_sequence");
-    inside->bind(1, session).bind(2, static_cast<std::int64_t>(first));
-    inside->bind(3, static_cast<std::int64_t>(last));
-    while (inside->step()) take(*inside);
+        "session_id = ?1 AND last_sequence >= ?2 AND first_sequence <= ?3 AND first_sequence >= "
+        "coalesce((SELECT first_sequence FROM frame_batches WHERE session_id = ?1 AND "
+        "first_sequence <= ?2 ORDER BY first_sequence DESC LIMIT 1), ?2) ORDER BY first_sequence");
+    q->bind(1, session).bind(2, static_cast<std::int64_t>(first));
+    q->bind(3, static_cast<std::int64_t>(last));
+    while (q->step()) {
+      overlapping.push_back(Stored{static_cast<std::uint64_t>(q->column_int(0)),
+                                   static_cast<std::uint64_t>(q->column_int(1)),
+                                   {q->column_blob_view(2).begin(), q->column_blob_view(2).end()},
+                                   {q->column_blob_view(3).begin(), q->column_blob_view(3).end()}});
+    }
   }
   if (overlapping.empty()) {
     insert_frames(session, batch, 0, n);
