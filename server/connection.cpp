@@ -91,7 +91,8 @@ void Connection<Stream>::start() {
 
 template <class Stream>
 void Connection<Stream>::arm_read_timer(Clock::time_point deadline) {
-  read_timer_.expires_at(deadline);
+  // Before Hello the whole Hello must also come within hello_timeout of connecting.
+  read_timer_.expires_at(caller_ ? deadline : std::min(deadline, hello_deadline_));
   read_timer_.async_wait([weak = this->weak_from_this()](const boost::system::error_code& ec) {
     auto self = weak.lock();
     if (ec || !self || self->closed_) return;
@@ -107,9 +108,7 @@ void Connection<Stream>::arm_read_timer(Clock::time_point deadline) {
 template <class Stream>
 void Connection<Stream>::read_header() {
   reading_ = true;
-  // Before Hello the whole Hello must also come within hello_timeout of connecting.
-  const auto idle_deadline = Clock::now() + context_.config.idle_timeout;
-  arm_read_timer(caller_ ? idle_deadline : std::min(idle_deadline, hello_deadline_));
+  arm_read_timer(Clock::now() + context_.config.idle_timeout);
   asio::async_read(
       stream_, asio::buffer(header_),
       [self = this->shared_from_this()](const boost::system::error_code& ec, std::size_t) {
@@ -125,9 +124,9 @@ void Connection<Stream>::read_header() {
         const std::uint32_t length = framing::decode_header(
             std::span<const std::uint8_t, framing::kHeaderBytes>(self->header_));
         const ServerConfig& c = self->context_.config;
-        // Before Hello nobody is known: only a frame a Hello fits in is read.
-        const std::uint32_t cap =
-            self->caller_ ? c.max_frame_bytes : std::min(c.max_hello_frame_bytes, c.max_frame_bytes);
+        // Before Hello nobody is known: only a frame a Hello fits in is read (validate()
+        // keeps it under max_frame_bytes).
+        const std::uint32_t cap = self->caller_ ? c.max_frame_bytes : c.max_hello_frame_bytes;
         if (length > cap) {
           self->context_.metrics.bad_frames.fetch_add(1, std::memory_order_relaxed);
           const std::string what =
@@ -146,8 +145,7 @@ void Connection<Stream>::read_body(std::uint32_t length) {
   body_length_ = length;
   body_.clear();
   reading_body_ = true;
-  const auto frame_deadline = Clock::now() + context_.config.request_timeout;
-  arm_read_timer(caller_ ? frame_deadline : std::min(frame_deadline, hello_deadline_));
+  arm_read_timer(Clock::now() + context_.config.request_timeout);
   if (length == 0) {
     on_envelope();
     return;
@@ -548,14 +546,19 @@ void Connection<Stream>::watch_for_stall() {
 }
 
 template <class Stream>
-void Connection<Stream>::arm_close_deadline() {
-  // A connection on its way out gets this long to take its last answers, whatever it does.
-  read_timer_.expires_after(std::min<Clock::duration>(kCloseDeadline,
-                                                      context_.config.write_stall_timeout));
+void Connection<Stream>::shut_after(Clock::duration delay) {
+  // On the read timer, which nothing else needs once the connection is on its way out.
+  read_timer_.expires_after(delay);
   read_timer_.async_wait([weak = this->weak_from_this()](const boost::system::error_code& ec) {
     auto self = weak.lock();
     if (self && ec != asio::error::operation_aborted) self->shut();
   });
+}
+
+template <class Stream>
+void Connection<Stream>::arm_close_deadline() {
+  // A connection on its way out gets this long to take its last answers, whatever it does.
+  shut_after(std::min<Clock::duration>(kCloseDeadline, context_.config.write_stall_timeout));
 }
 
 template <class Stream>
@@ -704,10 +707,7 @@ void Connection<Stream>::finish_close() {
   lingering_ = true;
   boost::system::error_code ec;
   boost::beast::get_lowest_layer(stream_).shutdown(tcp::socket::shutdown_send, ec);
-  read_timer_.expires_after(kLingerTime);
-  read_timer_.async_wait([self = this->shared_from_this()](const boost::system::error_code& e) {
-    if (e != asio::error::operation_aborted) self->shut();
-  });
+  shut_after(kLingerTime);
   body_.resize(4096);
   discard_input();
 }

@@ -101,6 +101,7 @@ class Connection : public ClientConnection,
   void maybe_continue();
   void watch_for_stall();
   void arm_close_deadline();
+  void shut_after(Clock::duration delay);
   void arm_read_timer(Clock::time_point deadline);
   void fail_and_close(std::uint64_t id, const Error& error);
   void finish_close();
