@@ -13,7 +13,7 @@ void Metrics::observe_ack_latency(double seconds) {
   ack_sum_us_.fetch_add(static_cast<std::uint64_t>(seconds * 1e6), std::memory_order_relaxed);
 }
 
-std::string Metrics::prometheus_text(const Gauges& g) const {
+std::string Metrics::prometheus_text(const Gauges& g, const ServerConfig& limits) const {
   std::string out;
   const auto metric = [&](const char* name, const char* type, const char* help, auto value) {
     out += fmt::format("# HELP {} {}\n# TYPE {} {}\n{} {}\n", name, help, name, type, name, value);
@@ -70,7 +70,7 @@ std::string Metrics::prometheus_text(const Gauges& g) const {
          "Setting: events queued for one address's viewers past which they skip events.",
          limits.viewer_queue_bytes_per_address);
   metric("flocke_frame_window", "gauge", "Setting: a connection's frame batches being stored.",
-         limits.frame_window);
+         static_cast<std::uint64_t>(limits.frame_window));
   metric("flocke_frame_window_bytes", "gauge", "Setting: ... and their bytes.",
          limits.frame_window_bytes);
   metric("flocke_jobs_queued", "gauge", "Training jobs waiting.", g.queued_jobs);

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string>
 
+#include "server/server_config.h"
+
 namespace flocke::server {
 
 class Metrics {
@@ -43,21 +45,8 @@ class Metrics {
     std::int64_t store_bytes = 0;
     double uptime_s = 0;
   };
-  // The limits a hostile client meets, from the config (for /metrics, beside what they count).
-  struct Limits {
-    std::uint64_t max_connections = 0;
-    std::uint64_t max_connections_per_address = 0;
-    std::uint64_t max_hello_frame_bytes = 0;
-    std::uint64_t max_frame_bytes = 0;
-    std::uint64_t reply_queue_bytes = 0;
-    std::uint64_t reply_queue_bytes_per_address = 0;
-    std::uint64_t viewer_queue_bytes = 0;
-    std::uint64_t viewer_queue_bytes_per_address = 0;
-    std::uint64_t frame_window = 0;
-    std::uint64_t frame_window_bytes = 0;
-  };
-  Limits limits;  // set once at start
-  std::string prometheus_text(const Gauges& gauges) const;
+  // `limits`: the settings a hostile client meets, shown beside what they count.
+  std::string prometheus_text(const Gauges& gauges, const ServerConfig& limits) const;
 
  private:
   std::array<std::atomic<std::uint64_t>, kAckBucketsS.size() + 1> ack_buckets_{};

@@ -269,7 +269,7 @@ Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(con
   s.acceptor.listen(asio::socket_base::max_listen_connections);
   if (c.http) {
     s.http = std::make_unique<HttpEndpoint>(
-        s.io, *c.http, [&s] { return s.context.metrics.prometheus_text(s.gauges()); },
+        s.io, *c.http, [&s] { return s.context.metrics.prometheus_text(s.gauges(), s.context.config); },
         [&s] {
           auto reg = s.context.pool.acquire();
           reg->brains();  // the store answers

@@ -10,19 +10,7 @@ ServerContext::ServerContext(ServerConfig settings, storage::RegistryOptions sto
       store_path(config.data_dir / "registry.db"),
       pool(store_path, std::move(store_options)),
       ingest(pool, metrics, hub),
-      connection_limits(config.max_connections, config.max_connections_per_address) {
-  Metrics::Limits& l = metrics.limits;
-  l.max_connections = config.max_connections;
-  l.max_connections_per_address = config.max_connections_per_address;
-  l.max_hello_frame_bytes = config.max_hello_frame_bytes;
-  l.max_frame_bytes = config.max_frame_bytes;
-  l.reply_queue_bytes = config.reply_queue_bytes;
-  l.reply_queue_bytes_per_address = config.reply_queue_bytes_per_address;
-  l.viewer_queue_bytes = config.viewer_queue_bytes;
-  l.viewer_queue_bytes_per_address = config.viewer_queue_bytes_per_address;
-  l.frame_window = static_cast<std::uint64_t>(config.frame_window);
-  l.frame_window_bytes = config.frame_window_bytes;
-}
+      connection_limits(config.max_connections, config.max_connections_per_address) {}
 
 double ServerContext::uptime_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
