@@ -27,9 +27,8 @@ using testing::resident_bytes;
 constexpr std::int64_t kMiB = 1 << 20;
 
 std::string header_announcing(std::uint32_t length) {
-  std::string h(4, '\0');
-  for (int i = 0; i < 4; ++i) h[i] = static_cast<char>((length >> (8 * (3 - i))) & 0xff);
-  return h;
+  const auto h = framing::encode_header(length);
+  return std::string(h.begin(), h.end());
 }
 
 proto::ErrorCode code_of(const std::optional<proto::Envelope>& e) {
