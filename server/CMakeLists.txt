@@ -10,7 +10,8 @@ flocke_link_folder(server)
 add_library(flocke_server STATIC
   connection.cpp connection_limits.cpp event_sink.cpp frame_ingest.cpp http_endpoint.cpp
   job_runner.cpp job_spec.cpp log_text.cpp login_throttle.cpp memory_trim.cpp metrics.cpp
-  request_dispatcher.cpp
+  request_dispatcher.cpp handlers/access.cpp handlers/brains.cpp handlers/jobs.cpp
+  handlers/principals.cpp handlers/server_status.cpp handlers/sessions.cpp handlers/versions.cpp
   server.cpp server_config.cpp server_context.cpp watch_hub.cpp wire_convert.cpp write_queue.cpp)
 target_include_directories(flocke_server PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_compile_definitions(flocke_server PUBLIC FLOCKE_VERSION="${PROJECT_VERSION}")

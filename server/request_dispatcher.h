@@ -1,8 +1,8 @@
-// The request handlers: one Request from an authenticated caller in, one Response out,
-// or a flocke::Error the connection turns into an ErrorReply. Runs on a storage thread
-// with a registry leased from the pool; knows nothing of sockets, so the fuzz target and
-// the tests drive it directly. Roles: an admin may do everything; a robot reaches only
-// the brains it is granted and only its own sessions; a viewer only reads.
+// The front of the request handlers: one Request from an authenticated caller in, one
+// Response out, or a flocke::Error the caller's transport (the wire connection, the HTTP
+// API) turns into its error reply. Runs on a storage thread with a registry leased from
+// the pool; knows nothing of sockets, so the fuzz target and the tests drive it directly.
+// The handlers themselves, one per noun with its access rules, are in handlers/.
 #pragma once
 
 #include <cstdint>
@@ -10,22 +10,11 @@
 #include <string>
 
 #include "proto/api.pb.h"
-#include "server/event_sink.h"
+#include "server/handlers/access.h"
+#include "server/handlers/handlers.h"
 #include "server/server_context.h"
-#include "storage/accounts.h"
 
 namespace flocke::server {
-
-struct Caller {
-  std::string name;
-  storage::Role role = storage::Role::kViewer;
-};
-
-// What a request may use of the connection it came on: where its events go.
-struct RequestOrigin {
-  std::uint64_t request_id = 0;
-  std::weak_ptr<EventSink> sink;
-};
 
 class RequestDispatcher {
  public:
@@ -34,6 +23,8 @@ class RequestDispatcher {
   // Hello: the caller its token names; Error(kUnauthenticated) for a token nobody
   // holds, Error(kProtocol) naming both versions for another protocol version.
   Caller authenticate(const proto::Hello& hello);
+  // The caller a token names, for the HTTP API's login and bearer tokens.
+  Caller authenticate_token(const std::string& token);
 
   // Every request but Hello, Ping and AppendFrames (the connection handles those).
   proto::Response handle(const Caller& caller, const proto::Request& request,
