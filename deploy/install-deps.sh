@@ -24,6 +24,8 @@ packages=(
   libgpiod-dev  # the HC-SR04 sonar's GPIO lines (client/hardware)
   clang libclang-rt-14-dev  # libFuzzer targets (tests/fuzz)
   python3-protobuf          # the wire spoken from Python (tests/proto)
+  libjs-chart.js            # the dashboard's charts, compiled into flocke-server (server/web)
+  chromium chromium-driver python3-selenium  # the dashboard's tests in a real browser (tests/web)
 )
 
 missing=()

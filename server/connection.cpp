@@ -54,6 +54,7 @@ Connection<Stream>::Connection(ServerContext& context, asio::thread_pool& storag
 template <class Stream>
 Connection<Stream>::~Connection() {
   if (heavy_ && context_.memory_trim) context_.memory_trim->soon();
+  if (caller_ && caller_->role == storage::Role::kRobot) context_.presence.gone(caller_->name);
   if (place_) {
     context_.metrics.connections.fetch_sub(1, std::memory_order_relaxed);
     place_->add_reply_bytes(-accounted_reply_bytes_, reply_budget());
@@ -156,7 +157,8 @@ void Connection<Stream>::read_body(std::uint32_t length) {
 template <class Stream>
 void Connection<Stream>::read_body_piece() {
   const std::size_t have = body_.size();
-  const std::size_t piece = std::min<std::size_t>(body_length_ - have, std::max(kBodyPieceBytes, have));
+  const std::size_t piece =
+      std::min<std::size_t>(body_length_ - have, std::max(kBodyPieceBytes, have));
   body_.resize(have + piece);
   asio::async_read(
       stream_, asio::buffer(body_.data() + have, piece),
@@ -230,11 +232,11 @@ void Connection<Stream>::handle_request(std::uint64_t id, proto::Request request
     if (*wait > Clock::duration::zero()) {
       context_.metrics.logins_delayed.fetch_add(1, std::memory_order_relaxed);
       login_timer_.expires_after(*wait);
-      login_timer_.async_wait([self = this->shared_from_this(), id,
-                               hello = std::move(*request.mutable_hello())](
-                                  const boost::system::error_code& ec) mutable {
-        if (!ec && !self->closed_) self->check_hello(id, std::move(hello));
-      });
+      login_timer_.async_wait(
+          [self = this->shared_from_this(), id, hello = std::move(*request.mutable_hello())](
+              const boost::system::error_code& ec) mutable {
+            if (!ec && !self->closed_) self->check_hello(id, std::move(hello));
+          });
       return;
     }
     check_hello(id, std::move(*request.mutable_hello()));
@@ -305,6 +307,7 @@ void Connection<Stream>::on_hello_checked(std::uint64_t id, std::optional<Caller
   }
   context_.logins.succeeded(address_);
   caller_ = caller;
+  if (caller_->role == storage::Role::kRobot) context_.presence.connected(caller_->name);
   spdlog::info("{}: {} ({}) connected with {}", peer_, log_text(caller->name),
                storage::role_name(caller->role),
                client.empty() ? std::string("an unnamed client") : log_text(client));
@@ -391,11 +394,10 @@ void Connection<Stream>::wait_for_address(std::uint64_t id, proto::Request reque
   waiting_request_.emplace(id, std::move(request));
   // Woken when the address's replies go under the budget (by whichever connection sends
   // or closes), not by polling.
-  const bool waits =
-      place_->wait_for_room(reply_budget(), [weak = this->weak_from_this()] {
-        if (auto self = weak.lock())
-          asio::post(self->stream_.get_executor(), [self] { self->resume_waiting(); });
-      });
+  const bool waits = place_->wait_for_room(reply_budget(), [weak = this->weak_from_this()] {
+    if (auto self = weak.lock())
+      asio::post(self->stream_.get_executor(), [self] { self->resume_waiting(); });
+  });
   if (!waits) resume_waiting();
 }
 
@@ -451,6 +453,7 @@ void Connection<Stream>::append_frames(std::uint64_t id, proto::Request request,
                                        std::size_t frame_bytes) {
   auto& r = *request.mutable_append_frames();
   const std::int64_t session = r.session_id();
+  if (caller_->role == storage::Role::kRobot) context_.presence.seen(caller_->name);
   if (!sessions_.count(session)) {
     answer_error(id, Error(ErrorKind::kPermissionDenied,
                            "session " + std::to_string(session) +
@@ -468,26 +471,26 @@ void Connection<Stream>::append_frames(std::uint64_t id, proto::Request request,
       session, batch,
       [self = this->shared_from_this(), id, session, first, count, received, frame_bytes](
           bool stored, const std::optional<Error>& error) {
-        asio::post(self->stream_.get_executor(), [self, id, session, first, count, received, stored,
-                                                  error, frame_bytes] {
-          --self->inflight_batches_;
-          self->inflight_batch_bytes_ -= frame_bytes;
-          if (error) {
-            self->answer_error(id, *error);
-          } else {
-            proto::Envelope ack;
-            ack.set_request_id(id);
-            auto* a = ack.mutable_response()->mutable_frames_ack();
-            a->set_session_id(session);
-            a->set_first_sequence(first);
-            a->set_frame_count(count);
-            a->set_stored(stored);
-            self->send(ack);
-            self->context_.metrics.observe_ack_latency(
-                std::chrono::duration<double>(Clock::now() - received).count());
-          }
-          self->maybe_continue();
-        });
+        asio::post(self->stream_.get_executor(),
+                   [self, id, session, first, count, received, stored, error, frame_bytes] {
+                     --self->inflight_batches_;
+                     self->inflight_batch_bytes_ -= frame_bytes;
+                     if (error) {
+                       self->answer_error(id, *error);
+                     } else {
+                       proto::Envelope ack;
+                       ack.set_request_id(id);
+                       auto* a = ack.mutable_response()->mutable_frames_ack();
+                       a->set_session_id(session);
+                       a->set_first_sequence(first);
+                       a->set_frame_count(count);
+                       a->set_stored(stored);
+                       self->send(ack);
+                       self->context_.metrics.observe_ack_latency(
+                           std::chrono::duration<double>(Clock::now() - received).count());
+                     }
+                     self->maybe_continue();
+                   });
       });
   maybe_continue();
 }
@@ -536,11 +539,11 @@ void Connection<Stream>::watch_for_stall() {
       return;
     }
     self->context_.metrics.connections_closed_unread.fetch_add(1, std::memory_order_relaxed);
-    spdlog::info("{}: closed: {} bytes waiting, none taken for {} s", self->peer_,
-                 self->writes_.held_bytes(),
-                 std::chrono::duration_cast<std::chrono::seconds>(
-                     self->context_.config.write_stall_timeout)
-                     .count());
+    spdlog::info(
+        "{}: closed: {} bytes waiting, none taken for {} s", self->peer_,
+        self->writes_.held_bytes(),
+        std::chrono::duration_cast<std::chrono::seconds>(self->context_.config.write_stall_timeout)
+            .count());
     self->shut();
   });
 }
@@ -663,8 +666,8 @@ void Connection<Stream>::write_next() {
 }
 
 template <class Stream>
-void Connection<Stream>::deliver(std::uint64_t request_id,
-                                 std::shared_ptr<const SharedEvent> event, bool droppable) {
+void Connection<Stream>::deliver(std::uint64_t request_id, std::shared_ptr<const SharedEvent> event,
+                                 bool droppable) {
   // A watcher that is behind costs the publisher a counter, nothing queued or copied.
   if (droppable && behind()) {
     count_skipped(*event);
@@ -715,8 +718,8 @@ void Connection<Stream>::finish_close() {
 template <class Stream>
 void Connection<Stream>::discard_input() {
   boost::beast::get_lowest_layer(stream_).async_read_some(
-      asio::buffer(body_), [self = this->shared_from_this()](const boost::system::error_code& ec,
-                                                             std::size_t) {
+      asio::buffer(body_),
+      [self = this->shared_from_this()](const boost::system::error_code& ec, std::size_t) {
         if (ec) {
           self->shut();
           return;

@@ -39,6 +39,10 @@ std::string Metrics::prometheus_text(const Gauges& g, const ServerConfig& limits
   metric("flocke_connections_refused_total", "counter",
          "Connections refused over max_connections or max_connections_per_address.",
          load(connections_refused));
+  metric("flocke_http_requests_total", "counter", "Requests on the HTTP port.",
+         load(http_requests));
+  metric("flocke_http_connections", "gauge", "Open HTTP connections.", load(http_connections));
+  metric("flocke_live_sockets", "gauge", "Dashboards' live WebSockets open.", load(live_sockets));
   metric("flocke_failed_logins_total", "counter", "Hellos refused (a wrong token or version).",
          load(failed_logins));
   metric("flocke_logins_delayed_total", "counter",
@@ -60,7 +64,8 @@ std::string Metrics::prometheus_text(const Gauges& g, const ServerConfig& limits
   metric("flocke_max_frame_bytes", "gauge", "Setting: the largest frame after Hello.",
          limits.max_frame_bytes);
   metric("flocke_reply_queue_bytes", "gauge",
-         "Setting: unsent bytes past which a connection's requests wait.", limits.reply_queue_bytes);
+         "Setting: unsent bytes past which a connection's requests wait.",
+         limits.reply_queue_bytes);
   metric("flocke_reply_queue_bytes_per_address", "gauge",
          "Setting: unsent reply bytes of one address past which its requests wait.",
          limits.reply_queue_bytes_per_address);

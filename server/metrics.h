@@ -31,11 +31,14 @@ class Metrics {
   std::atomic<std::uint64_t> request_errors{0};
   std::atomic<std::uint64_t> bad_frames{0};
   std::atomic<std::uint64_t> events_skipped{0};
-  std::atomic<std::uint64_t> connections_refused{0};   // over max_connections(_per_address)
-  std::atomic<std::uint64_t> failed_logins{0};         // Hellos refused
-  std::atomic<std::uint64_t> logins_delayed{0};        // Hellos that waited for their address
+  std::atomic<std::uint64_t> connections_refused{0};        // over max_connections(_per_address)
+  std::atomic<std::uint64_t> failed_logins{0};              // Hellos refused
+  std::atomic<std::uint64_t> logins_delayed{0};             // Hellos that waited for their address
   std::atomic<std::uint64_t> connections_closed_unread{0};  // write_stall_timeout
-  std::atomic<std::uint64_t> requests_delayed{0};  // reply_queue_bytes_per_address
+  std::atomic<std::uint64_t> requests_delayed{0};           // reply_queue_bytes_per_address
+  std::atomic<std::uint64_t> http_requests{0};              // on the HTTP port
+  std::atomic<std::int64_t> http_connections{0};
+  std::atomic<std::int64_t> live_sockets{0};  // dashboards' WebSockets open
 
   // Gauges the server fills in when it is scraped.
   struct Gauges {

@@ -54,6 +54,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     case R::kShowSession:
     case R::kExportSession:
     case R::kReadFrames:
+    case R::kReadSeries:
     case R::kStopSession:
     case R::kWatchSession: return handle_sessions(call, request);
 
@@ -68,7 +69,8 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     case R::kGrant:
     case R::kRevoke:
     case R::kRotateToken:
-    case R::kRemovePrincipal: return handle_principals(call, request);
+    case R::kRemovePrincipal:
+    case R::kListRobots: return handle_principals(call, request);
 
     case R::kHello: throw Error(ErrorKind::kProtocol, "Hello comes once, first");
     case R::kPing:

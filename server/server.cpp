@@ -18,7 +18,7 @@
 
 #include "proto/error.h"
 #include "server/connection.h"
-#include "server/http_endpoint.h"
+#include "server/http/http_server.h"
 #include "server/job_runner.h"
 #include "server/server_context.h"
 
@@ -104,9 +104,9 @@ struct Server::Impl {
           const auto remote = socket.remote_endpoint(peer_ec);
           // Caps and budgets count by address_key: an IPv4 address or an IPv6 /64.
           const std::string address = peer_ec ? std::string("?") : address_key(remote.address());
-          const std::string peer = peer_ec ? std::string("a client")
-                                           : remote.address().to_string() + ":" +
-                                                 std::to_string(remote.port());
+          const std::string peer =
+              peer_ec ? std::string("a client")
+                      : remote.address().to_string() + ":" + std::to_string(remote.port());
           std::string refusal;
           auto place = context.connection_limits.admit(address, refusal);
           if (!place) {
@@ -206,6 +206,12 @@ struct Server::Impl {
         spdlog::error("{} connections still open after closing them",
                       context.connection_objects.load());
     }
+    // The dashboards' connections hold the context too: gone before it is.
+    const auto http_deadline = std::chrono::steady_clock::now() + kCloseTimeout;
+    while (
+        (context.metrics.http_connections.load() > 0 || context.metrics.live_sockets.load() > 0) &&
+        std::chrono::steady_clock::now() < http_deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     if (jobs) jobs->stop();
     context.ingest.stop();
     storage_threads.join();
@@ -227,7 +233,7 @@ struct Server::Impl {
   tcp::acceptor acceptor;
   asio::steady_timer accept_retry;
   std::optional<asio::ssl::context> tls;
-  std::unique_ptr<HttpEndpoint> http;
+  std::unique_ptr<HttpServer> http;
   std::unique_ptr<JobRunner> jobs;
   std::mutex connections_mutex;
   std::vector<std::weak_ptr<ClientConnection>> connections;
@@ -268,8 +274,9 @@ Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(con
   }
   s.acceptor.listen(asio::socket_base::max_listen_connections);
   if (c.http) {
-    s.http = std::make_unique<HttpEndpoint>(
-        s.io, *c.http, [&s] { return s.context.metrics.prometheus_text(s.gauges(), s.context.config); },
+    s.http = std::make_unique<HttpServer>(
+        s.io, s.storage_threads, s.context, *c.http, s.tls ? &*s.tls : nullptr,
+        [&s] { return s.context.metrics.prometheus_text(s.gauges(), s.context.config); },
         [&s] {
           auto reg = s.context.pool.acquire();
           reg->brains();  // the store answers

@@ -56,6 +56,11 @@ void ServerConfig::validate() const {
     throw invalid("reply_queue_bytes_per_address must be at least reply_queue_bytes");
   if (viewer_queue_bytes_per_address < viewer_queue_bytes)
     throw invalid("viewer_queue_bytes_per_address must be at least viewer_queue_bytes");
+  if (http_max_body_bytes < 1024 || http_max_body_bytes > (1u << 30))
+    throw invalid("http_max_body_bytes must be 1024 to 1 GiB");
+  if (http_request_timeout.count() <= 0) throw invalid("timeouts must be positive");
+  if (http_max_connections < 1 || http_max_connections > 100'000)
+    throw invalid("http_max_connections must be 1 to 100,000");
   if (job_lease.count() < 1000) throw invalid("job_lease_s must be at least 1");
 }
 
@@ -142,6 +147,12 @@ void apply_config_file(const std::filesystem::path& path, ServerConfig& config) 
       config.reply_queue_bytes_per_address = bytes(key);
     else if (key == "write_stall_timeout_s")
       config.write_stall_timeout = ms(key);
+    else if (key == "http_max_body_bytes")
+      config.http_max_body_bytes = bytes(key);
+    else if (key == "http_request_timeout_s")
+      config.http_request_timeout = ms(key);
+    else if (key == "http_max_connections")
+      config.http_max_connections = bytes(key);
     else
       throw invalid(path.string() + ": unknown setting '" + key + "'");
   }

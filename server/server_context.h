@@ -1,6 +1,6 @@
 // What every part of a running server shares: its settings, the store (a pool of
-// registries), the watch hub, the metrics, the ingest thread, the connection caps, the
-// wrong-token throttle and the job runner.
+// registries), the watch hub, who of the fleet is here, the metrics, the ingest thread, the
+// connection caps, the wrong-token throttle and the job runner.
 #pragma once
 
 #include <atomic>
@@ -8,7 +8,9 @@
 #include <filesystem>
 
 #include "server/connection_limits.h"
+#include "server/fleet_presence.h"
 #include "server/frame_ingest.h"
+#include "server/http/web_sessions.h"
 #include "server/login_throttle.h"
 #include "server/memory_trim.h"
 #include "server/metrics.h"
@@ -33,14 +35,16 @@ struct ServerContext {
   std::filesystem::path store_path;
   storage::RegistryPool pool;
   WatchHub hub;
+  FleetPresence presence{hub};
+  WebSessions web_sessions;  // who is logged in to the dashboard
   Metrics metrics;
   FrameIngest ingest;
   ConnectionLimits connection_limits;
   LoginThrottle logins;
   std::atomic<int> connection_objects{0};  // every Connection alive, refused ones too
   std::atomic<int> refusals_open{0};       // refused connections still saying why
-  JobControl* jobs = nullptr;  // set once the runner exists
-  MemoryTrim* memory_trim = nullptr;  // set by the server (none in the fuzz target)
+  JobControl* jobs = nullptr;              // set once the runner exists
+  MemoryTrim* memory_trim = nullptr;       // set by the server (none in the fuzz target)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 
   double uptime_s() const;

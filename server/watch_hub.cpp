@@ -2,6 +2,7 @@
 #include "server/watch_hub.h"
 
 #include <algorithm>
+#include <chrono>
 
 namespace flocke::server {
 
@@ -31,8 +32,32 @@ void WatchHub::watch_session(std::int64_t session, Watcher watcher) {
   sessions_[session].push_back(std::move(watcher));
 }
 
+void WatchHub::watch_all_jobs(Watcher watcher) {
+  std::lock_guard lock(mutex_);
+  all_jobs_.push_back(std::move(watcher));
+}
+
+void WatchHub::watch_fleet(Watcher watcher) {
+  std::lock_guard lock(mutex_);
+  fleet_.push_back(std::move(watcher));
+}
+
+void WatchHub::publish_fleet(proto::FleetEvent fleet_event) {
+  if (fleet_event.at_unix_ms() == 0) {
+    fleet_event.set_at_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count());
+  }
+  std::lock_guard lock(mutex_);
+  if (fleet_.empty()) return;
+  proto::Event event;
+  *event.mutable_fleet() = std::move(fleet_event);
+  send_all(fleet_, std::move(event), true);
+}
+
 void WatchHub::publish_job(std::int64_t job, const proto::Event& event, bool final) {
   std::lock_guard lock(mutex_);
+  if (!all_jobs_.empty()) send_all(all_jobs_, event, true);
   const auto it = jobs_.find(job);
   if (it == jobs_.end()) return;
   send_all(it->second, event, !final);
@@ -41,6 +66,7 @@ void WatchHub::publish_job(std::int64_t job, const proto::Event& event, bool fin
 
 void WatchHub::publish_frames(std::int64_t session, const proto::FrameBatch& batch) {
   std::lock_guard lock(mutex_);
+  if (batch.frames_size() > 0) last_frames_[session] = batch.frames(batch.frames_size() - 1);
   const auto it = sessions_.find(session);
   if (it == sessions_.end()) return;
   proto::Event event;
@@ -60,6 +86,7 @@ void WatchHub::end_session_watch(std::int64_t session, const std::string& reason
   }
   robots_.erase(session);
   pending_stops_.erase(session);
+  last_frames_.erase(session);
 }
 
 void WatchHub::attach_robot(std::int64_t session, Watcher robot) {
@@ -98,6 +125,13 @@ std::size_t WatchHub::session_watchers(std::int64_t session) {
   std::lock_guard lock(mutex_);
   const auto it = sessions_.find(session);
   return it == sessions_.end() ? 0 : it->second.size();
+}
+
+std::optional<proto::Frame> WatchHub::last_frame(std::int64_t session) {
+  std::lock_guard lock(mutex_);
+  const auto it = last_frames_.find(session);
+  if (it == last_frames_.end()) return std::nullopt;
+  return it->second;
 }
 
 }  // namespace flocke::server

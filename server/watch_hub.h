@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,11 @@ class WatchHub {
   };
 
   void watch_job(std::int64_t job, Watcher watcher);
+  // Dashboards: every job's progress, and the fleet's events (droppable both).
+  void watch_all_jobs(Watcher watcher);
+  void watch_fleet(Watcher watcher);
+  // Stamps the time when the event has none.
+  void publish_fleet(proto::FleetEvent event);
   void watch_session(std::int64_t session, Watcher watcher);
   // Progress is droppable (a later one says more); the end is not, and ends the watch.
   void publish_job(std::int64_t job, const proto::Event& event, bool final);
@@ -36,6 +42,8 @@ class WatchHub {
   bool request_stop(std::int64_t session, const proto::StopRequested& stop);
   std::size_t attached_robots();
   std::size_t session_watchers(std::int64_t session);
+  // A live session's newest frame published (the fleet page's live figures).
+  std::optional<proto::Frame> last_frame(std::int64_t session);
 
  private:
   static void send_all(std::vector<Watcher>& watchers, proto::Event event, bool droppable);
@@ -45,6 +53,9 @@ class WatchHub {
   std::map<std::int64_t, std::vector<Watcher>> sessions_;
   std::map<std::int64_t, Watcher> robots_;
   std::map<std::int64_t, proto::StopRequested> pending_stops_;
+  std::vector<Watcher> all_jobs_;
+  std::vector<Watcher> fleet_;
+  std::map<std::int64_t, proto::Frame> last_frames_;
 };
 
 }  // namespace flocke::server

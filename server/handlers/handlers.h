@@ -31,6 +31,16 @@ proto::Response handle_sessions(const HandlerCall& call, const proto::Request& r
 proto::Response handle_jobs(const HandlerCall& call, const proto::Request& request);
 proto::Response handle_principals(const HandlerCall& call, const proto::Request& request);
 
+// A fleet event of `kind` by the caller about `brain`, for the dashboards.
+inline proto::FleetEvent fleet_event(const HandlerCall& call, const std::string& kind,
+                                     const std::string& brain) {
+  proto::FleetEvent event;
+  event.set_kind(kind);
+  event.set_robot(call.caller.name);
+  event.set_brain(brain);
+  return event;
+}
+
 // "" -> "head": the ref most requests default to.
 inline std::string or_head(const std::string& ref) { return ref.empty() ? "head" : ref; }
 

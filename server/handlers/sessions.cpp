@@ -3,6 +3,7 @@
 
 #include <sstream>
 
+#include "server/session_series.h"
 #include "server/wire_convert.h"
 
 namespace flocke::server {
@@ -85,6 +86,10 @@ proto::Response handle_sessions(const HandlerCall& call, const proto::Request& r
       if (r.with_state() && !start.empty()) *out->mutable_state() = reg.checkout(start);
       call.context.hub.attach_robot(id,
                                     WatchHub::Watcher{call.origin.sink, call.origin.request_id});
+      proto::FleetEvent started = fleet_event(call, "session_started", r.brain());
+      started.set_session_id(id);
+      started.set_version(start);
+      call.context.hub.publish_fleet(std::move(started));
       return response;
     }
     case R::kEndSession: {
@@ -97,6 +102,12 @@ proto::Response handle_sessions(const HandlerCall& call, const proto::Request& r
           r.end_version(), r.summary_json().empty() ? "{}" : r.summary_json());
       call.context.hub.end_session_watch(r.session_id(), r.aborted() ? "aborted" : "ended");
       *response.mutable_session() = to_wire(reg.sessions().info(s.id));
+      proto::FleetEvent ended = fleet_event(call, "session_ended", s.brain);
+      ended.set_robot(s.robot);
+      ended.set_session_id(s.id);
+      ended.set_version(r.end_version());
+      ended.set_why(response.session().status());
+      call.context.hub.publish_fleet(std::move(ended));
       return response;
     }
     case R::kResumeSession: {
@@ -107,6 +118,9 @@ proto::Response handle_sessions(const HandlerCall& call, const proto::Request& r
       call.context.hub.attach_robot(id,
                                     WatchHub::Watcher{call.origin.sink, call.origin.request_id});
       *response.mutable_session() = to_wire(reg.sessions().info(id));
+      proto::FleetEvent resumed = fleet_event(call, "session_started", s.brain);
+      resumed.set_session_id(id);
+      call.context.hub.publish_fleet(std::move(resumed));
       return response;
     }
     case R::kListSessions: {
@@ -159,6 +173,13 @@ proto::Response handle_sessions(const HandlerCall& call, const proto::Request& r
       stop.set_by(call.caller.name);
       call.context.hub.request_stop(s.id, stop);
       *response.mutable_session() = to_wire(s);
+      return response;
+    }
+    case R::kReadSeries: {
+      const auto& r = request.read_series();
+      const auto s = session_for(reg, call.caller, r.session_id());
+      *response.mutable_series() =
+          read_series(reg.sessions(), s.id, static_cast<std::uint64_t>(s.frame_count), r);
       return response;
     }
     case R::kWatchSession: {

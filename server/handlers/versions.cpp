@@ -43,6 +43,11 @@ proto::Response handle_versions(const HandlerCall& call, const proto::Request& r
       reg.move_ref(r.brain(), r.tag(), current, target, call.caller.name, "tag");
       response.mutable_ref()->set_ref(r.tag());
       response.mutable_ref()->set_version(target);
+      proto::FleetEvent moved = fleet_event(call, "ref_moved", r.brain());
+      moved.set_ref(r.tag());
+      moved.set_version(target);
+      moved.set_why("tag");
+      call.context.hub.publish_fleet(std::move(moved));
       return response;
     }
     case R::kRollback: {
@@ -54,6 +59,11 @@ proto::Response handle_versions(const HandlerCall& call, const proto::Request& r
                                            r.why().empty() ? "rollback to " + r.target() : r.why());
       response.mutable_ref()->set_ref(ref);
       response.mutable_ref()->set_version(now);
+      proto::FleetEvent moved = fleet_event(call, "ref_moved", r.brain());
+      moved.set_ref(ref);
+      moved.set_version(now);
+      moved.set_why("rollback to " + r.target());
+      call.context.hub.publish_fleet(std::move(moved));
       return response;
     }
     case R::kUndo: {
@@ -62,6 +72,11 @@ proto::Response handle_versions(const HandlerCall& call, const proto::Request& r
       const std::string ref = or_head(r.ref());
       response.mutable_ref()->set_ref(ref);
       response.mutable_ref()->set_version(reg.undo(r.brain(), ref, call.caller.name));
+      proto::FleetEvent moved = fleet_event(call, "ref_moved", r.brain());
+      moved.set_ref(ref);
+      moved.set_version(response.ref().version());
+      moved.set_why("undo");
+      call.context.hub.publish_fleet(std::move(moved));
       return response;
     }
     case R::kPull: {
@@ -89,6 +104,11 @@ proto::Response handle_versions(const HandlerCall& call, const proto::Request& r
       push.branch = r.branch();
       *response.mutable_pushed() = to_wire(reg.push(r.brain(), r.state(), push));
       call.context.metrics.pushes.fetch_add(1, std::memory_order_relaxed);
+      proto::FleetEvent pushed = fleet_event(call, "push", r.brain());
+      pushed.set_session_id(r.session_id());
+      pushed.set_version(response.pushed().version().id());
+      pushed.set_ref(response.pushed().ref());
+      call.context.hub.publish_fleet(std::move(pushed));
       return response;
     }
     case R::kRefLog: {

@@ -3,6 +3,7 @@
 # conflicts, training jobs, reading a session's frames, clients turned against the server.
 find_package(nlohmann_json REQUIRED)
 add_executable(flocke-server-tests bad_input_test.cpp conflict_test.cpp hostile_clients_test.cpp
+  http_api_test.cpp
   job_test.cpp read_frames_test.cpp security_test.cpp viewers_test.cpp)
 target_link_libraries(flocke-server-tests PRIVATE flocke_client flocke_core
   nlohmann_json::nlohmann_json GTest::gtest_main)
