@@ -5,11 +5,17 @@ find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+# The bit-exact replay of a session (and the brain it starts from): the CLI's `session
+# replay` and the server's (the dashboard's Replay button) share it.
+add_library(flocke_session_replay STATIC lib/session_brain.cpp lib/session_replay.cpp)
+target_include_directories(flocke_session_replay PUBLIC ${FLOCKE_INCLUDE_DIR})
+target_link_libraries(flocke_session_replay PUBLIC flocke_proto flocke_core flocke_bodies
+  PRIVATE nlohmann_json::nlohmann_json)
 add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp lib/server_connection.cpp
-  lib/session_stream.cpp lib/session_brain.cpp lib/session_replay.cpp lib/small_file.cpp)
+  lib/session_stream.cpp lib/small_file.cpp)
 flocke_link_folder(client)
 target_include_directories(flocke_client PUBLIC ${FLOCKE_INCLUDE_DIR})
-target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core flocke_bodies
+target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core flocke_bodies flocke_session_replay
   PRIVATE Boost::headers OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json)
 
 # flocke_hardware: the Pi's devices (PCA9685, MPU6050 over i2c-dev; HC-SR04 over libgpiod).

@@ -12,7 +12,7 @@ add_library(flocke_server STATIC
   job_runner.cpp job_spec.cpp log_text.cpp login_throttle.cpp memory_trim.cpp metrics.cpp
   request_dispatcher.cpp handlers/access.cpp handlers/brains.cpp handlers/jobs.cpp
   handlers/principals.cpp handlers/server_status.cpp handlers/sessions.cpp handlers/versions.cpp
-  fleet_presence.cpp session_series.cpp
+  fleet_presence.cpp replay_verdict.cpp session_series.cpp
   http/api_routes.cpp http/http_server.cpp http/json_wire.cpp http/live_socket.cpp
   http/web_sessions.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets_data.cpp
   server.cpp server_config.cpp server_context.cpp watch_hub.cpp wire_convert.cpp write_queue.cpp)
@@ -44,6 +44,7 @@ add_custom_command(
 target_include_directories(flocke_server PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_compile_definitions(flocke_server PUBLIC FLOCKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(flocke_server PUBLIC flocke_proto flocke_core flocke_models flocke_storage
+  flocke_session_replay
   Boost::headers OpenSSL::SSL OpenSSL::Crypto spdlog::spdlog fmt::fmt
   PRIVATE nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 

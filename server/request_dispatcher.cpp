@@ -55,6 +55,7 @@ proto::Response RequestDispatcher::handle(const Caller& caller, const proto::Req
     case R::kExportSession:
     case R::kReadFrames:
     case R::kReadSeries:
+    case R::kReplaySession:
     case R::kStopSession:
     case R::kWatchSession: return handle_sessions(call, request);
 

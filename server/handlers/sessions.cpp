@@ -3,6 +3,7 @@
 
 #include <sstream>
 
+#include "server/replay_verdict.h"
 #include "server/session_series.h"
 #include "server/wire_convert.h"
 
@@ -180,6 +181,11 @@ proto::Response handle_sessions(const HandlerCall& call, const proto::Request& r
       const auto s = session_for(reg, call.caller, r.session_id());
       *response.mutable_series() =
           read_series(reg.sessions(), s.id, static_cast<std::uint64_t>(s.frame_count), r);
+      return response;
+    }
+    case R::kReplaySession: {
+      const auto s = session_for(reg, call.caller, request.replay_session().session_id());
+      *response.mutable_replay() = replay_stored_session(reg, s);
       return response;
     }
     case R::kWatchSession: {

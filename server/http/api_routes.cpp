@@ -240,6 +240,14 @@ const std::vector<Route>& routes() {
          return q;
        }},
       {"POST",
+       "/api/v1/sessions/{}/replay",
+       {},
+       [](const RouteArgs& a) {
+         Q q;
+         q.mutable_replay_session()->set_session_id(id_of(a.param(0), "session"));
+         return q;
+       }},
+      {"POST",
        "/api/v1/sessions/{}/stop",
        {},
        [](const RouteArgs& a) {

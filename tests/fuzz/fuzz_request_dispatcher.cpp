@@ -117,6 +117,7 @@ flocke::proto::Response::KindCase documented_reply(flocke::proto::Request::KindC
     case Q::kExportSession: return A::kCsv;
     case Q::kReadFrames: return A::kFrames;
     case Q::kReadSeries: return A::kSeries;
+    case Q::kReplaySession: return A::kReplay;
     case Q::kListRobots: return A::kRobots;
     case Q::kSubmitJob: case Q::kShowJob: case Q::kWatchJob: case Q::kCancelJob: return A::kJob;
     case Q::kListJobs: return A::kJobs;

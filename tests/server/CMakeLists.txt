@@ -8,8 +8,9 @@ add_executable(flocke-server-tests bad_input_test.cpp conflict_test.cpp hostile_
 target_link_libraries(flocke-server-tests PRIVATE flocke_client flocke_core
   nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(flocke-server-tests PRIVATE
-  FLOCKE_SERVER_BINARY="$<TARGET_FILE:flocke-server>" FLOCKE_CLI_BINARY="$<TARGET_FILE:flocke>")
-add_dependencies(flocke-server-tests flocke-server flocke)
+  FLOCKE_SERVER_BINARY="$<TARGET_FILE:flocke-server>" FLOCKE_CLI_BINARY="$<TARGET_FILE:flocke>"
+  FLOCKE_ROBOT_BINARY="$<TARGET_FILE:flocke-robot>")
+add_dependencies(flocke-server-tests flocke-server flocke flocke-robot)
 gtest_discover_tests(flocke-server-tests PROPERTIES LABELS server DISCOVERY_TIMEOUT 60)
 
 # The server's parts on their own (no process): log escaping, the login throttle, the

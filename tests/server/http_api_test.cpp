@@ -280,6 +280,45 @@ TEST_F(HttpApi, ALongSessionIsThinnedButKeepsItsSpike) {
             400);
 }
 
+TEST_F(HttpApi, ReplayOnTheServerFindsARealSessionBitExact) {
+  create_brain("rex");
+  const auto token_file = dir_ / "robot.token";
+  std::ofstream(token_file) << add_robot("dog-1", {"rex"});
+  std::filesystem::permissions(
+      token_file, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  const auto robot = testing::run_command(
+      {FLOCKE_ROBOT_BINARY, "--server", server_->address(), "--token-file", token_file.string(),
+       "--brain", "rex", "--backend", "synthetic", "--steps", "300", "--rate", "0", "--quiet",
+       "--spool", (dir_ / "spool").string()},
+      dir_);
+  ASSERT_EQ(robot.status, 0) << robot.err;
+  const json sessions = json::parse(get("/api/v1/sessions", server_->admin_token()).body);
+  ASSERT_EQ(sessions["sessions"].size(), 1u);
+  const std::string id = sessions["sessions"][0]["id"];
+  const HttpReply r = post("/api/v1/sessions/" + id + "/replay", "{}", server_->admin_token());
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json verdict = json::parse(r.body);
+  EXPECT_EQ(verdict["frames"], "300");
+  EXPECT_EQ(verdict["bit_exact"], true) << verdict["message"];
+  EXPECT_EQ(verdict["end_state"], "matches");
+}
+
+TEST_F(HttpApi, ReplayRefusesALiveSessionAndOneWithoutItsInputs) {
+  auto stream = start_robot_stream(10);
+  const std::string id = std::to_string(stream->id());
+  const HttpReply live = post("/api/v1/sessions/" + id + "/replay", "{}", server_->admin_token());
+  EXPECT_EQ(live.status, 400);
+  EXPECT_NE(live.body.find("still live"), std::string::npos);
+  proto::Frame f;  // no sensors recorded: nothing to replay from
+  f.set_sequence(0);
+  f.set_time_s(0.02);
+  stream->add(f);
+  stream->abandon("test over", std::chrono::seconds(20));
+  const HttpReply bare = post("/api/v1/sessions/" + id + "/replay", "{}", server_->admin_token());
+  EXPECT_EQ(bare.status, 400) << bare.body;
+  EXPECT_NE(bare.body.find("cannot"), std::string::npos) << bare.body;
+}
+
 TEST_F(HttpApi, TheFleetShowsAConnectedRobotAndItsLiveFigures) {
   auto stream = start_robot_stream(1);
   proto::Frame f;
