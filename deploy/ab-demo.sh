@@ -66,3 +66,5 @@ else
   echo "ab-demo: the history stays in $data; see it with: $bin/flocke-server --data $data &" \
     "then flocke session list --brain $brain, flocke brain log $brain" >&2
 fi
+echo "ab-demo: in the browser: deploy/dashboard.sh, then open" \
+  "http://127.0.0.1:7434/#/ab/$brain (log in with the token in $data/admin.token)" >&2
