@@ -98,4 +98,13 @@ MotorCommand command_from_frame(const proto::Frame& f) {
   return c;
 }
 
+void fill_spike_bits(const Eigen::ArrayXf& step_spike_count, std::string& bits) {
+  const auto neurons = static_cast<std::size_t>(step_spike_count.size());
+  bits.assign((neurons + 7) / 8, '\0');
+  for (std::size_t i = 0; i < neurons; ++i) {
+    if (step_spike_count[static_cast<Eigen::Index>(i)] > 0.0f)
+      bits[i / 8] = static_cast<char>(static_cast<unsigned char>(bits[i / 8]) | (1u << (i % 8)));
+  }
+}
+
 }  // namespace flocke

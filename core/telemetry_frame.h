@@ -12,6 +12,10 @@ namespace flocke {
 void fill_frame(std::uint64_t sequence, double time_s, const Sensors& sensors,
                 const MotorCommand& command, const BrainStepReport& report, proto::Frame& frame);
 
+// The neurons that spiked in the last step (a count above 0), one bit each as
+// Frame.spikes holds them, into `bits` (its storage reused: no allocation after the first).
+void fill_spike_bits(const Eigen::ArrayXf& step_spike_count, std::string& bits);
+
 // The Sensors a frame recorded (the inverse of fill_frame's sensor part), bit for bit.
 // Error(kInvalidArgument) for a frame without 12 joint angles and velocities (a frame
 // written before replay fields existed, or damaged).

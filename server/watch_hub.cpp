@@ -27,9 +27,36 @@ void WatchHub::watch_job(std::int64_t job, Watcher watcher) {
   jobs_[job].push_back(std::move(watcher));
 }
 
+void WatchHub::tell_robot_watchers(std::int64_t session, std::size_t before, std::size_t after) {
+  if ((before == 0) == (after == 0)) return;
+  const auto robot = robots_.find(session);
+  if (robot == robots_.end()) return;
+  proto::Event event;
+  event.mutable_watchers()->set_session_id(session);
+  event.mutable_watchers()->set_count(static_cast<std::uint32_t>(after));
+  send_one(robot->second, std::move(event));
+}
+
 void WatchHub::watch_session(std::int64_t session, Watcher watcher) {
   std::lock_guard lock(mutex_);
-  sessions_[session].push_back(std::move(watcher));
+  auto& watchers = sessions_[session];
+  std::erase_if(watchers, [](const Watcher& w) { return w.sink.expired(); });
+  const std::size_t before = watchers.size();
+  watchers.push_back(std::move(watcher));
+  tell_robot_watchers(session, before, watchers.size());
+}
+
+void WatchHub::unwatch_session(std::int64_t session, const EventSink* sink) {
+  std::lock_guard lock(mutex_);
+  const auto it = sessions_.find(session);
+  if (it == sessions_.end()) return;
+  const std::size_t before = it->second.size();
+  std::erase_if(it->second, [sink](const Watcher& w) {
+    const auto held = w.sink.lock();
+    return !held || held.get() == sink;
+  });
+  tell_robot_watchers(session, before, it->second.size());
+  if (it->second.empty()) sessions_.erase(it);
 }
 
 void WatchHub::watch_all_jobs(Watcher watcher) {
@@ -69,9 +96,11 @@ void WatchHub::publish_frames(std::int64_t session, const proto::FrameBatch& bat
   if (batch.frames_size() > 0) last_frames_[session] = batch.frames(batch.frames_size() - 1);
   const auto it = sessions_.find(session);
   if (it == sessions_.end()) return;
+  const std::size_t before = it->second.size();
   proto::Event event;
   *event.mutable_frames() = batch;
   send_all(it->second, std::move(event), true);
+  tell_robot_watchers(session, before, it->second.size());  // the last one closed
   if (it->second.empty()) sessions_.erase(it);
 }
 
@@ -92,6 +121,10 @@ void WatchHub::end_session_watch(std::int64_t session, const std::string& reason
 void WatchHub::attach_robot(std::int64_t session, Watcher robot) {
   std::lock_guard lock(mutex_);
   robots_[session] = robot;
+  if (const auto w = sessions_.find(session); w != sessions_.end()) {
+    std::erase_if(w->second, [](const Watcher& x) { return x.sink.expired(); });
+    tell_robot_watchers(session, 0, w->second.size());  // a resumed robot learns it anew
+  }
   if (const auto stop = pending_stops_.find(session); stop != pending_stops_.end()) {
     proto::Event event;
     *event.mutable_stop() = stop->second;

@@ -29,6 +29,8 @@ class WatchHub {
   // Stamps the time when the event has none.
   void publish_fleet(proto::FleetEvent event);
   void watch_session(std::int64_t session, Watcher watcher);
+  // A dashboard's unwatch (a wire watch ends with its connection).
+  void unwatch_session(std::int64_t session, const EventSink* sink);
   // Progress is droppable (a later one says more); the end is not, and ends the watch.
   void publish_job(std::int64_t job, const proto::Event& event, bool final);
   void publish_frames(std::int64_t session, const proto::FrameBatch& batch);
@@ -48,6 +50,9 @@ class WatchHub {
  private:
   static void send_all(std::vector<Watcher>& watchers, proto::Event event, bool droppable);
   static void send_one(const Watcher& watcher, proto::Event event);
+  // Tells the session's robot how many watch it, when that went from or to none: the
+  // robot sends its spikes only while somebody watches. Called with the mutex held.
+  void tell_robot_watchers(std::int64_t session, std::size_t before, std::size_t after);
   std::mutex mutex_;
   std::map<std::int64_t, std::vector<Watcher>> jobs_;
   std::map<std::int64_t, std::vector<Watcher>> sessions_;

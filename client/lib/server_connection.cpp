@@ -195,8 +195,8 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
       EventHandler handler;
       {
         std::lock_guard lock(mutex);
-        if (envelope.event().has_stop()) {
-          handler = stop_handler;
+        if (envelope.event().has_stop() || envelope.event().has_watchers()) {
+          handler = robot_handler;
         } else if (const auto it = waiters.find(id); it != waiters.end()) {
           handler = it->second.on_event;
           if (envelope.event().has_watch_ended() && it->second.answered) waiters.erase(it);
@@ -266,7 +266,7 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
   std::thread thread;
   std::mutex mutex;
   std::map<std::uint64_t, Waiter> waiters;
-  EventHandler stop_handler;
+  EventHandler robot_handler;
   std::atomic<bool> open{false};
   std::string why;
   std::optional<Error> link_error;  // what the server said of the whole link (request_id 0)
@@ -408,9 +408,9 @@ std::future<proto::Response> ServerConnection::send_watch(const proto::Request& 
   return link_->send(request, std::move(on_event));
 }
 
-void ServerConnection::on_stop(EventHandler handler) {
+void ServerConnection::on_robot_event(EventHandler handler) {
   std::lock_guard lock(link_->mutex);
-  link_->stop_handler = std::move(handler);
+  link_->robot_handler = std::move(handler);
 }
 
 bool ServerConnection::alive() const { return link_->open; }

@@ -52,8 +52,9 @@ class ServerConnection {
   // Sends a watch; `on_event` gets its events (on the connection's thread) until the
   // server ends the watch or the link closes; the future holds the first answer.
   std::future<proto::Response> send_watch(const proto::Request& request, EventHandler on_event);
-  // Stop requests for sessions of this connection arrive here (on the connection's thread).
-  void on_stop(EventHandler handler);
+  // Events for the sessions this connection runs arrive here (on the connection's thread):
+  // stop requests, and how many watch (Event.watchers).
+  void on_robot_event(EventHandler handler);
 
   const proto::HelloReply& hello() const { return hello_; }
   bool alive() const;

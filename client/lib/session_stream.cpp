@@ -32,6 +32,12 @@ namespace {
 
 constexpr auto kAckPoll = std::chrono::milliseconds(20);
 
+// A robot event from the server: a stop request, or how many watch the session.
+void hear(SessionStream::ServerSays& says, const proto::Event& event) {
+  if (event.has_stop()) says.stop_requested = true;
+  if (event.has_watchers()) says.watched = event.watchers().count() > 0;
+}
+
 Error io_error(const std::string& message) { return Error(ErrorKind::kIo, message); }
 
 }  // namespace
@@ -49,13 +55,13 @@ struct SessionStream::Sender {
   };
 
   Sender(const SessionOptions& o, std::int64_t session, std::string start,
-         std::filesystem::path dir, std::atomic<bool>& stop)
+         std::filesystem::path dir, SessionStream::ServerSays& says)
       : options(o),
         id(session),
         start_version(std::move(start)),
         parent(start_version),
         folder(std::move(dir)),
-        stop_requested(stop) {
+        server_says(says) {
     const std::string log_path = (folder / "frames.log").string();
     // One process per session folder: a second flocke-robot on the same spool (or a
     // restarted one while the old is still pushing) must not resume or end it.
@@ -265,7 +271,7 @@ struct SessionStream::Sender {
       ConnectOptions once = options.connect;
       once.attempts = 1;
       auto fresh = ServerConnection::open(once);
-      fresh->on_stop([this](const proto::Event&) { stop_requested = true; });
+      fresh->on_robot_event([this](const proto::Event& e) { hear(server_says, e); });
       proto::Request resume;
       resume.mutable_resume_session()->set_session_id(id);
       fresh->call(resume);
@@ -399,7 +405,7 @@ struct SessionStream::Sender {
   std::string parent;  // the version the next push grows from
   std::string robot;   // the session's robot: its conflict branch is <robot>/<id>
   std::filesystem::path folder;
-  std::atomic<bool>& stop_requested;
+  SessionStream::ServerSays& server_says;
   int log_fd = -1;
   std::unique_ptr<ServerConnection> connection;
 
@@ -434,7 +440,7 @@ SessionStream::SessionStream(const SessionOptions& options, std::int64_t id,
     throw Error(ErrorKind::kInvalidArgument, "frames_per_batch must be 1-10000");
   if (options_.window < 1)
     throw Error(ErrorKind::kInvalidArgument, "the window must be at least 1");
-  sender_ = std::make_unique<Sender>(options_, id_, start_version_, folder_, stop_requested_);
+  sender_ = std::make_unique<Sender>(options_, id_, start_version_, folder_, server_says_);
 }
 
 SessionStream::~SessionStream() = default;
@@ -472,7 +478,8 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   std::unique_ptr<SessionStream> stream(
       new SessionStream(options, id, started.session().start_version(), folder));
   stream->sender_->robot = started.session().robot();
-  connection->on_stop([s = stream.get()](const proto::Event&) { s->stop_requested_ = true; });
+  connection->on_robot_event(
+      [s = stream.get()](const proto::Event& e) { hear(s->server_says_, e); });
   stream->sender_->connection = std::move(connection);
   stream->sender_->set_link(true);
   stream->sender_->run();

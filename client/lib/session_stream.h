@@ -99,8 +99,14 @@ class SessionStream {
   SessionEnd finish_spooled(std::chrono::milliseconds deadline);
   bool has_spooled_end() const;
 
-  // An admin asked this session to stop (flocke session stop): end it soon.
-  bool stop_requested() const { return stop_requested_; }
+  // What the server said of this session: an admin asked it to stop (flocke session
+  // stop): end it soon; somebody watches it: its frames carry the spikes.
+  struct ServerSays {
+    std::atomic<bool> stop_requested{false};
+    std::atomic<bool> watched{false};
+  };
+  bool stop_requested() const { return server_says_.stop_requested; }
+  bool watched() const { return server_says_.watched.load(std::memory_order_relaxed); }
   SessionStats stats() const;
 
   struct Sender;
@@ -118,7 +124,7 @@ class SessionStream {
   std::filesystem::path folder_;
   proto::FrameBatch pending_;
   std::uint64_t next_sequence_ = 0;
-  std::atomic<bool> stop_requested_{false};
+  ServerSays server_says_;
   std::unique_ptr<Sender> sender_;
 };
 

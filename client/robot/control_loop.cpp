@@ -120,6 +120,10 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
     fill_frame(static_cast<std::uint64_t>(step), micros(t0 - start) / 1e6, sensors, command, report,
                frame);
     frame.set_episode_reset(reset);
+    if (hooks.spikes_wanted && hooks.spikes_wanted())
+      fill_spike_bits(brain.network().step_spike_count(), *frame.mutable_spikes());
+    else
+      frame.clear_spikes();
     float x = 0.0f, y = 0.0f;
     if (backend.position(x, y)) {
       frame.set_x_m(x);

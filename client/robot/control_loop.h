@@ -35,6 +35,8 @@ struct LoopOptions {
 struct LoopHooks {
   // Every step's frame, in order from sequence 0 (the session stream or offline spool).
   std::function<void(const proto::Frame&)> on_frame;
+  // Whether the frames should carry the network's spikes (somebody watches the session).
+  std::function<bool()> spikes_wanted;
   // Between steps, after `step` steps: autosave checks and progress (cheap, not per step's
   // deadline critical).
   std::function<void(long steps_done)> between_steps;

@@ -195,6 +195,7 @@ RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOp
   between.progress_every = std::max(1L, o.loop.steps / 10);
   LoopHooks hooks;
   hooks.on_frame = [&stream](const proto::Frame& frame) { stream->add(frame); };
+  hooks.spikes_wanted = [&stream] { return stream->watched(); };
   hooks.between_steps = std::ref(between);
   brain.begin_session();
   try {

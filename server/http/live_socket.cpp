@@ -82,7 +82,9 @@ void LiveSocket<Stream>::on_message(const std::string& text) {
     if (id <= 0) return error("watch_session takes a session id");
     watch(id);
   } else if (message.contains("unwatch_session")) {
-    sessions_.erase(session_id("unwatch_session"));
+    const std::int64_t id = session_id("unwatch_session");
+    sessions_.erase(id);
+    context_.hub.unwatch_session(id, this);
   } else {
     error("send {\"watch_session\": \"ID\"} or {\"unwatch_session\": \"ID\"}");
   }

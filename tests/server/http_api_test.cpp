@@ -386,6 +386,35 @@ TEST_F(HttpApi, TheLiveSocketSendsFleetEventsAndAWatchedSessionsFrames) {
   EXPECT_LT(latency_s, 1.0);
 }
 
+TEST_F(HttpApi, TheRobotIsToldWhileSomebodyWatchesSoItSendsSpikesOnlyThen) {
+  auto stream = start_robot_stream(1);
+  const auto wait_for = [&](bool watched) {
+    for (int i = 0; i < 200 && stream->watched() != watched; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return stream->watched() == watched;
+  };
+  EXPECT_FALSE(stream->watched());
+  const Login l = login(server_->admin_token());
+  {
+    testing::LiveClient live(port(), l.cookie);
+    live.send(json{{"watch_session", std::to_string(stream->id())}}.dump());
+    EXPECT_TRUE(wait_for(true)) << "a watcher came";
+    live.send(json{{"unwatch_session", std::to_string(stream->id())}}.dump());
+    EXPECT_TRUE(wait_for(false)) << "it went";
+    live.send(json{{"watch_session", std::to_string(stream->id())}}.dump());
+    EXPECT_TRUE(wait_for(true));
+  }
+  // A closed browser is noticed at the next frame published.
+  proto::Frame f;
+  for (std::uint64_t i = 0; i < 20 && stream->watched(); ++i) {
+    f.set_sequence(i);
+    f.set_time_s(0.02 * static_cast<double>(i + 1));
+    stream->add(f);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_FALSE(stream->watched()) << "the closed socket's watch ended";
+}
+
 TEST_F(HttpApi, TheLiveSocketRefusesAnotherOriginAndNoLogin) {
   const Login l = login(server_->admin_token());
   EXPECT_THROW(testing::LiveClient(port(), l.cookie, "http://evil.example"), std::exception);
