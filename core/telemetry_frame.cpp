@@ -100,10 +100,16 @@ MotorCommand command_from_frame(const proto::Frame& f) {
 
 void fill_spike_bits(const Eigen::ArrayXf& step_spike_count, std::string& bits) {
   const auto neurons = static_cast<std::size_t>(step_spike_count.size());
-  bits.assign((neurons + 7) / 8, '\0');
-  for (std::size_t i = 0; i < neurons; ++i) {
-    if (step_spike_count[static_cast<Eigen::Index>(i)] > 0.0f)
-      bits[i / 8] = static_cast<char>(static_cast<unsigned char>(bits[i / 8]) | (1u << (i % 8)));
+  bits.resize((neurons + 7) / 8);
+  const float* count = step_spike_count.data();
+  // A byte of eight comparisons at a time, with no branch: GCC vectorises it.
+  for (std::size_t byte = 0; byte < bits.size(); ++byte) {
+    unsigned value = 0;
+    for (std::size_t bit = 0; bit < 8; ++bit) {
+      const std::size_t i = byte * 8 + bit;
+      value |= static_cast<unsigned>(i < neurons && count[i] > 0.0f) << bit;
+    }
+    bits[byte] = static_cast<char>(value);
   }
 }
 

@@ -3,6 +3,8 @@
 // time per step (brain step and frame; p50, p99, max), the backend's time (physics), and
 // what that costs at 50 Hz: the loop's share of one core, and the rate it could sustain.
 // A second, paced run at --rate measures start jitter and late steps in real time.
+// --spikes-rounds N: the unpaced run N times each without and with Frame.spikes filled (as
+// while somebody watches the session), alternated, to show what the spike summary costs.
 #include <fmt/core.h>
 #include <sys/resource.h>
 
@@ -43,6 +45,10 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "steps of the unpaced run")->capture_default_str();
   app.add_option("--rate", paced_rate, "the paced run's rate (0: skip it)")->capture_default_str();
   app.add_option("--seconds", paced_seconds, "the paced run's length")->capture_default_str();
+  int spikes_rounds = 0;
+  app.add_option("--spikes-rounds", spikes_rounds,
+                 "compare the unpaced run without and with the spike summary, N rounds each")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   using namespace flocke;
@@ -67,6 +73,28 @@ int main(int argc, char** argv) {
         "  at 50 Hz the loop's compute is {:.3f} % of one core (p99: {:.3f} %); "
         "it could run at {:.0f} Hz (p99)\n",
         f.compute.mean_us * 50.0 / 1e4, f.compute.p99_us * 50.0 / 1e4, 1e6 / f.compute.p99_us);
+  }
+  for (int round = 0; round < 2 * spikes_rounds; ++round) {
+    const bool spikes = round % 2 == 1;
+    robot::LoopHooks arm = hooks;
+    std::size_t spike_bytes = 0;
+    arm.on_frame = [&batch, &spike_bytes](const proto::Frame& frame) {
+      spike_bytes = frame.spikes().size();
+      *batch.add_frames() = frame;
+      if (batch.frames_size() >= 50) batch.Clear();
+    };
+    arm.spikes_wanted = [spikes] { return spikes; };
+    Brain brain = client::make_session_brain(spec, nullptr);
+    robot::SimBackend body("freenove", SceneKind::kFlat, steps, 1);
+    robot::LoopOptions loop;
+    loop.steps = steps;
+    loop.rate_hz = 0.0;
+    robot::StopFlag stop{0};
+    const auto f = robot::run_control_loop(brain, body, loop, arm, stop);
+    fmt::print("spikes {} (round {}, {} bytes a frame): compute p50 {:.2f} us, p99 {:.2f} us, "
+               "mean {:.2f} us\n",
+               spikes ? "on " : "off", round / 2 + 1, spike_bytes, f.compute.p50_us,
+               f.compute.p99_us, f.compute.mean_us);
   }
   if (paced_rate > 0.0) {
     Brain brain = client::make_session_brain(spec, nullptr);

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "../server/raw_client.h"
+#include "load_dashboard.h"
 #include "proto/api.pb.h"
 #include "proto/error.h"
 #include "proto/framing.h"
@@ -81,6 +82,8 @@ struct Options {
   double ack_timeout_s = 30;   // after the last batch, how long to wait for its acks
   double setup_timeout_s = 120;
   int silent_watchers = 0;  // connections that watch the sessions and never read
+  int dashboards = 0;       // browsers' live dashboards, each watching one session
+  std::string http;         // the server's HTTP port, HOST:PORT, for them
   bool check = false;
 };
 
@@ -228,11 +231,13 @@ struct Run {
   // Watchers of the robots' sessions that never read (a viewer must never slow a robot).
   std::vector<std::unique_ptr<flocke::testing::RawClient>> silent_watchers;
   int silent_watching = 0;  // those whose WatchSession was answered
+  std::vector<std::unique_ptr<flocke::load::Dashboard>> dashboards;
 
   explicit Run(Options o) : options(std::move(o)) {}
 
   void robot_settled(int robot);
   void open_silent_watchers();
+  void open_dashboards();
   void robot_finished(bool streamed);
   void robot_closed();
   void give_go();
@@ -690,11 +695,29 @@ void Run::open_silent_watchers() {
   }
 }
 
+// --dashboards: each watches a robot's session in turn, from before go to the report.
+void Run::open_dashboards() {
+  if (options.dashboards <= 0 || robots.empty()) return;
+  const auto colon = options.http.rfind(':');
+  if (colon == std::string::npos) {
+    fmt::print(stderr, "flocke-load: --dashboards needs --http HOST:PORT; none opened\n");
+    return;
+  }
+  const auto port = static_cast<unsigned>(std::stoul(options.http.substr(colon + 1)));
+  for (int i = 0; i < options.dashboards; ++i) {
+    const std::int64_t session = robots[static_cast<std::size_t>(i) % robots.size()]->stats().session;
+    dashboards.push_back(std::make_unique<flocke::load::Dashboard>(port, options.token, session));
+    dashboards.back()->start();
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // logged in and watching
+}
+
 void Run::give_go() {
   if (started) return;
   started = true;
   setup_deadline.cancel();
   open_silent_watchers();
+  open_dashboards();
   setup_done = Clock::now();
   t0 = setup_done + std::chrono::milliseconds(100);
   cpu_at_t0 = sample_process(options.server_pid);
@@ -843,6 +866,11 @@ int main(int argc, char** argv) {
   app.add_option("--silent-watchers", o.silent_watchers,
                  "connections that watch the robots' sessions and never read a byte")
       ->check(CLI::Range(0, 100000));
+  app.add_option("--dashboards", o.dashboards,
+                 "browsers' live dashboards: each logs in, watches a robot's session over the "
+                 "WebSocket reading everything, and polls /api/v1/robots every second")
+      ->check(CLI::Range(0, 1000));
+  app.add_option("--http", o.http, "HOST:PORT of the server's HTTP port (for --dashboards)");
   app.add_flag("--check", o.check,
                "exit 1 unless every robot connected and ended its session, nothing was lost, "
                "doubled or refused, and there were no errors (never checks timing)");
@@ -876,6 +904,17 @@ int main(int argc, char** argv) {
     run.io.run();
     for (auto& t : threads) t.join();
     const auto program_end = Clock::now();
+    flocke::load::Dashboard::Stats dash;
+    int dash_watching = 0;
+    for (auto& d : run.dashboards) {
+      d->stop();
+      dash.messages += d->stats().messages;
+      dash.bytes += d->stats().bytes;
+      dash.frames += d->stats().frames;
+      dash.polls += d->stats().polls;
+      dash_watching += d->stats().watching;
+      if (dash.error.empty()) dash.error = d->stats().error;
+    }
 
     // ---- totals ----
     RobotStats sum;
@@ -988,6 +1027,10 @@ int main(int argc, char** argv) {
                       {"threads", o.threads},       {"spread_s", o.spread_s},
                       {"silent_watchers", o.silent_watchers}};
       j["silent_watching"] = run.silent_watching;
+      j["dashboards"] = {{"opened", o.dashboards},       {"watching", dash_watching},
+                         {"messages", dash.messages},    {"bytes", dash.bytes},
+                         {"frames", dash.frames},        {"fleet_polls", dash.polls},
+                         {"first_error", dash.error}};
       j["robots_connected"] = connected;
       j["sessions_ended"] = ended;
       j["setup_s"] = setup_s;
@@ -1035,6 +1078,10 @@ int main(int argc, char** argv) {
                  o.threads == 1 ? "" : "s", o.brain, brain_note);
       fmt::print("setup:    {}/{} robots connected and in a session after {:.2f} s; {} ended, {} shown\n",
                  connected, o.robots, setup_s, ended, shown);
+      if (o.dashboards > 0)
+        fmt::print("dashboards: {}/{} watching; {} messages, {} bytes, {} frames; {} fleet polls{}\n",
+                   dash_watching, o.dashboards, dash.messages, dash.bytes, dash.frames, dash.polls,
+                   dash.error.empty() ? "" : "; first error: " + dash.error);
       if (o.silent_watchers > 0)
         fmt::print("watchers: {}/{} silent watchers watching the sessions, never reading\n",
                    run.silent_watching, o.silent_watchers);

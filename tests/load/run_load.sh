@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Starts a fresh flocke-server (an empty data folder, a free port, no HTTP), waits until
+# Starts a fresh flocke-server (an empty data folder, a free port, HTTP on the next), waits until
 # it is ready (DATA/admin.token exists and the port accepts), runs flocke-load against it
 # with the admin token and --server-pid, then stops the server with SIGTERM.
 #
@@ -78,7 +78,8 @@ port_accepts() { (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
 # A port nobody listens on; the server refusing to bind it means try another.
 start_server() {
   local p="$1"
-  "$server_bin" --data "$data" --listen "127.0.0.1:$p" --http off >>"$data/server.log" 2>&1 &
+  "$server_bin" --data "$data" --listen "127.0.0.1:$p" --http "127.0.0.1:$((p + 1))" \
+    >>"$data/server.log" 2>&1 &
   server_pid=$!
   for _ in $(seq 1 300); do  # up to 30 s
     if ! kill -0 "$server_pid" 2>/dev/null; then
@@ -110,8 +111,8 @@ if [ "$started" != 1 ]; then
   exit 3
 fi
 
-"$load_bin" --server "127.0.0.1:$port" --token-file "$data/admin.token" \
-  --server-pid "$server_pid" "$@"
+"$load_bin" --server "127.0.0.1:$port" --http "127.0.0.1:$((port + 1))" \
+  --token-file "$data/admin.token" --server-pid "$server_pid" "$@"
 status=$?
 
 if ! kill -0 "$server_pid" 2>/dev/null; then

@@ -71,6 +71,7 @@ class LiveClient {
     ws_.handshake(host, "/api/v1/live");
   }
   void send(const std::string& text) { ws_.write(boost::asio::buffer(text)); }
+  int native_handle() { return boost::beast::get_lowest_layer(ws_).socket().native_handle(); }
   // The next message, or "" after `timeout`.
   std::string next(std::chrono::milliseconds timeout) {
     boost::beast::get_lowest_layer(ws_).expires_after(timeout);

@@ -5,6 +5,10 @@
 #include "client/lib/session_stream.h"
 #include "core/brain.h"
 #include "core/brain_state.h"
+#include <boost/asio/ssl.hpp>
+#include <boost/beast/ssl.hpp>
+
+#include "http_client.h"
 #include "raw_client.h"
 #include "server_fixture.h"
 
@@ -174,6 +178,33 @@ TEST_F(TlsServer, ATlsClientIsServedAndAPlainOneIsRefused) {
   untrusting.tls_ca.clear();  // the system's CAs do not know our certificate
   EXPECT_THROW(client::ServerConnection::open(untrusting), Error);
   EXPECT_NO_THROW(admin_->call(list));
+}
+
+// The HTTP port speaks TLS when the wire does: the dashboard's cookie never crosses in clear.
+TEST_F(TlsServer, TheHttpPortIsTlsToo) {
+  namespace asio = boost::asio;
+  namespace beast = boost::beast;
+  asio::io_context io;
+  asio::ssl::context tls(asio::ssl::context::tls_client);
+  tls.load_verify_file(cert_.string());
+  tls.set_verify_mode(asio::ssl::verify_peer);
+  beast::ssl_stream<beast::tcp_stream> stream(io, tls);
+  beast::get_lowest_layer(stream).expires_after(std::chrono::seconds(10));
+  beast::get_lowest_layer(stream).connect(
+      asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
+                              static_cast<unsigned short>(server_->http_port())));
+  stream.handshake(asio::ssl::stream_base::client);
+  beast::http::request<beast::http::string_body> request(beast::http::verb::get, "/api/v1/me", 11);
+  request.set(beast::http::field::host, "127.0.0.1");
+  beast::http::write(stream, request);
+  beast::flat_buffer buffer;
+  beast::http::response<beast::http::string_body> response;
+  beast::http::read(stream, buffer, response);
+  EXPECT_EQ(response.result_int(), 200u);
+  EXPECT_NE(response.body().find("logged_in"), std::string::npos);
+
+  EXPECT_THROW(testing::http_request(server_->http_port(), "GET", "/api/v1/me"), std::exception)
+      << "plain HTTP is not answered";
 }
 
 }  // namespace
