@@ -454,10 +454,15 @@ void SessionLog::frames_into(std::int64_t session, const FrameRange& range, std:
   const Codec::ShrinkAfter shrink{*codec_};
   ReadTransaction snapshot(db_);
   status_of(session);  // a clear error for an unknown session
+  // A batch holds consecutive sequences, at most kMaxFramesPerBatch of them, so none that
+  // starts before from - (kMaxFramesPerBatch - 1) reaches `from`: ?6 lets the key seek
+  // there instead of scanning every earlier batch (a page of a long session read in order
+  // would otherwise cost the whole session before it).
   auto q = db_.prepare(
       "SELECT payload, first_sequence FROM frame_batches WHERE session_id = ?1 AND "
-      "last_sequence >= ?2 AND first_sequence <= ?3 AND (?4 IS NULL OR last_time_s >= ?4) AND "
-      "(?5 IS NULL OR first_time_s <= ?5) ORDER BY first_sequence");
+      "first_sequence >= ?6 AND last_sequence >= ?2 AND first_sequence <= ?3 AND "
+      "(?4 IS NULL OR last_time_s >= ?4) AND (?5 IS NULL OR first_time_s <= ?5) "
+      "ORDER BY first_sequence");
   const auto clamp64 = [](std::uint64_t v) {
     return static_cast<std::int64_t>(std::min<std::uint64_t>(v, INT64_MAX));
   };
@@ -470,6 +475,8 @@ void SessionLog::frames_into(std::int64_t session, const FrameRange& range, std:
   };
   bind_time(4, range.from_s);
   bind_time(5, range.to_s);
+  constexpr std::uint64_t kReach = kMaxFramesPerBatch - 1;
+  q.bind(6, clamp64(range.first_sequence > kReach ? range.first_sequence - kReach : 0));
   proto::FrameBatch batch;
   std::size_t taken = 0;
   while (taken < max_frames && q.step()) {
