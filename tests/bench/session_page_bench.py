@@ -18,6 +18,7 @@ import time
 import urllib.request
 
 from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
@@ -37,7 +38,7 @@ def browser():
     for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,900"):
         options.add_argument(flag)
     options.binary_location = "/usr/bin/chromium"
-    return webdriver.Chrome(service=webdriver.ChromeService("/usr/bin/chromedriver"),
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"),
                             options=options)
 
 
@@ -88,10 +89,12 @@ def main():
 
     driver = browser()
     try:
-        driver.get(base + "/")
-        driver.execute_script(
-            "return fetch('/api/v1/login', {method: 'POST', body: JSON.stringify({token: arguments[0]})})"
-            ".then(r => r.status)", token)
+        driver.get(base + "/")  # logged in through the form, as a person does
+        WebDriverWait(driver, 30).until(
+            lambda d: d.find_elements(By.CSS_SELECTOR, "input[type=password]"))
+        driver.find_element(By.CSS_SELECTOR, "input[type=password]").send_keys(token)
+        driver.find_element(By.CSS_SELECTOR, "form button").click()
+        WebDriverWait(driver, 30).until(lambda d: d.get_cookies())
         rounds = [page_round(driver, base, a.session) for _ in range(a.rounds)]
     finally:
         driver.quit()
