@@ -156,6 +156,7 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
         sessions.start(job.brain, job_robot_name(id), storage::SessionKind::kSim, job.base_version);
 
     proto::FrameBatch batch;
+    bool watched = false;  // somebody watches the job's session: its frames carry spikes
     const auto flush = [&] {
       if (batch.frames_size() == 0) return;
       sessions.append(session, batch);
@@ -185,12 +186,16 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
                           const MujocoBody& m, bool episode_reset) {
       if (stopping_) throw JobStopped{true};
       if (step % 100 == 0) tick(step);
-      if (batch.frames_size() == 0) batch.set_first_sequence(static_cast<std::uint64_t>(step));
+      if (batch.frames_size() == 0) {
+        batch.set_first_sequence(static_cast<std::uint64_t>(step));
+        watched = context_.hub.session_watchers(session) > 0;  // once a batch
+      }
       proto::Frame* frame = batch.add_frames();
       fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(), *frame);
       frame->set_episode_reset(episode_reset);
       frame->set_x_m(m.x());
       frame->set_y_m(m.y());
+      if (watched) fill_spike_bits(b.network().step_spike_count(), *frame->mutable_spikes());
       if (batch.frames_size() >= context_.config.job_frames_per_batch) flush();
     };
     brain->begin_session();
