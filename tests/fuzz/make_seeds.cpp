@@ -271,6 +271,34 @@ int main(int argc, char** argv) {
   write(appends_dir / "changed", appends({0, 9, 0, 4, 9, 4, 8, 4, 0}));
   write(appends_dir / "one-more", appends({0, 9, 0, 5, 5, 0}));  // a resend and one new frame
   written += 5;
+  // HTTP requests as [caller byte][the request's bytes], for fuzz_http_api.
+  const fs::path http_dir = fs::path(argv[1]) / "fuzz_http_api";
+  fs::create_directories(http_dir);
+  const auto http = [&](const char* name, char who, const std::string& request) {
+    write(http_dir / name, std::string(1, who) + request);
+    ++written;
+  };
+  const std::string host = "Host: 127.0.0.1\r\n";
+  http("brains", 1, "GET /api/v1/brains HTTP/1.1\r\n" + host + "\r\n");
+  http("brain", 2, "GET /api/v1/brains/rex HTTP/1.1\r\n" + host + "\r\n");
+  http("versions", 3, "GET /api/v1/brains/rex/versions?limit=2 HTTP/1.1\r\n" + host + "\r\n");
+  http("diff", 1, "GET /api/v1/brains/rex/diff?from=head&to=head HTTP/1.1\r\n" + host + "\r\n");
+  http("series", 2,
+       "GET /api/v1/sessions/1/series?buckets=10&columns=competence,command%5B2%5D HTTP/1.1\r\n" +
+           host + "\r\n");
+  http("frames", 1, "GET /api/v1/sessions/1/frames?from=3&limit=5 HTTP/1.1\r\n" + host + "\r\n");
+  const auto post = [&](const char* name, char who, const std::string& target,
+                        const std::string& body) {
+    http(name, who,
+         "POST " + target + " HTTP/1.1\r\n" + host + "Content-Type: application/json\r\n" +
+             "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body);
+  };
+  post("tag", 1, "/api/v1/brains/rex/tag", R"({"tag":"best","target":"head"})");
+  post("viewer-rollback", 2, "/api/v1/brains/rex/rollback", R"({"target":"head"})");
+  post("job", 1, "/api/v1/jobs", R"({"brain":"rex","scene":"flat","steps":"100"})");
+  post("login", 0, "/api/v1/login", R"({"token":"00"})");
+  post("replay", 1, "/api/v1/sessions/1/replay", "{}");
+  http("robots", 2, "GET /api/v1/robots HTTP/1.1\r\n" + host + "\r\n");
   std::printf("wrote %d seeds under %s\n", written, argv[1]);
   return 0;
 }
