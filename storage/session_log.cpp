@@ -524,6 +524,11 @@ void SessionLog::export_csv(std::int64_t session, std::ostream& out, const Frame
         case FieldDescriptor::CPPTYPE_DOUBLE: out << reflection->GetDouble(frame, f); break;
         case FieldDescriptor::CPPTYPE_FLOAT: out << reflection->GetFloat(frame, f); break;
         case FieldDescriptor::CPPTYPE_BOOL: out << (reflection->GetBool(frame, f) ? 1 : 0); break;
+        case FieldDescriptor::CPPTYPE_STRING: {  // bytes (the spike bits): hex, two a byte
+          static constexpr char kHex[] = "0123456789abcdef";
+          for (const unsigned char c : reflection->GetString(frame, f)) out << kHex[c >> 4] << kHex[c & 15];
+          break;
+        }
         default: break;
       }
     }

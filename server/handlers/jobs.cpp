@@ -50,7 +50,8 @@ proto::Response handle_jobs(const HandlerCall& call, const proto::Request& reque
     case R::kListJobs: {
       require_person(call.caller, "list jobs");
       response.mutable_jobs();
-      for (const auto& j : reg.jobs().list()) *response.mutable_jobs()->add_jobs() = to_wire(j);
+      for (const auto& j : reg.jobs().list())
+        *response.mutable_jobs()->add_jobs() = job_detail(reg, j);  // with its session, as ShowJob
       return response;
     }
     case R::kShowJob: {

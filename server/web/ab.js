@@ -36,7 +36,9 @@
     ['actor_share', 'actor share of the command'],
   ];
   const INTEGRAL = (k) => k === 'steps' || k.startsWith('prior') || k.startsWith('after') || k.startsWith('falls') ||
-    k === 'steps_to_competence' || k === 'episode_resets' || k === 'missing_readings' || k === 'fresh_seed';
+    k === 'steps_to_competence' || k === 'episode_resets' || k === 'missing_readings';
+  // Figures that name something (a seed) rather than measure it: listed, never averaged.
+  const LABEL_KEYS = new Set(['fresh_seed', 'seed']);
 
   const REF_RE = /^ab\/(.+)\/([abc])(\d+)(-\d+)?$/;
 
@@ -68,8 +70,11 @@
     return {mean, sd, n};
   }
 
-  function cellText(key, st) {
-    const f = (v) => (INTEGRAL(key) ? Math.round(v).toLocaleString('en-US') : v.toFixed(3));
+  // Counts (`whole`: by name, or a figure of no known row whole in every arm and seed, such
+  // as late steps or resets) without decimals.
+  function cellText(st, whole) {
+    // a mean or sd of counts need not be whole: one decimal then (0.5 falls, not 1)
+    const f = (v) => (!whole ? v.toFixed(3) : Number.isInteger(v) ? v.toLocaleString('en-US') : v.toFixed(1));
     let t = f(st.mean);
     if (st.n > 1 && st.sd > 0) t += ` ± ${f(st.sd)}`;
     return t;
@@ -84,17 +89,25 @@
     for (const k of Array.from(present).sort()) if (!known.has(k)) keys.push([k, k.replace(/_/g, ' ')]);
     const head = el('tr', null, el('th', {text: ''}), arms.map((a) => el('th', {class: `num arm-${a}`, 'data-arm': a},
       el('span', {class: `chip chip-arm-${a}`, text: ARMS[a].short}), ' ', ARMS[a].title.replace(/^[ABC]: /, ''))));
-    const rows = keys.map(([k, label]) => el('tr', {'data-key': k}, el('th', {text: label}), arms.map((a) => {
-      const usable = entries[a].filter((e) => e.summary && (e.summary.end === undefined || e.summary.end === 'completed'));
-      let values = usable.map((e) => e.summary[k]).filter((v) => typeof v === 'number' && Number.isFinite(v));
-      if (k === 'steps_to_competence') values = values.filter((v) => v >= 0);
-      const st = stat(values);
-      const title = entries[a].filter((e) => e.summary && typeof e.summary[k] === 'number').map((e) => `seed ${e.seed}: ${F.fmtAny(e.summary[k])}`).join('\n');
-      if (!st) return el('td', {class: 'num muted', title, text: usable.length && k === 'steps_to_competence' ? 'never' : '–'});
-      let text = cellText(k, st);
-      if (st.n < usable.length) text += ` (${st.n}/${usable.length})`;
-      return el('td', {class: 'num', title, 'data-arm': a, text});
-    })));
+    const rows = keys.map(([k, label]) => {
+      const all = arms.flatMap((a) => entries[a].map((e) => e.summary && e.summary[k]).filter((v) => typeof v === 'number' && Number.isFinite(v)));
+      const whole = INTEGRAL(k) || (!known.has(k) && all.every((v) => Number.isInteger(v)));
+      return el('tr', {'data-key': k}, el('th', {text: label}), arms.map((a) => {
+        const usable = entries[a].filter((e) => e.summary && (e.summary.end === undefined || e.summary.end === 'completed'));
+        let values = usable.map((e) => e.summary[k]).filter((v) => typeof v === 'number' && Number.isFinite(v));
+        if (k === 'steps_to_competence') values = values.filter((v) => v >= 0);
+        const st = stat(values);
+        const title = entries[a].filter((e) => e.summary && typeof e.summary[k] === 'number').map((e) => `seed ${e.seed}: ${F.fmtAny(e.summary[k])}`).join('\n');
+        if (!st) return el('td', {class: 'num muted', title, text: usable.length && k === 'steps_to_competence' ? 'never' : '–'});
+        if (LABEL_KEYS.has(k)) {
+          const distinct = Array.from(new Set(values)).sort((x, y) => x - y);
+          return el('td', {class: 'num', title, 'data-arm': a, text: distinct.map((v) => F.fmtAny(v)).join(', ')});
+        }
+        let text = cellText(st, whole);
+        if (st.n < usable.length) text += ` (${st.n}/${usable.length})`;
+        return el('td', {class: 'num', title, 'data-arm': a, text});
+      }));
+    });
     const sessions = el('tr', {class: 'sessions-row'}, el('th', {text: 'sessions'}), arms.map((a) => el('td', {class: 'num'},
       entries[a].map((e, i) => [i ? ' ' : '', e.session ? F.sessionLink(e.session.id, e.session.status === 'live') : el('span', {class: 'muted', title: e.error || '', text: `seed ${e.seed}: –`})]))));
     const seeds = el('tr', null, el('th', {text: 'runs (seeds)'}), arms.map((a) => el('td', {class: 'num', text: String(entries[a].length)})));
@@ -181,7 +194,7 @@
       const when = /^\d{9,10}$/.test(r.name) ? F.absTime(Number(r.name) * 1000) : r.newest ? F.absTime(r.newest) : '';
       return el('li', {class: r === run ? 'active' : ''},
         el('a', {href: `#/ab/${enc(name)}?run=${enc(r.name)}`, 'data-run': r.name},
-          el('span', {class: 'mono', text: r.name}), el('span', {class: 'muted small', text: ` ${when}`}),
+          el('span', {class: 'mono run-name', title: r.name, text: r.name}), when ? el('span', {class: 'muted small run-when', text: when}) : null,
           el('span', {class: 'run-counts', title: 'seeds per arm A/B/C', text: counts})));
     }));
     const tableBox = el('div', {class: 'table-wrap', id: 'ab-table'}, el('div', {class: 'loading', text: 'Loading the sessions…'}));

@@ -112,6 +112,7 @@ window.flockeCharts = window.flockeCharts || {};
   function duration(seconds) {
     let s = num(seconds);
     if (!Number.isFinite(s)) return '–';
+    if (s >= 0 && s < 0.95) return Math.round(s * 1000) + ' ms'; // a session at rate 0: not "0.0 s"
     if (s < 60) return s.toFixed(s < 10 ? 1 : 0) + ' s';
     const d = Math.floor(s / 86400);
     s -= d * 86400;

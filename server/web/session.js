@@ -370,9 +370,12 @@
     let defs = chartDefs('');
 
     const networkCanvas = el('canvas', {'data-chart': 'network', 'aria-label': 'spike view'});
+    const networkNote = el('div', {class: 'network-empty', text: 'spike view: waiting for the robot\u2019s spikes (sent while somebody watches)'});
     const network = el('section', {class: 'chart-card network-card', 'data-chart-card': 'network'},
-      el('div', {class: 'chart-head'}, el('h3', {text: 'Network'})),
-      el('div', {class: 'chart-box network-box'}, networkCanvas, el('div', {class: 'network-empty', text: 'spike view: not yet streamed'})));
+      el('div', {class: 'chart-head'}, el('h3', {text: 'Network'}),
+        el('span', {class: 'muted small', text: 'every neuron, lit when it spikes'})),
+      el('div', {class: 'chart-box network-box'}, networkCanvas, networkNote));
+    const net = F.networkView(networkCanvas, networkNote);
     const {grid, canvases, trajNote} = chartGrid(defs, network);
 
     const pillBox = el('span', null, F.pill(s.status));
@@ -388,7 +391,24 @@
       el('div', {class: 'spacer'}),
       el('a', {class: 'btn btn-quiet', href: `#/session/${enc(s.id)}`, text: 'Session page'}),
       s.status === 'live' ? stopControl(ctx, s.id) : null);
-    F.render(ctx, head, infoRow(s), statusLine, big, counter, grid);
+    // The info row (duration, frames, stored) read again every 2 s while the session is live.
+    let info = infoRow(s);
+    F.render(ctx, head, info, statusLine, big, counter, grid);
+    const refreshInfo = async () => {
+      try {
+        const now = await ctx.get(`/api/v1/sessions/${enc(id)}`);
+        if (!ctx.alive) return;
+        const next = infoRow(now);
+        info.replaceWith(next);
+        info = next;
+      } catch (e) {
+        /* aborted, or the server away for a moment: the next tick tries again */
+      }
+    };
+    let ended = s.status !== 'live';
+    if (!ended) ctx.interval(() => {
+      if (!ended) refreshInfo();
+    }, 2000);
     if (s.status !== 'live') {
       const was = {ended: 'has ended', aborted: 'was aborted', interrupted: 'was interrupted (the server stopped; the robot may resume it)'}[s.status] || `is ${s.status}`;
       statusLine.appendChild(el('div', {class: 'note-box', text: `This session ${was}: no frames are coming. The charts show all it recorded.`}));
@@ -419,6 +439,7 @@
         if (Number.isFinite(seq)) nextSeq = seq + 1;
         const t = num(f.time_s);
         for (const ch of charts) C.appendFrame(ch, t, f);
+        net.push(f);
         if (traj) {
           const x = num(f.x_m), y = num(f.y_m);
           if (Number.isFinite(x) && Number.isFinite(y)) {
@@ -452,6 +473,8 @@
         skipped += num(msg.skipped) || 0;
         showCounter(null);
       } else if (msg.fleet && String(msg.fleet.session_id) === String(s.id) && msg.fleet.kind === 'session_ended') {
+        ended = true;
+        refreshInfo();
         F.clear(pillBox).appendChild(F.pill('ended'));
         F.clear(statusLine).appendChild(el('div', {class: 'note-box'}, 'The session has ended. ',
           el('a', {href: `#/session/${enc(s.id)}`, text: 'Its session page'}), ' has the summary.'));

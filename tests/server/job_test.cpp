@@ -153,5 +153,18 @@ TEST_F(Jobs, AJobQueuedWithoutWorkersRunsWhenAServerWithWorkersStarts) {
   EXPECT_EQ(versions("rex"), 2);
 }
 
+TEST_F(Jobs, TheJobListNamesEachJobsSessionAsShowJobDoes) {
+  create_brain("rex");
+  const std::int64_t id = submit("rex", 300);
+  const proto::Job done =
+      wait_until(id, [](const proto::Job& j) { return j.status() == "succeeded"; });
+  ASSERT_NE(done.session_id(), 0);
+  proto::Request list;
+  list.mutable_list_jobs();
+  const proto::JobList jobs = admin_->call(list).jobs();
+  ASSERT_EQ(jobs.jobs_size(), 1);
+  EXPECT_EQ(jobs.jobs(0).session_id(), done.session_id());
+}
+
 }  // namespace
 }  // namespace flocke

@@ -144,6 +144,30 @@ TEST_F(Sessions, CsvHasAHeaderAndOneLinePerFrame) {
   EXPECT_EQ(rows, 10);
 }
 
+TEST_F(Sessions, CsvShowsTheSpikeBitsAsHex) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  proto::FrameBatch batch;
+  proto::Frame* f = batch.add_frames();
+  f->set_sequence(0);
+  f->set_spikes(std::string("\x01\xff\x00\xa5", 4));
+  log().append(id, batch);
+  std::ostringstream csv;
+  log().export_csv(id, csv);
+  std::istringstream lines(csv.str());
+  std::string header, row;
+  std::getline(lines, header);
+  std::getline(lines, row);
+  const auto column = [](const std::string& line, int index) {
+    std::istringstream in(line);
+    std::string cell;
+    for (int i = 0; i <= index; ++i) std::getline(in, cell, ',');
+    return cell;
+  };
+  int spikes = 0;
+  for (std::istringstream in(header); std::getline(in, header, ',') && header != "spikes";) ++spikes;
+  EXPECT_EQ(column(row, spikes), "01ff00a5");
+}
+
 TEST_F(Sessions, BadInputGivesTypedErrors) {
   const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
   EXPECT_THROW(log().start("fido", "dog-1", SessionKind::kSim, start_), StorageError);
