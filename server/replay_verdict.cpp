@@ -33,6 +33,7 @@ proto::ReplayVerdict replay_stored_session(storage::BrainRegistry& reg,
   start_state.reset();
 
   client::SessionReplayer replayer(replayed);
+  const storage::SessionLog::BulkRead mapped(reg.sessions());
   storage::FrameRange range;
   proto::FrameBatch page;
   try {

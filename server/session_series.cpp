@@ -120,6 +120,7 @@ proto::Series read_series(storage::SessionLog& sessions, std::int64_t session,
   }
 
   std::uint64_t read = 0;
+  const storage::SessionLog::BulkRead mapped(sessions);
   storage::FrameRange range;
   proto::FrameBatch page;
   while (read < expected_frames) {

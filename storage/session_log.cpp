@@ -17,6 +17,8 @@
 namespace flocke::storage {
 namespace {
 
+constexpr std::int64_t kBulkMapBytes = std::int64_t{1} << 30;  // BulkRead's map window
+
 constexpr int kFrameZstdLevel = 1;  // telemetry is written often and read rarely
 constexpr int kCsvArrayWidth = 12;  // joint angles and commands: one column per joint
 
@@ -222,8 +224,8 @@ bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& ba
   if (overlapping.size() == 1 && overlapping[0].first == first && overlapping[0].last == last) {
     c.serialized.clear();
     batch.SerializeToString(&c.serialized);
-    const ChunkHash hash = sha256(
-        {reinterpret_cast<const std::uint8_t*>(c.serialized.data()), c.serialized.size()});
+    const ChunkHash hash =
+        sha256({reinterpret_cast<const std::uint8_t*>(c.serialized.data()), c.serialized.size()});
     if (std::equal(hash.begin(), hash.end(), overlapping[0].hash.begin(),
                    overlapping[0].hash.end()))
       return false;
@@ -248,7 +250,8 @@ bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& ba
   std::uint64_t next = first;  // the first sequence not yet covered
   for (const Stored& s : overlapping) {
     if (s.first > next)
-      stored_spans.push_back(FrameSpan{static_cast<int>(next - first), static_cast<int>(s.first - first)});
+      stored_spans.push_back(
+          FrameSpan{static_cast<int>(next - first), static_cast<int>(s.first - first)});
     next = std::max(next, s.last + 1);
   }
   if (next <= last) stored_spans.push_back(FrameSpan{static_cast<int>(next - first), n});
@@ -291,7 +294,7 @@ void SessionLog::insert_frames(std::int64_t session, const proto::FrameBatch& ba
   auto insert = db_.cached(
       "INSERT INTO frame_batches (session_id, first_sequence, last_sequence, frame_count, "
       "first_time_s, last_time_s, "
-      "hash, payload) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+      "hash, payload, payload_bytes) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
   insert->bind(1, session)
       .bind(2, static_cast<std::int64_t>(first))
       .bind(3, static_cast<std::int64_t>(first + static_cast<std::uint64_t>(n) - 1));
@@ -299,6 +302,7 @@ void SessionLog::insert_frames(std::int64_t session, const proto::FrameBatch& ba
       .bind(5, whole->frames(0).time_s())
       .bind(6, whole->frames(n - 1).time_s());
   insert->bind_blob(7, hash).bind_blob(8, {c.compressed.data(), size});
+  insert->bind(9, static_cast<std::int64_t>(size));
   insert->run();
 }
 
@@ -315,10 +319,9 @@ void SessionLog::decode_batch(std::int64_t session, std::span<const std::uint8_t
   const std::size_t n =
       ZSTD_decompressDCtx(c.dctx, c.plain.data(), c.plain.size(), payload.data(), payload.size());
   if (ZSTD_isError(n) || n != size || !out.ParseFromString(c.plain)) {
-    throw StorageError(StorageErrorKind::kCorrupt, "session " + std::to_string(session) +
-                                                       ": frame batch from " +
-                                                       std::to_string(first_sequence) +
-                                                       " does not decode");
+    throw StorageError(StorageErrorKind::kCorrupt,
+                       "session " + std::to_string(session) + ": frame batch from " +
+                           std::to_string(first_sequence) + " does not decode");
   }
 }
 
@@ -358,33 +361,37 @@ std::string SessionLog::status_of(std::int64_t session) {
   return s->column_text(0);
 }
 
-SessionInfo SessionLog::info(std::int64_t session) {
+SessionInfo SessionLog::info(std::int64_t session) { return info(session, true); }
+
+SessionInfo SessionLog::info(std::int64_t session, bool with_counts) {
   const auto use = db_.use();
-  auto q = db_.prepare(
+  auto q = db_.cached(
       "SELECT s.id, b.name, s.robot, s.kind, s.status, coalesce(s.start_version, ''), "
       "coalesce(s.end_version, ''), "
       "s.started_ms, coalesce(s.ended_ms, 0), s.summary, s.interrupted_ms IS NOT NULL, "
-      "(SELECT coalesce(sum(frame_count), 0) FROM frame_batches f WHERE f.session_id = s.id), "
-      "(SELECT coalesce(sum(length(payload)), 0) FROM frame_batches f WHERE f.session_id = s.id) "
-      "FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE s.id = ?");
-  q.bind(1, session);
-  if (!q.step())
+      "CASE WHEN ?2 THEN (SELECT coalesce(sum(frame_count), 0) FROM frame_batches f "
+      "WHERE f.session_id = s.id) ELSE 0 END, "
+      "CASE WHEN ?2 THEN (SELECT coalesce(sum(payload_bytes), 0) FROM frame_batches f "
+      "WHERE f.session_id = s.id) ELSE 0 END "
+      "FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE s.id = ?1");
+  q->bind(1, session).bind(2, std::int64_t{with_counts ? 1 : 0});
+  if (!q->step())
     throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
   SessionInfo i;
-  i.id = q.column_int(0);
-  i.brain = q.column_text(1);
-  i.robot = q.column_text(2);
-  i.kind = kind_from(q.column_text(3));
-  i.status = status_from(q.column_text(4));
-  i.start_version = q.column_text(5);
-  i.end_version = q.column_text(6);
-  i.started_unix_ms = q.column_int(7);
-  i.ended_unix_ms = q.column_int(8);
-  i.summary_json = q.column_text(9);
-  if (i.status == SessionStatus::kLive && q.column_int(10) != 0)
+  i.id = q->column_int(0);
+  i.brain = q->column_text(1);
+  i.robot = q->column_text(2);
+  i.kind = kind_from(q->column_text(3));
+  i.status = status_from(q->column_text(4));
+  i.start_version = q->column_text(5);
+  i.end_version = q->column_text(6);
+  i.started_unix_ms = q->column_int(7);
+  i.ended_unix_ms = q->column_int(8);
+  i.summary_json = q->column_text(9);
+  if (i.status == SessionStatus::kLive && q->column_int(10) != 0)
     i.status = SessionStatus::kInterrupted;
-  i.frame_count = q.column_int(11);
-  i.stored_bytes = q.column_int(12);
+  i.frame_count = q->column_int(11);
+  i.stored_bytes = q->column_int(12);
   return i;
 }
 
@@ -412,7 +419,7 @@ std::vector<SessionInfo> SessionLog::list(const SessionFilter& filter) {
   std::vector<std::int64_t> ids;
   while (q.step()) ids.push_back(q.column_int(0));
   std::vector<SessionInfo> out;
-  for (std::int64_t id : ids) out.push_back(info(id));
+  for (std::int64_t id : ids) out.push_back(info(id, filter.with_counts));
   return out;
 }
 
@@ -446,6 +453,21 @@ std::vector<proto::Frame> SessionLog::frames(std::int64_t session, const FrameRa
   out.reserve(static_cast<std::size_t>(all.frames_size()));
   for (proto::Frame& f : *all.mutable_frames()) out.push_back(std::move(f));
   return out;
+}
+
+SessionLog::BulkRead::BulkRead(SessionLog& log) : log_(log) {
+  const auto use = log_.db_.use();
+  if (log_.bulk_reads_++ == 0) log_.db_.exec("PRAGMA mmap_size=" + std::to_string(kBulkMapBytes));
+}
+
+SessionLog::BulkRead::~BulkRead() {
+  const auto use = log_.db_.use();
+  if (--log_.bulk_reads_ == 0) {
+    try {
+      log_.db_.exec("PRAGMA mmap_size=0");
+    } catch (...) {  // a destructor must not throw; the map costs only address space
+    }
+  }
 }
 
 void SessionLog::frames_into(std::int64_t session, const FrameRange& range, std::size_t max_frames,
@@ -526,7 +548,8 @@ void SessionLog::export_csv(std::int64_t session, std::ostream& out, const Frame
         case FieldDescriptor::CPPTYPE_BOOL: out << (reflection->GetBool(frame, f) ? 1 : 0); break;
         case FieldDescriptor::CPPTYPE_STRING: {  // bytes (the spike bits): hex, two a byte
           static constexpr char kHex[] = "0123456789abcdef";
-          for (const unsigned char c : reflection->GetString(frame, f)) out << kHex[c >> 4] << kHex[c & 15];
+          for (const unsigned char c : reflection->GetString(frame, f))
+            out << kHex[c >> 4] << kHex[c & 15];
           break;
         }
         default: break;

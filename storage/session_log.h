@@ -65,6 +65,9 @@ struct SessionFilter {
   std::string robot;
   bool live_only = false;  // live or interrupted
   int limit = 1000;
+  // frame_count and stored_bytes are sums over the session's batches, whose cost grows
+  // with the sessions' length: false leaves them 0 (the fleet, the live count).
+  bool with_counts = true;
 };
 
 // Frames [from, to) of a batch, by their index in it.
@@ -91,6 +94,21 @@ class SessionLog {
   ~SessionLog();
   SessionLog(const SessionLog&) = delete;
   SessionLog& operator=(const SessionLog&) = delete;
+
+  // While one lives, this log's frame reads go through a memory map of the store instead
+  // of a pread per 1 kB page: for a scan of a whole long session (a series, a replay),
+  // several times faster. Not the default: while the store grows (frames being stored)
+  // SQLite maps it again at each transaction, which costs the ingest more than it gains.
+  class BulkRead {
+   public:
+    explicit BulkRead(SessionLog& log);
+    ~BulkRead();
+    BulkRead(const BulkRead&) = delete;
+    BulkRead& operator=(const BulkRead&) = delete;
+
+   private:
+    SessionLog& log_;
+  };
 
   // A live session of `brain` on `robot`, starting from `start_version` (a version of it).
   std::int64_t start(std::string_view brain, std::string_view robot, SessionKind kind,
@@ -119,6 +137,7 @@ class SessionLog {
   void resume(std::int64_t session);
 
   SessionInfo info(std::int64_t session);
+  SessionInfo info(std::int64_t session, bool with_counts);
   // Sessions of a brain, newest first.
   std::vector<SessionInfo> of_brain(std::string_view brain);
   std::vector<SessionInfo> list(const SessionFilter& filter);
@@ -150,6 +169,7 @@ class SessionLog {
   Clock now_;
   RegistryLimits limits_;
   std::unique_ptr<Codec> codec_;
+  int bulk_reads_ = 0;  // BulkReads alive
 };
 
 }  // namespace flocke::storage

@@ -46,6 +46,7 @@ proto::Response handle_principals(const HandlerCall& call, const proto::Request&
       storage::SessionFilter live;
       live.live_only = true;
       live.limit = 1'000'000;
+      live.with_counts = false;
       std::map<std::string, storage::SessionInfo> newest_live;  // the list is newest first
       for (auto& s : reg.sessions().list(live)) newest_live.try_emplace(s.robot, std::move(s));
       for (const auto& p : reg.accounts().list()) {

@@ -20,6 +20,7 @@ proto::Response handle_server(const HandlerCall& call, const proto::Request& req
       storage::SessionFilter live;
       live.live_only = true;
       live.limit = 1'000'000;
+      live.with_counts = false;
       s->set_live_sessions(static_cast<std::uint32_t>(reg.sessions().list(live).size()));
       const JobCounts jobs = count_jobs(reg);
       s->set_queued_jobs(jobs.queued);

@@ -136,7 +136,7 @@
     ctx.subscribe((msg) => {
       if (msg.fleet) {
         refresh();
-        if (['push', 'rollback'].includes(msg.fleet.kind)) part(brainsBox, '/api/v1/brains', (l) => brainsTable(l, false));
+        if (['push', 'ref_moved'].includes(msg.fleet.kind)) part(brainsBox, '/api/v1/brains', (l) => brainsTable(l, false));
       }
     });
     ctx.interval(() => F.refreshTimes(ctx.main), 5000);

@@ -5,9 +5,6 @@
 
 namespace flocke::storage {
 
-namespace {
-constexpr std::int64_t kMmapBytes = std::int64_t{1} << 30;  // SQLite's mmap window
-}
 
 void throw_sqlite(sqlite3* db, std::string_view what) {
   const std::string message = std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "no database");
@@ -127,9 +124,6 @@ Database::Database(const std::filesystem::path& path, bool create, const std::st
     // so it survives a power cut, not only a crash of the process (NORMAL's promise).
     exec("PRAGMA synchronous=FULL");
     exec("PRAGMA foreign_keys=ON");
-    // Reads through a memory map instead of a pread per 1 kB page: a long session's frames
-    // (hundreds of MB) read five times faster. Writes still go through the WAL as before.
-    exec("PRAGMA mmap_size=" + std::to_string(kMmapBytes));
   } catch (...) {
     // A constructor that throws runs no destructor: close the connection here.
     sqlite3_close(db_);

@@ -141,6 +141,14 @@ ALTER TABLE brains ADD COLUMN deleted_ms INTEGER;
 ALTER TABLE brains ADD COLUMN name_in_ids TEXT;
 CREATE INDEX sessions_by_status ON sessions(status, id);
 )sql",
+    // 4 -> 5: a session's frame count and stored bytes from an index, not from every
+    // batch's row (the fleet page lists hundreds of live sessions with their counts).
+    // SQLite 3.40 cannot cover length(payload) from an index on it: a column of its own.
+    R"sql(
+ALTER TABLE frame_batches ADD COLUMN payload_bytes INTEGER;
+UPDATE frame_batches SET payload_bytes = length(payload);
+CREATE INDEX frame_batches_counts ON frame_batches(session_id, frame_count, payload_bytes);
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 

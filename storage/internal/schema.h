@@ -6,7 +6,7 @@
 
 namespace flocke::storage {
 
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 
 // Brings the store to kSchemaVersion; a newer store is StorageError(kSchema).
 void migrate(Database& db);

@@ -84,6 +84,7 @@ struct Options {
   int silent_watchers = 0;  // connections that watch the sessions and never read
   int dashboards = 0;       // browsers' live dashboards, each watching one session
   std::string http;         // the server's HTTP port, HOST:PORT, for them
+  double dashboard_poll_s = 10;  // how often each reads the fleet page's lists (the page: 10 s)
   bool check = false;
 };
 
@@ -706,7 +707,8 @@ void Run::open_dashboards() {
   const auto port = static_cast<unsigned>(std::stoul(options.http.substr(colon + 1)));
   for (int i = 0; i < options.dashboards; ++i) {
     const std::int64_t session = robots[static_cast<std::size_t>(i) % robots.size()]->stats().session;
-    dashboards.push_back(std::make_unique<flocke::load::Dashboard>(port, options.token, session));
+    dashboards.push_back(std::make_unique<flocke::load::Dashboard>(port, options.token, session,
+                                                                   options.dashboard_poll_s));
     dashboards.back()->start();
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // logged in and watching
@@ -868,8 +870,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000));
   app.add_option("--dashboards", o.dashboards,
                  "browsers' live dashboards: each logs in, watches a robot's session over the "
-                 "WebSocket reading everything, and polls /api/v1/robots every second")
+                 "WebSocket reading everything, and reads the fleet page's lists as the page does")
       ->check(CLI::Range(0, 1000));
+  app.add_option("--dashboard-poll", o.dashboard_poll_s,
+                 "seconds between a dashboard's reads of the fleet page's lists (the page: 10; "
+                 "also after a fleet event, at most once a second)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--http", o.http, "HOST:PORT of the server's HTTP port (for --dashboards)");
   app.add_flag("--check", o.check,
                "exit 1 unless every robot connected and ended its session, nothing was lost, "

@@ -1,7 +1,9 @@
 // A browser's dashboard as the server meets it, for flocke-load --dashboards: it logs in
 // (POST /api/v1/login), opens the live WebSocket and watches one robot's session (reading
-// every message, as a browser does), and polls /api/v1/robots once a second (the fleet
-// page). Blocking Beast calls on two threads of its own; stop() ends both.
+// every message, as a browser does), and reads what the fleet page shows (robots, live and
+// recent sessions, the server's figures) as the page does: every `poll_s` (the page: 10 s),
+// and after a fleet event, at most once a second. Blocking Beast calls on two threads of
+// its own; stop() ends both.
 #pragma once
 
 #include <sys/socket.h>
@@ -22,14 +24,14 @@ class Dashboard {
   struct Stats {
     std::uint64_t messages = 0;  // WebSocket messages read
     std::uint64_t bytes = 0;
-    std::uint64_t frames = 0;    // frames in them
-    std::uint64_t polls = 0;     // /api/v1/robots answered 200
-    bool watching = false;       // the watch was answered
-    std::string error;           // why it stopped early, if it did
+    std::uint64_t frames = 0;  // frames in them
+    std::uint64_t polls = 0;   // fleet page reads, all four answered 200
+    bool watching = false;     // the watch was answered
+    std::string error;         // why it stopped early, if it did
   };
 
-  Dashboard(unsigned http_port, std::string token, std::int64_t session)
-      : port_(http_port), token_(std::move(token)), session_(session) {}
+  Dashboard(unsigned http_port, std::string token, std::int64_t session, double poll_s)
+      : port_(http_port), token_(std::move(token)), session_(session), poll_s_(poll_s) {}
   ~Dashboard() { stop(); }
 
   void start() {
@@ -62,6 +64,7 @@ class Dashboard {
         ++stats_.messages;
         stats_.bytes += m.size();
         if (m.rfind("{\"watching\"", 0) == 0) stats_.watching = true;
+        if (m.rfind("{\"fleet\"", 0) == 0) fleet_event_ = true;
         if (m.rfind("{\"frames\"", 0) == 0) {
           const auto j = nlohmann::json::parse(m, nullptr, false);
           if (j.is_object()) stats_.frames += j["frames"]["frames"].size();
@@ -73,24 +76,35 @@ class Dashboard {
   }
 
   void poll_fleet() {
+    using Clock = std::chrono::steady_clock;
+    auto last = Clock::now() - std::chrono::hours(1);
     while (!stopping_) {
-      if (logged_in_) {
+      const double since_s = std::chrono::duration<double>(Clock::now() - last).count();
+      if (logged_in_ && (since_s >= poll_s_ || (fleet_event_ && since_s >= 1.0))) {
+        last = Clock::now();
+        fleet_event_ = false;
         try {
-          const auto r = testing::http_request(port_, "GET", "/api/v1/robots", "",
-                                               {{"Cookie", cookie_}});
-          stats_.polls += r.status == 200;
+          bool all_ok = true;
+          for (const char* target : {"/api/v1/robots", "/api/v1/sessions?live_only=true",
+                                     "/api/v1/sessions?limit=12", "/api/v1/server"}) {
+            all_ok &=
+                testing::http_request(port_, "GET", target, "", {{"Cookie", cookie_}}).status ==
+                200;
+          }
+          stats_.polls += all_ok;
         } catch (const std::exception&) {
         }
       }
-      for (int i = 0; i < 10 && !stopping_; ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   }
 
   unsigned port_;
   std::string token_;
   std::int64_t session_;
+  double poll_s_;
   std::string cookie_;
+  std::atomic<bool> fleet_event_{false};
   std::atomic<bool> logged_in_{false};
   std::atomic<bool> stopping_{false};
   std::atomic<int> socket_fd_{-1};

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The dashboards' cost to the robots (issue 24): the same load, 500 robots at 50 Hz by
 # default, with no dashboard and with 10 live dashboards open (flocke-load --dashboards:
-# each watches one robot's session over the WebSocket, reading everything, and polls
-# /api/v1/robots every second), each on a fresh server, the arms alternated ROUNDS times.
+# each watches one robot's session over the WebSocket, reading everything, and reads the
+# fleet page's lists as the page does; --dashboard-poll 1 reads them ten times as often),
+# each on a fresh server, the arms alternated ROUNDS times.
 # Prints, per arm, the batch-ack latency p50/p99 and the server's RSS and CPU, and the
 # p99 ratio of the medians (dashboards / none).
 #

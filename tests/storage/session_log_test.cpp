@@ -144,6 +144,27 @@ TEST_F(Sessions, CsvHasAHeaderAndOneLinePerFrame) {
   EXPECT_EQ(rows, 10);
 }
 
+TEST_F(Sessions, ABulkReadReadsTheSameFramesAndTheLogStoresAfterIt) {
+  const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
+  for (const auto& b : batches_) log().append(id, b);
+  const auto plain = log().frames(id);
+  std::vector<proto::Frame> mapped;
+  {
+    const SessionLog::BulkRead bulk(log());
+    const SessionLog::BulkRead nested(log());
+    mapped = log().frames(id, FrameRange{100});
+  }
+  ASSERT_EQ(mapped.size(), plain.size() - 100);
+  for (std::size_t i = 0; i < mapped.size(); ++i)
+    EXPECT_EQ(mapped[i].SerializeAsString(), plain[i + 100].SerializeAsString());
+  proto::FrameBatch more;
+  more.set_first_sequence(plain.size());
+  *more.add_frames() = plain.back();
+  more.mutable_frames(0)->set_sequence(plain.size());
+  EXPECT_TRUE(log().append(id, more));
+  EXPECT_EQ(log().frames(id).size(), plain.size() + 1);
+}
+
 TEST_F(Sessions, CsvShowsTheSpikeBitsAsHex) {
   const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
   proto::FrameBatch batch;
@@ -164,7 +185,8 @@ TEST_F(Sessions, CsvShowsTheSpikeBitsAsHex) {
     return cell;
   };
   int spikes = 0;
-  for (std::istringstream in(header); std::getline(in, header, ',') && header != "spikes";) ++spikes;
+  for (std::istringstream in(header); std::getline(in, header, ',') && header != "spikes";)
+    ++spikes;
   EXPECT_EQ(column(row, spikes), "01ff00a5");
 }
 

@@ -70,7 +70,7 @@ TEST_F(Upgrade, ASchemaOneStoreIsMigratedAndKeepsItsBrains) {
   const auto session = reg.sessions().start("rex", "dog-1", SessionKind::kSim, kOldHead);
   EXPECT_EQ(reg.sessions().info(session).start_version, kOldHead);
   EXPECT_TRUE(reg.verify().ok());
-  EXPECT_EQ(BrainRegistry::schema_version(), 4);
+  EXPECT_EQ(BrainRegistry::schema_version(), 5);
 }
 
 }  // namespace
