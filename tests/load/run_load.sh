@@ -111,7 +111,12 @@ if [ "$started" != 1 ]; then
   exit 3
 fi
 
-"$load_bin" --server "127.0.0.1:$port" --http "127.0.0.1:$((port + 1))" \
+# The HTTP port only for flocke-load's --dashboards (flocke-hostile takes no --http).
+http_arg=()
+for a in "$@"; do
+  case "$a" in --dashboards|--dashboards=*) http_arg=(--http "127.0.0.1:$((port + 1))") ;; esac
+done
+"$load_bin" --server "127.0.0.1:$port" "${http_arg[@]}" \
   --token-file "$data/admin.token" --server-pid "$server_pid" "$@"
 status=$?
 
