@@ -103,6 +103,10 @@ else
   echo "fresh-machine-check: debootstrap took $(( $(date +%s) - start )) s"
 fi
 cp -L /etc/resolv.conf "$root/etc/resolv.conf"
+# Every installed Debian has these (the installer writes them; debootstrap does not), and
+# Selenium reaches chromedriver as "localhost" (the browser tests, tests/web).
+[ -s "$root/etc/hosts" ] || printf '127.0.0.1\tlocalhost\n::1\t\tlocalhost ip6-localhost ip6-loopback\n' \
+  > "$root/etc/hosts"
 for m in proc sys dev dev/pts; do
   case $m in
     proc) mount -t proc proc "$root/proc" ;;

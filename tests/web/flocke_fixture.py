@@ -363,7 +363,9 @@ def make_driver():
     try:
         driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
     except Exception as e:  # a broken install: say what to do
-        raise FixtureError(f'Chromium did not start through {CHROMEDRIVER} ({e}): {INSTALL_HINT}') from e
+        raise FixtureError(f'Chromium did not start through {CHROMEDRIVER} ({e}): {INSTALL_HINT}; '
+                           'Selenium reaches chromedriver as "localhost", so that name must '
+                           'resolve (/etc/hosts)') from e
     driver.set_script_timeout(30)
     driver.set_page_load_timeout(30)
     return driver
