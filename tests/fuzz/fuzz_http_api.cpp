@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <string_view>
 
 #include "server/http/api_routes.h"
 #include "server/server_context.h"
@@ -36,6 +37,21 @@ std::string admin_token, robot_token, viewer_cookie, viewer_csrf;
 [[noreturn]] void fail(const std::string& what) {
   std::fprintf(stderr, "fuzz_http_api: %s\n", what.c_str());
   std::abort();
+}
+
+// Whether `text` holds `secret`, found without memcmp or memmem: libFuzzer's hooks on those
+// put their arguments in its dictionary, so a plain find() taught the fuzzer the tokens it
+// was checking for, and it then sent a token split by an escaped byte ("7\xb7531…") that
+// the 404's echo of the path joined again: a finding in the harness, not in the server.
+bool holds_unseen(std::string_view text, std::string_view secret) {
+  if (secret.empty() || text.size() < secret.size()) return false;
+  for (std::size_t at = 0; at + secret.size() <= text.size(); ++at) {
+    unsigned difference = 0;
+    for (std::size_t i = 0; i < secret.size(); ++i)
+      difference |= static_cast<unsigned char>(text[at + i]) ^ static_cast<unsigned char>(secret[i]);
+    if (difference == 0) return true;
+  }
+  return false;
 }
 
 flocke::server::HttpAnswer must(flocke::server::HttpCall call) {
@@ -134,9 +150,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fail("a viewer's " + call.method + " " + call.target + " was answered " +
          std::to_string(answer.status));
   // A token the request did not carry itself (an error may echo the client's own path).
-  const std::string sent(reinterpret_cast<const char*>(data), size);
+  const std::string_view sent(reinterpret_cast<const char*>(data), size);
   for (const std::string* token : {&admin_token, &robot_token}) {
-    if (sent.find(*token) == std::string::npos && answer.body.find(*token) != std::string::npos)
+    if (!holds_unseen(sent, *token) && holds_unseen(answer.body, *token))
       fail("a token in an answer to a request that did not hold it");
   }
   if (answer.status == 500) fail("a 500 for " + call.method + " " + call.target + ": " + answer.body);
