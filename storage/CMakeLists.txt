@@ -13,7 +13,8 @@ add_library(flocke_storage STATIC
   accounts.cpp brain_registry.cpp job_queue.cpp registry_maintenance.cpp registry_pool.cpp
   session_log.cpp
   internal/chunk_store.cpp internal/database.cpp internal/lookups.cpp internal/manifest.cpp
-  internal/schema.cpp internal/version_content.cpp internal/version_id.cpp)
+  internal/schema.cpp internal/version_content.cpp internal/version_id.cpp
+  internal/wal_checkpointer.cpp)
 target_include_directories(flocke_storage PUBLIC ${FLOCKE_INCLUDE_DIR} PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flocke_storage PUBLIC flocke_proto
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto PkgConfig::ZSTD nlohmann_json::nlohmann_json fmt::fmt)

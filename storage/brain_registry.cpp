@@ -107,6 +107,7 @@ BrainRegistry::Impl::Impl(const std::filesystem::path& path, RegistryOptions opt
       jobs(db, options.clock, options.limits),
       accounts(db, options.clock) {
   const auto use = db.use();
+  if (options.on_wal_commit) db.on_wal_commit(options.on_wal_commit);
   migrate(db);
 }
 

@@ -36,6 +36,12 @@ struct RegistryOptions {
   // The SQLite VFS the store is opened through ("" = SQLite's default); tests register
   // fault-injecting ones.
   std::string sqlite_vfs;
+  // Called on the committing thread after every commit, with the write-ahead log's size in
+  // pages; keep it short. When set, the registry never checkpoints (copies the log into
+  // the store file and syncs it) itself: SQLite does that inside the commit that takes the
+  // log past 1000 pages, and that commit waits for it. RegistryPool sets it to hand the
+  // checkpoints to a thread of its own.
+  std::function<void(int wal_pages)> on_wal_commit;
 };
 
 }  // namespace flocke::storage

@@ -153,6 +153,23 @@ Database::~Database() {
   sqlite3_close(db_);
 }
 
+void Database::on_wal_commit(std::function<void(int wal_pages)> hook) {
+  wal_hook_ = std::move(hook);
+  sqlite3_wal_hook(
+      db_,
+      [](void* self, sqlite3*, const char*, int pages) {
+        static_cast<Database*>(self)->wal_hook_(pages);
+        return SQLITE_OK;
+      },
+      this);
+}
+
+void Database::checkpoint_passive() {
+  // BUSY: another connection is checkpointing right now, which does the same work.
+  const int rc = sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+  if (rc != SQLITE_OK && rc != SQLITE_BUSY) throw_sqlite(db_, "checkpoint of the write-ahead log");
+}
+
 Database::CachedStatement Database::cached(std::string_view sql) {
   auto it = cache_.find(std::string(sql));
   if (it == cache_.end())

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -84,6 +85,12 @@ class Database {
   int changes() const { return sqlite3_changes(db_); }
   const std::filesystem::path& path() const { return path_; }
   sqlite3* handle() { return db_; }
+  // Calls `hook` after every commit of this connection with the log's size in pages, in
+  // place of SQLite's own checkpoint at 1000 pages (registry_options.h, on_wal_commit).
+  void on_wal_commit(std::function<void(int wal_pages)> hook);
+  // Copies what it can of the log into the store file without waiting for any reader or
+  // writer (SQLite's PASSIVE checkpoint); StorageError(kIo) if that fails.
+  void checkpoint_passive();
 
   // Marks the connection as in use by this thread while it lives (nested uses by the same
   // thread are fine). A second thread is refused with StorageError(kInvalidArgument): a
@@ -106,6 +113,7 @@ class Database {
   sqlite3* db_ = nullptr;
   std::filesystem::path path_;
   std::unordered_map<std::string, std::unique_ptr<Statement>> cache_;
+  std::function<void(int)> wal_hook_;
 };
 
 // A read transaction: one consistent snapshot, one lock for many statements.

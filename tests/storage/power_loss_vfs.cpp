@@ -69,6 +69,7 @@ struct Hooks {
     PowerLossVfs& vfs = *file->vfs;
     std::lock_guard lock(vfs.mutex_);
     if (vfs.crashed_ || vfs.count_operation()) return SQLITE_IOERR_WRITE;
+    if (vfs.write_observer_) vfs.write_observer_(file->state->path);
     auto& image = file->state->image;
     const auto end = static_cast<std::size_t>(offset + amount);
     if (image.size() < end) image.resize(end, 0);
@@ -285,6 +286,11 @@ PowerLossVfs::~PowerLossVfs() { sqlite3_vfs_unregister(&vfs_); }
 void PowerLossVfs::arm(std::int64_t operations) {
   std::lock_guard lock(mutex_);
   countdown_ = std::max<std::int64_t>(1, operations);
+}
+
+void PowerLossVfs::on_write(std::function<void(const std::string& path)> observer) {
+  std::lock_guard lock(mutex_);
+  write_observer_ = std::move(observer);
 }
 
 bool PowerLossVfs::count_operation() {

@@ -11,6 +11,7 @@
 #include <sqlite3.h>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -37,6 +38,10 @@ class PowerLossVfs {
   // After every connection through this VFS is closed: forget the cache, delete -shm.
   void reset();
 
+  // Called with a file's path at each write to it, on the writing thread (which thread
+  // writes the store file, say).
+  void on_write(std::function<void(const std::string& path)> observer);
+
   std::int64_t syncs() const { return syncs_; }
   std::int64_t torn_writes() const { return torn_; }
   std::int64_t dropped_writes() const { return dropped_; }
@@ -60,6 +65,7 @@ class PowerLossVfs {
   std::int64_t countdown_ = -1;  // -1: not armed
   bool crashed_ = false;
   std::int64_t syncs_ = 0, torn_ = 0, dropped_ = 0;
+  std::function<void(const std::string&)> write_observer_;
 };
 
 }  // namespace flocke::storage::testing

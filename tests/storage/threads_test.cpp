@@ -3,9 +3,12 @@
 // appending frames at once.
 #include <atomic>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
+#include <set>
 #include <thread>
 
+#include "power_loss_vfs.h"
 #include "storage/registry_pool.h"
 #include "storage_fixtures.h"
 
@@ -129,6 +132,56 @@ TEST_F(Threads, ManyThreadsThroughAPoolPushReadAndAppendAtOnce) {
   }
   EXPECT_GE(pool.open_registries(), 2u) << "the threads never overlapped";
   EXPECT_TRUE(reg->verify().ok());
+}
+
+// Appends telemetry enough for several checkpoints (the log passes 1000 pages of 1 kB a
+// few times) through `append`, and says which threads wrote the store file meanwhile.
+std::set<std::thread::id> store_file_writers(testing::PowerLossVfs& vfs,
+                                             const std::filesystem::path& store,
+                                             const std::function<void(const proto::FrameBatch&)>& append) {
+  std::mutex m;
+  std::set<std::thread::id> writers;
+  vfs.on_write([&](const std::string& path) {
+    if (path != store.string()) return;  // the log, not the store file
+    std::lock_guard lock(m);
+    writers.insert(std::this_thread::get_id());
+  });
+  for (const auto& batch : testing::telemetry(12000, 20)) append(batch);
+  vfs.on_write(nullptr);
+  return writers;
+}
+
+// A commit through a pool never copies the log into the store file (SQLite's checkpoint at
+// 1000 pages, which the commit and its acknowledgement wait for); the pool's own thread
+// does, so the log does not grow without end. The control arm is a registry of its own,
+// whose commits checkpoint.
+TEST_F(Threads, APoolsCommitsLeaveTheCheckpointsToThePoolsThread) {
+  testing::PowerLossVfs vfs("flocke-write-watch", 1);
+  RegistryOptions options;
+  options.sqlite_vfs = vfs.name();
+  const proto::BrainState fresh = testing::fresh_state();
+  {
+    RegistryPool pool(store_path(), options);
+    std::int64_t session = 0;
+    {
+      auto reg = pool.acquire();
+      reg->create_brain("rex", "freenove", "freenove-560", fresh.topology_fingerprint());
+      session = reg->sessions().start("rex", "dog-1", SessionKind::kSim, "");
+    }
+    const auto writers = store_file_writers(vfs, store_path(), [&](const proto::FrameBatch& b) {
+      pool.acquire()->sessions().append(session, b);
+    });
+    EXPECT_FALSE(writers.count(std::this_thread::get_id())) << "a commit checkpointed";
+    EXPECT_FALSE(writers.empty()) << "nobody checkpointed";
+    EXPECT_GE(pool.checkpoints(), 1);
+    EXPECT_EQ(pool.checkpoint_failures(), 0);
+  }
+  BrainRegistry alone(store_path(), options);
+  const std::int64_t session = alone.sessions().start("rex", "dog-2", SessionKind::kSim, "");
+  const auto writers = store_file_writers(
+      vfs, store_path(), [&](const proto::FrameBatch& b) { alone.sessions().append(session, b); });
+  EXPECT_TRUE(writers.count(std::this_thread::get_id())) << "the control arm never checkpointed";
+  EXPECT_TRUE(alone.verify().ok());
 }
 
 }  // namespace
