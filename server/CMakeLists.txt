@@ -13,7 +13,8 @@ add_library(flocke_server STATIC
   request_dispatcher.cpp handlers/access.cpp handlers/brains.cpp handlers/jobs.cpp
   handlers/principals.cpp handlers/server_status.cpp handlers/sessions.cpp handlers/versions.cpp
   fleet_presence.cpp replay_verdict.cpp session_series.cpp
-  http/api_routes.cpp http/http_server.cpp http/json_wire.cpp http/live_socket.cpp
+  http/api_routes.cpp http/http_server.cpp http/http_threads.cpp http/json_wire.cpp
+  http/live_socket.cpp
   http/web_sessions.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets_data.cpp
   server.cpp server_config.cpp server_context.cpp watch_hub.cpp wire_convert.cpp write_queue.cpp)
 # The dashboard, compiled in: server/web/ and Debian's Chart.js (libjs-chart.js).

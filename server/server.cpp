@@ -19,6 +19,7 @@
 #include "proto/error.h"
 #include "server/connection.h"
 #include "server/http/http_server.h"
+#include "server/http/http_threads.h"
 #include "server/job_runner.h"
 #include "server/server_context.h"
 
@@ -33,6 +34,8 @@ constexpr auto kDrainTimeout = std::chrono::seconds(10);
 // After it, connections still open are closed; their handlers finish within this.
 constexpr auto kCloseTimeout = std::chrono::seconds(5);
 constexpr int kMaxRefusalsOpen = 64;
+// The HTTP port's store threads: the API's reads, a replay holding one while it runs.
+constexpr int kHttpStoreThreads = 2;
 
 // Waits until no Connection object is left, or the deadline; true when none is.
 bool wait_for_connections(const ServerContext& context,
@@ -184,8 +187,8 @@ struct Server::Impl {
       boost::system::error_code ec;
       acceptor.close(ec);
       accept_retry.cancel();
-      if (http) http->close();
     });
+    if (http) asio::post(http_threads.io(), [this] { http->close(); });
     std::vector<std::weak_ptr<ClientConnection>> open;
     {
       std::lock_guard lock(connections_mutex);
@@ -212,6 +215,7 @@ struct Server::Impl {
         (context.metrics.http_connections.load() > 0 || context.metrics.live_sockets.load() > 0) &&
         std::chrono::steady_clock::now() < http_deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    http_threads.stop();
     if (jobs) jobs->stop();
     context.ingest.stop();
     storage_threads.join();
@@ -230,6 +234,7 @@ struct Server::Impl {
   MemoryTrim memory_trim{io};
   ServerContext context;
   asio::thread_pool storage_threads;
+  HttpThreads http_threads{kHttpStoreThreads};
   tcp::acceptor acceptor;
   asio::steady_timer accept_retry;
   std::optional<asio::ssl::context> tls;
@@ -275,7 +280,7 @@ Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(con
   s.acceptor.listen(asio::socket_base::max_listen_connections);
   if (c.http) {
     s.http = std::make_unique<HttpServer>(
-        s.io, s.storage_threads, s.context, *c.http, s.tls ? &*s.tls : nullptr,
+        s.http_threads.io(), s.http_threads.store(), s.context, *c.http, s.tls ? &*s.tls : nullptr,
         [&s] { return s.context.metrics.prometheus_text(s.gauges(), s.context.config); },
         [&s] {
           auto reg = s.context.pool.acquire();
@@ -339,6 +344,7 @@ void Server::run(bool handle_signals) {
   auto guard = asio::make_work_guard(s.io);
   std::vector<std::thread> threads;
   for (int i = 1; i < s.context.config.io_threads; ++i) threads.emplace_back([&s] { s.io.run(); });
+  s.http_threads.start();
   s.io.run();
   for (auto& t : threads) t.join();
   if (s.shutdown_thread.joinable()) s.shutdown_thread.join();

@@ -1,11 +1,19 @@
 // The server's small parts on their own, without a process: the log's escaping of client
-// text, the wrong-token throttle (on a hand-moved clock), the connection caps, and the
-// write queue's pieces and accounting.
+// text, the wrong-token throttle (on a hand-moved clock), the connection caps, the write
+// queue's pieces and accounting, and the HTTP port's lowered threads.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <future>
+#include <latch>
 #include <string>
+#include <vector>
 
 #include "server/connection_limits.h"
+#include "server/http/http_threads.h"
 #include "server/log_text.h"
 #include "server/login_throttle.h"
 #include "server/write_queue.h"
@@ -200,6 +208,34 @@ TEST(WriteQueue, NothingIsAppendedToAPieceAWriteIsReading) {
   EXPECT_EQ(std::string(static_cast<const char*>(data), 5), "first");
   q.end_write(5);
   EXPECT_EQ(written_by(q, 4096).size(), 1000u * 29);
+}
+
+int this_thread_nice() {
+  return ::getpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)));
+}
+
+// The dashboards' work yields the CPU to the robots': every thread of the HTTP port, the
+// network one and each store thread, runs 10 nice steps below the server's own.
+TEST(HttpThreads, TheNetworkAndEveryStoreThreadRunTenNiceStepsBelowTheServer) {
+  const int server_nice = this_thread_nice();
+  ASSERT_LE(server_nice, 19 - HttpThreads::kNiceIncrement) << "the tests run too low to see it";
+  HttpThreads threads(3);
+  threads.start();
+  std::promise<int> network;
+  boost::asio::post(threads.io(), [&] { network.set_value(this_thread_nice()); });
+  EXPECT_EQ(network.get_future().get(), server_nice + HttpThreads::kNiceIncrement);
+  // Tasks that wait for each other run on three threads at once: each pool thread is seen.
+  std::latch all(3);
+  std::vector<std::promise<int>> store(3);
+  for (auto& p : store) {
+    boost::asio::post(threads.store(), [&all, &p] {
+      all.arrive_and_wait();
+      p.set_value(this_thread_nice());
+    });
+  }
+  for (auto& p : store) EXPECT_EQ(p.get_future().get(), server_nice + HttpThreads::kNiceIncrement);
+  threads.stop();
+  EXPECT_EQ(this_thread_nice(), server_nice) << "the caller was lowered too";
 }
 
 }  // namespace
