@@ -3,6 +3,8 @@
 
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "server/metrics.h"
 #include "server/watch_hub.h"
 
@@ -33,6 +35,24 @@ void FrameIngest::publish_new_frames(std::int64_t session, const proto::FrameBat
     for (int i = span.from; i < span.to; ++i) *part.add_frames() = batch.frames(i);
     hub_.publish_frames(session, part);
   }
+}
+
+void FrameIngest::log_failed_writes(const std::vector<storage::BatchAppend>& appends) {
+  // The store's failures (kIo: a full disk, a read-only file), not a client's bad batch.
+  // A full disk fails every commit: one line per kFailureLogInterval, with the count.
+  const storage::BatchAppend* first = nullptr;
+  for (const auto& a : appends) {
+    if (!a.error || a.error->kind() != ErrorKind::kIo) continue;
+    if (!first) first = &a;
+    ++failed_batches_unlogged_;
+  }
+  if (!first) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_failure_log_ < kFailureLogInterval) return;
+  last_failure_log_ = now;
+  spdlog::error("cannot store {} frame batches: {} (their robots keep them and send them again)",
+                failed_batches_unlogged_, first->error->what());
+  failed_batches_unlogged_ = 0;
 }
 
 void FrameIngest::submit(std::int64_t session, std::shared_ptr<const proto::FrameBatch> batch,
@@ -86,6 +106,7 @@ void FrameIngest::run() {
     } catch (const std::exception& e) {
       for (auto& a : appends) a.error = Error(ErrorKind::kIo, e.what());
     }
+    log_failed_writes(appends);
     for (std::size_t i = 0; i < taken.size(); ++i) {
       const storage::BatchAppend& a = appends[i];
       if (!a.error) {

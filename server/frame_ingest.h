@@ -3,6 +3,7 @@
 // each. Many robots at 50 Hz cost a few fsyncs a second instead of one per batch.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -49,6 +50,11 @@ class FrameIngest {
   void publish_new_frames(std::int64_t session, const proto::FrameBatch& batch,
                           const std::vector<storage::FrameSpan>& spans);
 
+  // The store's failures among `appends`, logged at most once per kFailureLogInterval
+  // (ingest thread only).
+  void log_failed_writes(const std::vector<storage::BatchAppend>& appends);
+  static constexpr std::chrono::seconds kFailureLogInterval{10};
+
   storage::RegistryPool& pool_;
   Metrics& metrics_;
   WatchHub& hub_;
@@ -56,6 +62,8 @@ class FrameIngest {
   std::condition_variable wake_;
   std::deque<Pending> queue_;
   bool stopping_ = false;
+  std::chrono::steady_clock::time_point last_failure_log_{};
+  std::size_t failed_batches_unlogged_ = 0;
   std::thread thread_;
 };
 
