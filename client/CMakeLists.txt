@@ -11,7 +11,8 @@ add_library(flocke_session_replay STATIC lib/session_brain.cpp lib/session_repla
 target_include_directories(flocke_session_replay PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_link_libraries(flocke_session_replay PUBLIC flocke_proto flocke_core flocke_bodies
   PRIVATE nlohmann_json::nlohmann_json)
-add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp lib/server_connection.cpp
+add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp lib/registry.cpp
+  lib/server_connection.cpp
   lib/session_stream.cpp lib/small_file.cpp)
 flocke_link_folder(client)
 target_include_directories(flocke_client PUBLIC ${FLOCKE_INCLUDE_DIR})

@@ -1,0 +1,400 @@
+// The typed API: each verb builds its request, calls, and takes the answer of its kind.
+#include "client/lib/registry.h"
+
+#include <string_view>
+
+namespace flocke::client {
+namespace {
+
+// The answer's `Reply`, or Error(kProtocol) naming what came instead.
+template <class Reply>
+const Reply& answer_of(const proto::Response& response, bool (proto::Response::*has)() const,
+                       const Reply& (proto::Response::*get)() const, std::string_view verb) {
+  if (!(response.*has)()) {
+    const auto* field = response.GetDescriptor()->FindFieldByNumber(response.kind_case());
+    throw Error(ErrorKind::kProtocol, std::string("the server answered ") +
+                                          (field ? field->name() : std::string("nothing")) +
+                                          " to " + std::string(verb));
+  }
+  return (response.*get)();
+}
+
+void expect_done(const proto::Response& response, std::string_view verb) {
+  answer_of(response, &proto::Response::has_done, &proto::Response::done, verb);
+}
+
+template <class Item>
+std::vector<Item> list_of(const google::protobuf::RepeatedPtrField<Item>& items) {
+  return {items.begin(), items.end()};
+}
+
+}  // namespace
+
+Registry Registry::connect(const ConnectOptions& options) {
+  return Registry(std::shared_ptr<ServerConnection>(ServerConnection::open(options)));
+}
+
+Registry::Registry(std::shared_ptr<ServerConnection> connection)
+    : connection_(std::move(connection)) {
+  if (!connection_) throw Error(ErrorKind::kInvalidArgument, "a Registry needs a connection");
+}
+
+void Registry::ping() {
+  proto::Request r;
+  r.mutable_ping();
+  answer_of(connection_->call(r), &proto::Response::has_pong, &proto::Response::pong, "ping");
+}
+
+proto::ServerStatus Registry::server_status() {
+  proto::Request r;
+  r.mutable_server_status();
+  return answer_of(connection_->call(r), &proto::Response::has_server_status,
+                   &proto::Response::server_status, "server_status");
+}
+
+proto::Brain Registry::create_brain(const NewBrain& brain) {
+  proto::Request r;
+  auto* c = r.mutable_create_brain();
+  c->set_name(brain.name);
+  c->set_body(brain.body);
+  c->set_preset(brain.preset);
+  c->set_seed(brain.seed);
+  c->set_cpg(brain.cpg);
+  return answer_of(connection_->call(r), &proto::Response::has_brain, &proto::Response::brain,
+                   "create_brain");
+}
+
+std::vector<proto::Brain> Registry::brains() {
+  proto::Request r;
+  r.mutable_list_brains();
+  return list_of(answer_of(connection_->call(r), &proto::Response::has_brains,
+                           &proto::Response::brains, "list_brains")
+                     .brains());
+}
+
+proto::Brain Registry::brain(const std::string& name) {
+  proto::Request r;
+  r.mutable_show_brain()->set_name(name);
+  return answer_of(connection_->call(r), &proto::Response::has_brain, &proto::Response::brain,
+                   "show_brain");
+}
+
+void Registry::delete_brain(const std::string& name) {
+  proto::Request r;
+  r.mutable_delete_brain()->set_name(name);
+  expect_done(connection_->call(r), "delete_brain");
+}
+
+std::vector<proto::Version> Registry::log(const std::string& brain, std::uint32_t limit) {
+  proto::Request r;
+  r.mutable_brain_log()->set_brain(brain);
+  r.mutable_brain_log()->set_limit(limit);
+  return list_of(answer_of(connection_->call(r), &proto::Response::has_versions,
+                           &proto::Response::versions, "brain_log")
+                     .versions());
+}
+
+proto::Diff Registry::diff(const std::string& brain, const std::string& from,
+                           const std::string& to) {
+  proto::Request r;
+  auto* d = r.mutable_diff();
+  d->set_brain(brain);
+  d->set_from(from);
+  d->set_to(to);
+  return answer_of(connection_->call(r), &proto::Response::has_diff, &proto::Response::diff,
+                   "diff");
+}
+
+proto::RefPosition Registry::tag(const std::string& brain, const std::string& tag,
+                                 const std::string& target) {
+  proto::Request r;
+  auto* t = r.mutable_tag();
+  t->set_brain(brain);
+  t->set_tag(tag);
+  t->set_target(target);
+  return answer_of(connection_->call(r), &proto::Response::has_ref, &proto::Response::ref, "tag");
+}
+
+proto::RefPosition Registry::rollback(const std::string& brain, const std::string& target,
+                                      const std::string& ref, const std::string& why) {
+  proto::Request r;
+  auto* b = r.mutable_rollback();
+  b->set_brain(brain);
+  b->set_target(target);
+  b->set_ref(ref);
+  b->set_why(why);
+  return answer_of(connection_->call(r), &proto::Response::has_ref, &proto::Response::ref,
+                   "rollback");
+}
+
+proto::RefPosition Registry::undo(const std::string& brain, const std::string& ref) {
+  proto::Request r;
+  r.mutable_undo()->set_brain(brain);
+  r.mutable_undo()->set_ref(ref);
+  return answer_of(connection_->call(r), &proto::Response::has_ref, &proto::Response::ref, "undo");
+}
+
+std::vector<proto::RefMove> Registry::ref_log(const std::string& brain, const std::string& ref) {
+  proto::Request r;
+  r.mutable_ref_log()->set_brain(brain);
+  r.mutable_ref_log()->set_ref(ref);
+  return list_of(answer_of(connection_->call(r), &proto::Response::has_ref_log,
+                           &proto::Response::ref_log, "ref_log")
+                     .moves());
+}
+
+proto::Pulled Registry::pull(const std::string& brain, const std::string& spec) {
+  proto::Request r;
+  r.mutable_pull()->set_brain(brain);
+  r.mutable_pull()->set_spec(spec);
+  return answer_of(connection_->call(r), &proto::Response::has_pulled, &proto::Response::pulled,
+                   "pull");
+}
+
+proto::Pushed Registry::push(const Push& push) {
+  proto::Request r;
+  auto* p = r.mutable_push();
+  p->set_brain(push.brain);
+  *p->mutable_state() = *push.state;
+  p->set_parent(push.parent);
+  p->set_message(push.message);
+  p->set_session_id(push.session_id);
+  p->set_branch_on_conflict(push.branch_on_conflict);
+  p->set_branch(push.branch);
+  return answer_of(connection_->call(r), &proto::Response::has_pushed, &proto::Response::pushed,
+                   "push");
+}
+
+proto::Pushed Registry::import_brain(const std::string& name, const proto::BrainState& state,
+                                     const std::string& body, const std::string& message) {
+  proto::Request r;
+  auto* i = r.mutable_import_brain();
+  i->set_name(name);
+  i->set_body(body);
+  *i->mutable_state() = state;
+  i->set_message(message);
+  return answer_of(connection_->call(r), &proto::Response::has_pushed, &proto::Response::pushed,
+                   "import_brain");
+}
+
+proto::SessionStarted Registry::start_session(const NewSession& session) {
+  proto::Request r;
+  auto* s = r.mutable_start_session();
+  s->set_brain(session.brain);
+  s->set_kind(session.kind);
+  s->set_spec(session.spec);
+  s->set_with_state(session.with_state);
+  s->set_fresh(session.fresh);
+  return answer_of(connection_->call(r), &proto::Response::has_session_started,
+                   &proto::Response::session_started, "start_session");
+}
+
+proto::FramesAck Registry::append_frames(std::int64_t session_id, const proto::FrameBatch& batch) {
+  proto::Request r;
+  r.mutable_append_frames()->set_session_id(session_id);
+  *r.mutable_append_frames()->mutable_batch() = batch;
+  return answer_of(connection_->call(r), &proto::Response::has_frames_ack,
+                   &proto::Response::frames_ack, "append_frames");
+}
+
+proto::Session Registry::end_session(const SessionEnd& end) {
+  proto::Request r;
+  auto* e = r.mutable_end_session();
+  e->set_session_id(end.session_id);
+  e->set_aborted(end.aborted);
+  e->set_end_version(end.end_version);
+  e->set_summary_json(end.summary_json);
+  return answer_of(connection_->call(r), &proto::Response::has_session, &proto::Response::session,
+                   "end_session");
+}
+
+proto::Session Registry::resume_session(std::int64_t session_id) {
+  proto::Request r;
+  r.mutable_resume_session()->set_session_id(session_id);
+  return answer_of(connection_->call(r), &proto::Response::has_session, &proto::Response::session,
+                   "resume_session");
+}
+
+std::vector<proto::Session> Registry::sessions(const SessionQuery& query) {
+  proto::Request r;
+  auto* l = r.mutable_list_sessions();
+  l->set_brain(query.brain);
+  l->set_robot(query.robot);
+  l->set_live_only(query.live_only);
+  l->set_limit(query.limit);
+  return list_of(answer_of(connection_->call(r), &proto::Response::has_sessions,
+                           &proto::Response::sessions, "list_sessions")
+                     .sessions());
+}
+
+proto::Session Registry::session(std::int64_t session_id) {
+  proto::Request r;
+  r.mutable_show_session()->set_session_id(session_id);
+  return answer_of(connection_->call(r), &proto::Response::has_session, &proto::Response::session,
+                   "show_session");
+}
+
+proto::Session Registry::stop_session(std::int64_t session_id, const std::string& reason) {
+  proto::Request r;
+  r.mutable_stop_session()->set_session_id(session_id);
+  r.mutable_stop_session()->set_reason(reason);
+  return answer_of(connection_->call(r), &proto::Response::has_session, &proto::Response::session,
+                   "stop_session");
+}
+
+std::string Registry::export_csv(std::int64_t session_id) {
+  proto::Request r;
+  r.mutable_export_session()->set_session_id(session_id);
+  return answer_of(connection_->call(r), &proto::Response::has_csv, &proto::Response::csv,
+                   "export_session")
+      .csv();
+}
+
+proto::FrameBatch Registry::read_frames(std::int64_t session_id, std::uint64_t from_sequence,
+                                        std::uint32_t limit) {
+  proto::Request r;
+  auto* f = r.mutable_read_frames();
+  f->set_session_id(session_id);
+  f->set_from_sequence(from_sequence);
+  f->set_limit(limit);
+  return answer_of(connection_->call(r), &proto::Response::has_frames, &proto::Response::frames,
+                   "read_frames");
+}
+
+void Registry::every_frame(std::int64_t session_id,
+                           const std::function<void(const proto::Frame&)>& each) {
+  std::uint64_t from = 0;
+  for (;;) {
+    const proto::FrameBatch page = read_frames(session_id, from);
+    if (page.frames_size() == 0) return;
+    for (const proto::Frame& frame : page.frames()) each(frame);
+    from = page.frames(page.frames_size() - 1).sequence() + 1;
+  }
+}
+
+proto::Series Registry::series(std::int64_t session_id, std::uint32_t buckets,
+                               const std::vector<std::string>& columns) {
+  proto::Request r;
+  auto* s = r.mutable_read_series();
+  s->set_session_id(session_id);
+  s->set_buckets(buckets);
+  for (const auto& c : columns) s->add_columns(c);
+  return answer_of(connection_->call(r), &proto::Response::has_series, &proto::Response::series,
+                   "read_series");
+}
+
+proto::ReplayVerdict Registry::replay(std::int64_t session_id) {
+  proto::Request r;
+  r.mutable_replay_session()->set_session_id(session_id);
+  return answer_of(connection_->call(r), &proto::Response::has_replay, &proto::Response::replay,
+                   "replay_session");
+}
+
+proto::Session Registry::watch_session(std::int64_t session_id, EventHandler on_event) {
+  proto::Request r;
+  r.mutable_watch_session()->set_session_id(session_id);
+  return answer_of(connection_->send_watch(r, std::move(on_event)).get(),
+                   &proto::Response::has_session, &proto::Response::session, "watch_session");
+}
+
+proto::Job Registry::submit_job(const JobSpec& job) {
+  proto::Request r;
+  auto* s = r.mutable_submit_job();
+  s->set_brain(job.brain);
+  s->set_scene(job.scene);
+  s->set_steps(job.steps);
+  s->set_seed(job.seed);
+  s->set_base(job.base);
+  s->set_fresh(job.fresh);
+  for (const auto& w : job.without) s->add_without(w);
+  s->set_course(job.course);
+  return answer_of(connection_->call(r), &proto::Response::has_job, &proto::Response::job,
+                   "submit_job");
+}
+
+std::vector<proto::Job> Registry::jobs() {
+  proto::Request r;
+  r.mutable_list_jobs();
+  return list_of(
+      answer_of(connection_->call(r), &proto::Response::has_jobs, &proto::Response::jobs, "list_jobs")
+          .jobs());
+}
+
+proto::Job Registry::job(std::int64_t job_id) {
+  proto::Request r;
+  r.mutable_show_job()->set_job_id(job_id);
+  return answer_of(connection_->call(r), &proto::Response::has_job, &proto::Response::job,
+                   "show_job");
+}
+
+proto::Job Registry::cancel_job(std::int64_t job_id) {
+  proto::Request r;
+  r.mutable_cancel_job()->set_job_id(job_id);
+  return answer_of(connection_->call(r), &proto::Response::has_job, &proto::Response::job,
+                   "cancel_job");
+}
+
+proto::Job Registry::watch_job(std::int64_t job_id, EventHandler on_event) {
+  proto::Request r;
+  r.mutable_watch_job()->set_job_id(job_id);
+  return answer_of(connection_->send_watch(r, std::move(on_event)).get(),
+                   &proto::Response::has_job, &proto::Response::job, "watch_job");
+}
+
+std::string Registry::add_principal(const std::string& name, const std::string& kind,
+                                    const std::string& role) {
+  proto::Request r;
+  auto* a = r.mutable_add_principal();
+  a->set_name(name);
+  a->set_kind(kind);
+  a->set_role(role);
+  return answer_of(connection_->call(r), &proto::Response::has_token, &proto::Response::token,
+                   "add_principal")
+      .token();
+}
+
+std::vector<proto::Principal> Registry::principals() {
+  proto::Request r;
+  r.mutable_list_principals();
+  return list_of(answer_of(connection_->call(r), &proto::Response::has_principals,
+                           &proto::Response::principals, "list_principals")
+                     .principals());
+}
+
+std::vector<proto::Robot> Registry::robots() {
+  proto::Request r;
+  r.mutable_list_robots();
+  return list_of(answer_of(connection_->call(r), &proto::Response::has_robots,
+                           &proto::Response::robots, "list_robots")
+                     .robots());
+}
+
+void Registry::grant(const std::string& name, const std::string& brain) {
+  proto::Request r;
+  r.mutable_grant()->set_name(name);
+  r.mutable_grant()->set_brain(brain);
+  expect_done(connection_->call(r), "grant");
+}
+
+void Registry::revoke(const std::string& name, const std::string& brain) {
+  proto::Request r;
+  r.mutable_revoke()->set_name(name);
+  r.mutable_revoke()->set_brain(brain);
+  expect_done(connection_->call(r), "revoke");
+}
+
+std::string Registry::rotate_token(const std::string& name) {
+  proto::Request r;
+  r.mutable_rotate_token()->set_name(name);
+  return answer_of(connection_->call(r), &proto::Response::has_token, &proto::Response::token,
+                   "rotate_token")
+      .token();
+}
+
+void Registry::remove_principal(const std::string& name) {
+  proto::Request r;
+  r.mutable_remove_principal()->set_name(name);
+  expect_done(connection_->call(r), "remove_principal");
+}
+
+}  // namespace flocke::client
