@@ -197,7 +197,7 @@ proto::FramesAck Registry::append_frames(std::int64_t session_id, const proto::F
                    &proto::Response::frames_ack, "append_frames");
 }
 
-proto::Session Registry::end_session(const SessionEnd& end) {
+proto::Session Registry::end_session(const EndSession& end) {
   proto::Request r;
   auto* e = r.mutable_end_session();
   e->set_session_id(end.session_id);

@@ -52,8 +52,8 @@ struct NewSession {
   bool fresh = false;        // a fresh brain: no start version
 };
 
-struct SessionEnd {
-  explicit SessionEnd(std::int64_t session_id_) : session_id(session_id_) {}
+struct EndSession {
+  explicit EndSession(std::int64_t session_id_) : session_id(session_id_) {}
   std::int64_t session_id;
   bool aborted = false;
   std::string end_version;   // the version the brain was pushed as ("" = none)
@@ -116,7 +116,7 @@ class Registry {
   // Sessions.
   proto::SessionStarted start_session(const NewSession& session);
   proto::FramesAck append_frames(std::int64_t session_id, const proto::FrameBatch& batch);
-  proto::Session end_session(const SessionEnd& end);
+  proto::Session end_session(const EndSession& end);
   proto::Session resume_session(std::int64_t session_id);
   std::vector<proto::Session> sessions(const SessionQuery& query = {});
   proto::Session session(std::int64_t session_id);

@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "client/lib/registry.h"
 #include "core/brain_state.h"
 
 namespace flocke::robot {
@@ -18,18 +19,13 @@ void say(const AbOptions& o, const std::string& line) {
 }
 
 // The brain, created for --prepare if it does not exist; returns its body.
-std::string ensure_brain(client::ServerConnection& c, const AbOptions& o) {
-  proto::Request show;
-  show.mutable_show_brain()->set_name(o.brain);
+std::string ensure_brain(client::Registry& registry, const AbOptions& o) {
   try {
-    return c.call(show).brain().body();
+    return registry.brain(o.brain).body();
   } catch (const Error& e) {
     if (e.kind() != ErrorKind::kNotFound || !o.prepare) throw;
   }
-  proto::Request create;
-  create.mutable_create_brain()->set_name(o.brain);
-  create.mutable_create_brain()->set_body(o.body);
-  c.call(create);
+  registry.create_brain(client::NewBrain(o.brain, o.body));
   say(o, fmt::format("created brain '{}' ({} body)", o.brain, o.body));
   return o.body;
 }
@@ -105,8 +101,8 @@ AbResult run_ab_experiment(const AbOptions& o, const BackendFactory& backend, St
                                std::chrono::system_clock::now().time_since_epoch())
                                .count(),
                            ::getpid());
-  auto connection = client::ServerConnection::open(o.connect);
-  const std::string body = ensure_brain(*connection, o);
+  auto registry = client::Registry::connect(o.connect);
+  const std::string body = ensure_brain(registry, o);
 
   if (o.prepare) {
     for (int i = 0; i < o.prepare_sessions && stop.load() == 0; ++i) {
@@ -121,9 +117,7 @@ AbResult run_ab_experiment(const AbOptions& o, const BackendFactory& backend, St
   }
 
   // B's start, for every seed: the head now.
-  proto::Request pull;
-  pull.mutable_pull()->set_brain(o.brain);
-  const proto::Pulled head = connection->call(pull).pulled();
+  const proto::Pulled head = registry.pull(o.brain);
   result.head_version = head.version().id();
   RobotSessionOptions base = session_options(o, body);
   const Brain trained = client::make_session_brain(base.brain_spec, &head.state());
@@ -150,14 +144,12 @@ AbResult run_ab_experiment(const AbOptions& o, const BackendFactory& backend, St
         spec.fresh_seed = seed;
         Brain start = client::make_session_brain(spec, nullptr);
         give_gate_and_cpg_phase(trained, start);
-        proto::Request push;
-        auto* p = push.mutable_push();
-        p->set_brain(o.brain);
-        *p->mutable_state() = save_brain_state(start);
-        p->set_branch(s.push_branch);
-        p->set_message(fmt::format("fresh brain (seed {}) with the gate and CPG phase of {}", seed,
-                                   result.head_version.substr(0, 12)));
-        s.start_spec = connection->call(push).pushed().version().id();
+        const proto::BrainState start_state = save_brain_state(start);
+        client::Push push(o.brain, start_state, "");
+        push.branch = s.push_branch;
+        push.message = fmt::format("fresh brain (seed {}) with the gate and CPG phase of {}", seed,
+                                   result.head_version.substr(0, 12));
+        s.start_spec = registry.push(push).version().id();
       }
       auto b = backend(body, s.loop.steps, seed);
       RobotSessionResult r;

@@ -25,6 +25,7 @@
 
 #include "client/lib/brain_file.h"
 #include "client/lib/frame_file.h"
+#include "client/lib/registry.h"
 #include "client/lib/session_stream.h"
 #include "client/lib/small_file.h"
 #include "core/brain_state.h"
@@ -50,11 +51,9 @@ void say(const std::function<void(const std::string&)>& log, const std::string& 
 std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
 
 // The brain's body on the server, checked against the one asked for.
-std::string brain_body(client::ServerConnection& connection, const std::string& brain,
+std::string brain_body(client::Registry& registry, const std::string& brain,
                        const std::string& asked) {
-  proto::Request show;
-  show.mutable_show_brain()->set_name(brain);
-  const std::string body = connection.call(show).brain().body();
+  const std::string body = registry.brain(brain).body();
   if (!asked.empty() && !body.empty() && asked != body) {
     throw Error(ErrorKind::kInvalidArgument, "brain '" + brain + "' is a " + body +
                                                  " brain, not a " + asked +
@@ -63,13 +62,11 @@ std::string brain_body(client::ServerConnection& connection, const std::string& 
   return body.empty() ? asked : body;
 }
 
-void end_session_aborted(client::ServerConnection& connection, std::int64_t id,
-                         const std::string& reason) {
-  proto::Request end;
-  end.mutable_end_session()->set_session_id(id);
-  end.mutable_end_session()->set_aborted(true);
-  end.mutable_end_session()->set_summary_json(nlohmann::json({{"reason", reason}}).dump());
-  connection.call(end);
+void end_session_aborted(client::Registry& registry, std::int64_t id, const std::string& reason) {
+  client::EndSession end(id);
+  end.aborted = true;
+  end.summary_json = nlohmann::json({{"reason", reason}}).dump();
+  registry.end_session(end);
 }
 
 // Autosave and the remote stop, between steps.
@@ -149,8 +146,8 @@ RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOp
                                      StopFlag& stop) {
   RobotSessionOptions o = options;
   {
-    auto connection = client::ServerConnection::open(o.connect);
-    o.brain_spec.body = brain_body(*connection, o.brain, o.brain_spec.body);
+    auto registry = client::Registry::connect(o.connect);
+    o.brain_spec.body = brain_body(registry, o.brain, o.brain_spec.body);
   }
   client::SessionOptions so;
   so.connect = o.connect;
@@ -166,8 +163,8 @@ RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOp
   result.session_id = stream->id();
   result.start_version = stream->start_version();
   if (!o.fresh && result.start_version.empty()) {
-    auto connection = client::ServerConnection::open(o.connect);
-    end_session_aborted(*connection, stream->id(), "the brain has no version to start from");
+    auto registry = client::Registry::connect(o.connect);
+    end_session_aborted(registry, stream->id(), "the brain has no version to start from");
     const auto folder = stream->folder();
     stream.reset();
     std::filesystem::remove_all(folder);
@@ -427,19 +424,14 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
 
 std::string pull_for_offline(const client::ConnectOptions& connect, const std::string& brain,
                              const std::string& spec, const std::filesystem::path& dir) {
-  auto connection = client::ServerConnection::open(connect);
+  auto registry = client::Registry::connect(connect);
   if (!offline_sessions(dir).empty()) {
     throw Error(ErrorKind::kConflict, dir.string() +
                                           " holds offline sessions: sync them first (flocke-robot "
                                           "sync), or pull into another folder");
   }
-  proto::Request pull;
-  pull.mutable_pull()->set_brain(brain);
-  pull.mutable_pull()->set_spec(spec);
-  const proto::Pulled pulled = connection->call(pull).pulled();
-  proto::Request show;
-  show.mutable_show_brain()->set_name(brain);
-  const std::string body = connection->call(show).brain().body();
+  const proto::Pulled pulled = registry.pull(brain, spec);
+  const std::string body = registry.brain(brain).body();
   std::filesystem::create_directories(dir);
   write_brain_file(dir / "origin.pb", pulled.state());
   write_brain_file(dir / "brain.pb", pulled.state());
@@ -512,7 +504,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
                                                    origin_brain + "', not '" + brain + "'");
     }
   }
-  auto connection = client::ServerConnection::open(connect);
+  auto registry = client::Registry::connect(connect);
   for (std::size_t i = 0; i < sessions.size(); ++i) {
     const auto& folder = sessions[i];
     if (std::filesystem::exists(folder / "synced")) {
@@ -530,10 +522,8 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
       std::int64_t earlier = 0;
       if (std::from_chars(text.data(), text.data() + text.size(), earlier).ec == std::errc() &&
           earlier > 0) {
-        proto::Request show;
-        show.mutable_show_session()->set_session_id(earlier);
         try {
-          const proto::Session s = connection->call(show).session();
+          const proto::Session s = registry.session(earlier);
           if (s.status() == "ended" && !s.end_version().empty()) {
             client::write_small_file(folder / "synced", s.end_version() + "\n");
             std::filesystem::remove(folder / "uploading");
@@ -541,7 +531,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
             continue;
           }
           if (s.status() == "live" || s.status() == "interrupted")
-            end_session_aborted(*connection, earlier, "an interrupted upload, done again");
+            end_session_aborted(registry, earlier, "an interrupted upload, done again");
         } catch (const Error&) {
         }
       }

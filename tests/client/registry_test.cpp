@@ -114,7 +114,7 @@ TEST_F(RegistryApi, FramesAppendedAreWhatReadFramesTheCsvAndTheSessionListSee) {
   live.brain = "rex";
   live.live_only = true;
   EXPECT_EQ(r.sessions(live).size(), 1u);
-  SessionEnd end(id);
+  EndSession end(id);
   end.summary_json = R"({"note":"test"})";
   EXPECT_EQ(r.end_session(end).status(), "ended");
   EXPECT_TRUE(r.sessions(live).empty()) << "an ended session listed as live";
@@ -208,7 +208,7 @@ TEST_F(RegistryApi, AWatcherGetsALiveSessionsFramesAndAJobsProgressToItsEnd) {
     EXPECT_TRUE(cv.wait_for(lock, std::chrono::seconds(10), [&] { return frames_seen == 10; }))
         << frames_seen << " frames seen";
   }
-  r.end_session(SessionEnd(id));
+  r.end_session(EndSession(id));
 
   const proto::Job job = r.submit_job(JobSpec("rex", 200));
   EXPECT_EQ(r.jobs().size(), 1u);
