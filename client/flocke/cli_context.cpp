@@ -30,6 +30,14 @@ client::ServerConnection& CliContext::connect() {
   return *connection;
 }
 
+client::Registry& CliContext::registry() {
+  if (!typed) {
+    connect();
+    typed.emplace(connection);
+  }
+  return *typed;
+}
+
 proto::Response CliContext::call(const proto::Request& request) { return connect().call(request); }
 
 std::string json_of(const google::protobuf::Message& message) {

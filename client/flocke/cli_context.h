@@ -5,9 +5,11 @@
 #include <CLI/CLI.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "client/lib/registry.h"
 #include "client/lib/server_connection.h"
 #include "proto/api.pb.h"
 
@@ -21,9 +23,12 @@ struct CliContext {
   bool tls = false;
   std::string tls_ca;
   double timeout_s = 60;
-  std::unique_ptr<client::ServerConnection> connection;
+  std::shared_ptr<client::ServerConnection> connection;
+  std::optional<client::Registry> typed;  // over `connection`
 
   client::ServerConnection& connect();
+  // The typed API on the same connection (opened on first use).
+  client::Registry& registry();
   // The server, token and TLS settings every verb uses (Error(kUnauthenticated): no token).
   client::ConnectOptions connect_options() const;
   // Sends one request and returns its answer (throws the server's error).

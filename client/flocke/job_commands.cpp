@@ -25,8 +25,6 @@ void print_job(const CliContext& ctx, const proto::Job& j) {
 
 // Follows a job until it ends; returns its final record. Exit status 1 unless it succeeded.
 proto::Job watch(CliContext& ctx, std::int64_t id) {
-  proto::Request r;
-  r.mutable_watch_job()->set_job_id(id);
   // Shared with the handler, which the connection may call until it is closed.
   struct Watch {
     std::promise<void> ended;
@@ -36,7 +34,7 @@ proto::Job watch(CliContext& ctx, std::int64_t id) {
   auto done = w->ended.get_future();
   const bool bar = !ctx.json && ::isatty(STDERR_FILENO);
   const bool json = ctx.json;
-  auto answer = ctx.connect().send_watch(r, [w, bar, json](const proto::Event& e) {
+  ctx.registry().watch_job(id, [w, bar, json](const proto::Event& e) {
     if (w->finished) return;
     if (e.has_job_progress()) {
       const auto& p = e.job_progress();
@@ -59,12 +57,9 @@ proto::Job watch(CliContext& ctx, std::int64_t id) {
       w->ended.set_value();
     }
   });
-  answer.get();
   done.get();
   if (bar) fmt::print(stderr, "\n");
-  proto::Request show;
-  show.mutable_show_job()->set_job_id(id);
-  return ctx.call(show).job();
+  return ctx.registry().job(id);
 }
 
 int exit_status(const proto::Job& j) { return j.status() == "succeeded" ? 0 : 1; }
@@ -101,17 +96,14 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--without", *without, "switch a mechanism off (a control arm); repeatable");
     c->add_flag("--watch", *follow, "follow its progress until it ends");
     c->callback([&ctx, brain, scene, course, steps, seed, base, fresh, without, follow] {
-      proto::Request r;
-      auto* m = r.mutable_submit_job();
-      m->set_brain(*brain);
-      m->set_scene(*scene);
-      m->set_course(*course);
-      m->set_steps(*steps);
-      m->set_seed(*seed);
-      m->set_base(*base);
-      m->set_fresh(*fresh);
-      for (const auto& w : *without) m->add_without(w);
-      const auto submitted = ctx.call(r).job();
+      client::JobSpec job(*brain, *steps);
+      job.scene = *scene;
+      job.course = *course;
+      job.seed = *seed;
+      job.base = *base;
+      job.fresh = *fresh;
+      job.without = *without;
+      const auto submitted = ctx.registry().submit_job(job);
       if (!*follow) {
         print_job(ctx, submitted);
         return;
@@ -125,12 +117,11 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
   {
     auto* c = job->add_subcommand("list", "jobs, newest first");
     c->callback([&ctx] {
-      proto::Request r;
-      r.mutable_list_jobs();
-      const auto reply = ctx.call(r);
-      if (ctx.print_json(reply.jobs())) return;
+      proto::JobList list;
+      for (auto& j : ctx.registry().jobs()) *list.add_jobs() = std::move(j);
+      if (ctx.print_json(list)) return;
       std::vector<std::vector<std::string>> rows;
-      for (const auto& j : reply.jobs().jobs()) {
+      for (const auto& j : list.jobs()) {
         rows.push_back({std::to_string(j.id()), j.brain(), j.status(),
                         fmt::format("{:.0f}%", 100 * j.progress()), short_id(j.result_version()),
                         local_time(j.created_unix_ms()), j.spec_json()});
@@ -143,9 +134,7 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     auto id = std::make_shared<std::int64_t>(0);
     c->add_option("id", *id)->required();
     c->callback([&ctx, id] {
-      proto::Request r;
-      r.mutable_show_job()->set_job_id(*id);
-      print_job(ctx, ctx.call(r).job());
+      print_job(ctx, ctx.registry().job(*id));
     });
   }
   {
@@ -163,9 +152,7 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     auto id = std::make_shared<std::int64_t>(0);
     c->add_option("id", *id)->required();
     c->callback([&ctx, id] {
-      proto::Request r;
-      r.mutable_cancel_job()->set_job_id(*id);
-      print_job(ctx, ctx.call(r).job());
+      print_job(ctx, ctx.registry().cancel_job(*id));
     });
   }
 }
