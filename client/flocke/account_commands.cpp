@@ -8,7 +8,10 @@
 namespace flocke::cli {
 namespace {
 
-void print_token(const CliContext& ctx, const proto::Token& t) {
+void print_token(const CliContext& ctx, const std::string& name, const std::string& token) {
+  proto::Token t;  // the wire's shape, for --json
+  t.set_name(name);
+  t.set_token(token);
   if (ctx.print_json(t)) return;
   fmt::print("{}\n", t.token());
   fmt::print(stderr, "the token of '{}': shown this once, the server keeps only its hash\n",
@@ -35,29 +38,16 @@ void add_principal_commands(CLI::App& parent, CliContext& ctx, const std::string
           ->check(CLI::IsMember({"viewer", "admin"}));
     }
     c->callback([&ctx, kind, name, role, brains] {
-      proto::Request r;
-      auto* m = r.mutable_add_principal();
-      m->set_name(*name);
-      m->set_kind(kind);
-      m->set_role(*role);
-      const auto token = ctx.call(r).token();
-      for (const auto& b : *brains) {
-        proto::Request g;
-        g.mutable_grant()->set_name(*name);
-        g.mutable_grant()->set_brain(b);
-        ctx.call(g);
-      }
-      print_token(ctx, token);
+      const std::string token = ctx.registry().add_principal(*name, kind, *role);
+      for (const auto& b : *brains) ctx.registry().grant(*name, b);
+      print_token(ctx, *name, token);
     });
   }
   {
     auto* c = noun->add_subcommand("list", "every " + kind);
     c->callback([&ctx, kind] {
-      proto::Request r;
-      r.mutable_list_principals();
-      const auto reply = ctx.call(r);
       proto::PrincipalList mine;
-      for (const auto& p : reply.principals().principals())
+      for (const auto& p : ctx.registry().principals())
         if (p.kind() == (kind == "robot" ? "robot" : "user")) *mine.add_principals() = p;
       if (ctx.print_json(mine)) return;
       std::vector<std::vector<std::string>> rows;
@@ -78,12 +68,11 @@ void add_principal_commands(CLI::App& parent, CliContext& ctx, const std::string
       c->add_option("name", *name)->required();
       c->add_option("brain", *brain)->required();
       c->callback([&ctx, grant, name, brain] {
-        proto::Request r;
-        auto* m = grant ? r.mutable_grant() : r.mutable_revoke();
-        m->set_name(*name);
-        m->set_brain(*brain);
-        const auto reply = ctx.call(r);
-        if (!ctx.print_json(reply.done()))
+        if (grant)
+          ctx.registry().grant(*name, *brain);
+        else
+          ctx.registry().revoke(*name, *brain);
+        if (!ctx.print_json(proto::Done()))
           fmt::print("{} {} {}\n", *name, grant ? "may now reach" : "may no longer reach", *brain);
       });
     }
@@ -93,9 +82,7 @@ void add_principal_commands(CLI::App& parent, CliContext& ctx, const std::string
     auto name = std::make_shared<std::string>();
     c->add_option("name", *name)->required();
     c->callback([&ctx, name] {
-      proto::Request r;
-      r.mutable_rotate_token()->set_name(*name);
-      print_token(ctx, ctx.call(r).token());
+      print_token(ctx, *name, ctx.registry().rotate_token(*name));
     });
   }
   {
@@ -103,10 +90,8 @@ void add_principal_commands(CLI::App& parent, CliContext& ctx, const std::string
     auto name = std::make_shared<std::string>();
     c->add_option("name", *name)->required();
     c->callback([&ctx, name] {
-      proto::Request r;
-      r.mutable_remove_principal()->set_name(*name);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.done())) fmt::print("removed {}\n", *name);
+      ctx.registry().remove_principal(*name);
+      if (!ctx.print_json(proto::Done())) fmt::print("removed {}\n", *name);
     });
   }
 }
@@ -123,12 +108,9 @@ void add_server_commands(CLI::App& app, CliContext& ctx) {
   server->require_subcommand(1);
   auto* status = server->add_subcommand("status", "is it up, and how busy");
   status->callback([&ctx] {
-    proto::Request r;
-    r.mutable_server_status();
-    const auto reply = ctx.call(r);
-    if (ctx.print_json(reply.server_status())) return;
-    const auto& s = reply.server_status();
-    const auto& hello = ctx.connect().hello();
+    const proto::ServerStatus s = ctx.registry().server_status();
+    if (ctx.print_json(s)) return;
+    const auto& hello = ctx.registry().hello();
     fmt::print("{} at {}, up {:.0f} s; you are {} ({})\n", s.server(),
                ctx.server.empty() ? client::default_server() : ctx.server, s.uptime_s(),
                hello.principal(), hello.role());
