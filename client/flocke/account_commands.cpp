@@ -47,7 +47,8 @@ void add_principal_commands(CLI::App& parent, CliContext& ctx, const std::string
     auto* c = noun->add_subcommand("list", "every " + kind);
     c->callback([&ctx, kind] {
       proto::PrincipalList mine;
-      for (const auto& p : ctx.registry().principals())
+      const proto::PrincipalList all = ctx.registry().principals();
+      for (const auto& p : all.principals())
         if (p.kind() == (kind == "robot" ? "robot" : "user")) *mine.add_principals() = p;
       if (ctx.print_json(mine)) return;
       std::vector<std::vector<std::string>> rows;

@@ -117,8 +117,7 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
   {
     auto* c = job->add_subcommand("list", "jobs, newest first");
     c->callback([&ctx] {
-      proto::JobList list;
-      for (auto& j : ctx.registry().jobs()) *list.add_jobs() = std::move(j);
+      const proto::JobList list = ctx.registry().jobs();
       if (ctx.print_json(list)) return;
       std::vector<std::vector<std::string>> rows;
       for (const auto& j : list.jobs()) {

@@ -23,11 +23,6 @@ void expect_done(const proto::Response& response, std::string_view verb) {
   answer_of(response, &proto::Response::has_done, &proto::Response::done, verb);
 }
 
-template <class Item>
-std::vector<Item> list_of(const google::protobuf::RepeatedPtrField<Item>& items) {
-  return {items.begin(), items.end()};
-}
-
 }  // namespace
 
 Registry Registry::connect(const ConnectOptions& options) {
@@ -64,12 +59,11 @@ proto::Brain Registry::create_brain(const NewBrain& brain) {
                    "create_brain");
 }
 
-std::vector<proto::Brain> Registry::brains() {
+proto::BrainList Registry::brains() {
   proto::Request r;
   r.mutable_list_brains();
-  return list_of(answer_of(connection_->call(r), &proto::Response::has_brains,
-                           &proto::Response::brains, "list_brains")
-                     .brains());
+  return answer_of(connection_->call(r), &proto::Response::has_brains,
+                           &proto::Response::brains, "list_brains");
 }
 
 proto::Brain Registry::brain(const std::string& name) {
@@ -85,13 +79,12 @@ void Registry::delete_brain(const std::string& name) {
   expect_done(connection_->call(r), "delete_brain");
 }
 
-std::vector<proto::Version> Registry::log(const std::string& brain, std::uint32_t limit) {
+proto::VersionList Registry::log(const std::string& brain, std::uint32_t limit) {
   proto::Request r;
   r.mutable_brain_log()->set_brain(brain);
   r.mutable_brain_log()->set_limit(limit);
-  return list_of(answer_of(connection_->call(r), &proto::Response::has_versions,
-                           &proto::Response::versions, "brain_log")
-                     .versions());
+  return answer_of(connection_->call(r), &proto::Response::has_versions,
+                           &proto::Response::versions, "brain_log");
 }
 
 proto::Diff Registry::diff(const std::string& brain, const std::string& from,
@@ -134,13 +127,12 @@ proto::RefPosition Registry::undo(const std::string& brain, const std::string& r
   return answer_of(connection_->call(r), &proto::Response::has_ref, &proto::Response::ref, "undo");
 }
 
-std::vector<proto::RefMove> Registry::ref_log(const std::string& brain, const std::string& ref) {
+proto::RefLog Registry::ref_log(const std::string& brain, const std::string& ref) {
   proto::Request r;
   r.mutable_ref_log()->set_brain(brain);
   r.mutable_ref_log()->set_ref(ref);
-  return list_of(answer_of(connection_->call(r), &proto::Response::has_ref_log,
-                           &proto::Response::ref_log, "ref_log")
-                     .moves());
+  return answer_of(connection_->call(r), &proto::Response::has_ref_log,
+                           &proto::Response::ref_log, "ref_log");
 }
 
 proto::Pulled Registry::pull(const std::string& brain, const std::string& spec) {
@@ -215,16 +207,15 @@ proto::Session Registry::resume_session(std::int64_t session_id) {
                    "resume_session");
 }
 
-std::vector<proto::Session> Registry::sessions(const SessionQuery& query) {
+proto::SessionList Registry::sessions(const SessionQuery& query) {
   proto::Request r;
   auto* l = r.mutable_list_sessions();
   l->set_brain(query.brain);
   l->set_robot(query.robot);
   l->set_live_only(query.live_only);
   l->set_limit(query.limit);
-  return list_of(answer_of(connection_->call(r), &proto::Response::has_sessions,
-                           &proto::Response::sessions, "list_sessions")
-                     .sessions());
+  return answer_of(connection_->call(r), &proto::Response::has_sessions,
+                           &proto::Response::sessions, "list_sessions");
 }
 
 proto::Session Registry::session(std::int64_t session_id) {
@@ -312,12 +303,10 @@ proto::Job Registry::submit_job(const JobSpec& job) {
                    "submit_job");
 }
 
-std::vector<proto::Job> Registry::jobs() {
+proto::JobList Registry::jobs() {
   proto::Request r;
   r.mutable_list_jobs();
-  return list_of(
-      answer_of(connection_->call(r), &proto::Response::has_jobs, &proto::Response::jobs, "list_jobs")
-          .jobs());
+  return answer_of(connection_->call(r), &proto::Response::has_jobs, &proto::Response::jobs, "list_jobs");
 }
 
 proto::Job Registry::job(std::int64_t job_id) {
@@ -353,20 +342,18 @@ std::string Registry::add_principal(const std::string& name, const std::string& 
       .token();
 }
 
-std::vector<proto::Principal> Registry::principals() {
+proto::PrincipalList Registry::principals() {
   proto::Request r;
   r.mutable_list_principals();
-  return list_of(answer_of(connection_->call(r), &proto::Response::has_principals,
-                           &proto::Response::principals, "list_principals")
-                     .principals());
+  return answer_of(connection_->call(r), &proto::Response::has_principals,
+                           &proto::Response::principals, "list_principals");
 }
 
-std::vector<proto::Robot> Registry::robots() {
+proto::RobotList Registry::robots() {
   proto::Request r;
   r.mutable_list_robots();
-  return list_of(answer_of(connection_->call(r), &proto::Response::has_robots,
-                           &proto::Response::robots, "list_robots")
-                     .robots());
+  return answer_of(connection_->call(r), &proto::Response::has_robots,
+                           &proto::Response::robots, "list_robots");
 }
 
 void Registry::grant(const std::string& name, const std::string& brain) {

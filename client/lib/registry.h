@@ -3,7 +3,8 @@
 // link (ServerConnection); its calls may come from any thread. Each call throws the
 // server's flocke::Error (its kind and message), Error(kUnavailable) for a lost link, and
 // Error(kProtocol) for an answer of another kind than the verb's (proto/README.md, "Who
-// may send what", is the table this follows).
+// may send what", is the table this follows). Lists come as the wire's list messages
+// (BrainList, ...), which the CLI's --json prints as they are.
 #pragma once
 
 #include <cstdint>
@@ -97,17 +98,17 @@ class Registry {
 
   // Brains and their versions. A `spec` is a version id, a prefix, a ref or ref~N.
   proto::Brain create_brain(const NewBrain& brain);
-  std::vector<proto::Brain> brains();
+  proto::BrainList brains();
   proto::Brain brain(const std::string& name);
   void delete_brain(const std::string& name);
-  std::vector<proto::Version> log(const std::string& brain, std::uint32_t limit = 0);
+  proto::VersionList log(const std::string& brain, std::uint32_t limit = 0);  // newest first
   proto::Diff diff(const std::string& brain, const std::string& from, const std::string& to);
   proto::RefPosition tag(const std::string& brain, const std::string& tag,
                          const std::string& target = "");
   proto::RefPosition rollback(const std::string& brain, const std::string& target,
                               const std::string& ref = "", const std::string& why = "");
   proto::RefPosition undo(const std::string& brain, const std::string& ref = "");
-  std::vector<proto::RefMove> ref_log(const std::string& brain, const std::string& ref = "");
+  proto::RefLog ref_log(const std::string& brain, const std::string& ref = "");
   proto::Pulled pull(const std::string& brain, const std::string& spec = "");
   proto::Pushed push(const Push& push);
   proto::Pushed import_brain(const std::string& name, const proto::BrainState& state,
@@ -118,7 +119,7 @@ class Registry {
   proto::FramesAck append_frames(std::int64_t session_id, const proto::FrameBatch& batch);
   proto::Session end_session(const EndSession& end);
   proto::Session resume_session(std::int64_t session_id);
-  std::vector<proto::Session> sessions(const SessionQuery& query = {});
+  proto::SessionList sessions(const SessionQuery& query = {});
   proto::Session session(std::int64_t session_id);
   proto::Session stop_session(std::int64_t session_id, const std::string& reason = "");
   std::string export_csv(std::int64_t session_id);
@@ -136,7 +137,7 @@ class Registry {
 
   // Training jobs.
   proto::Job submit_job(const JobSpec& job);
-  std::vector<proto::Job> jobs();
+  proto::JobList jobs();
   proto::Job job(std::int64_t job_id);
   proto::Job cancel_job(std::int64_t job_id);
   // `on_event` gets the job's progress until it ends; returns the job as the watch began.
@@ -145,8 +146,8 @@ class Registry {
   // Robots and users.
   std::string add_principal(const std::string& name, const std::string& kind,
                             const std::string& role = "");  // the new token
-  std::vector<proto::Principal> principals();
-  std::vector<proto::Robot> robots();
+  proto::PrincipalList principals();
+  proto::RobotList robots();
   void grant(const std::string& name, const std::string& brain);
   void revoke(const std::string& name, const std::string& brain);
   std::string rotate_token(const std::string& name);  // the new token

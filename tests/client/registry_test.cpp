@@ -69,10 +69,10 @@ TEST_F(RegistryApi, APushIsWhatPullLogDiffAndTheRefsThenSee) {
   const proto::Pushed pushed = r.push(push);
   EXPECT_EQ(r.brain("rex").head().id(), pushed.version().id());
   EXPECT_EQ(r.pull("rex").state().SerializeAsString(), learnt.SerializeAsString());
-  const auto versions = r.log("rex");
-  ASSERT_EQ(versions.size(), 2u);
-  EXPECT_EQ(versions[0].id(), pushed.version().id());
-  EXPECT_EQ(versions[0].message(), "learnt");
+  const proto::VersionList versions = r.log("rex");
+  ASSERT_EQ(versions.versions_size(), 2);
+  EXPECT_EQ(versions.versions(0).id(), pushed.version().id());
+  EXPECT_EQ(versions.versions(0).message(), "learnt");
   EXPECT_EQ(r.diff("rex", first.version().id(), pushed.version().id()).to(),
             pushed.version().id());
 
@@ -81,11 +81,11 @@ TEST_F(RegistryApi, APushIsWhatPullLogDiffAndTheRefsThenSee) {
   EXPECT_EQ(r.rollback("rex", "good", "", "test").version(), first.version().id());
   EXPECT_EQ(r.brain("rex").head().id(), first.version().id());
   EXPECT_EQ(r.undo("rex").version(), pushed.version().id());
-  EXPECT_GE(r.ref_log("rex").size(), 3u);  // pushed, rolled back, undone
-  ASSERT_EQ(r.brains().size(), 1u);
+  EXPECT_GE(r.ref_log("rex").moves_size(), 3);  // pushed, rolled back, undone
+  ASSERT_EQ(r.brains().brains_size(), 1);
 
   r.delete_brain("rex");
-  EXPECT_TRUE(r.brains().empty());
+  EXPECT_EQ(r.brains().brains_size(), 0);
 }
 
 TEST_F(RegistryApi, FramesAppendedAreWhatReadFramesTheCsvAndTheSessionListSee) {
@@ -113,12 +113,12 @@ TEST_F(RegistryApi, FramesAppendedAreWhatReadFramesTheCsvAndTheSessionListSee) {
   SessionQuery live;
   live.brain = "rex";
   live.live_only = true;
-  EXPECT_EQ(r.sessions(live).size(), 1u);
+  EXPECT_EQ(r.sessions(live).sessions_size(), 1);
   EndSession end(id);
   end.summary_json = R"({"note":"test"})";
   EXPECT_EQ(r.end_session(end).status(), "ended");
-  EXPECT_TRUE(r.sessions(live).empty()) << "an ended session listed as live";
-  EXPECT_EQ(r.sessions().size(), 1u);
+  EXPECT_EQ(r.sessions(live).sessions_size(), 0) << "an ended session listed as live";
+  EXPECT_EQ(r.sessions().sessions_size(), 1);
   EXPECT_EQ(r.session(id).frame_count(), kFrames);
 
   std::uint64_t expected = 0;
@@ -144,8 +144,8 @@ TEST_F(RegistryApi, PrincipalsAndGrantsDecideWhatATokenMayDo) {
   const std::string robot_token = r.add_principal("dog-1", "robot");
   const std::string viewer_token = r.add_principal("ann", "user", "viewer");
   r.grant("dog-1", "rex");
-  EXPECT_EQ(r.principals().size(), 3u);  // admin, dog-1, ann
-  EXPECT_EQ(r.robots().size(), 1u);
+  EXPECT_EQ(r.principals().principals_size(), 3);  // admin, dog-1, ann
+  EXPECT_EQ(r.robots().robots_size(), 1);
 
   Registry robot = connect(robot_token);
   EXPECT_EQ(robot.hello().principal(), "dog-1");
@@ -154,7 +154,7 @@ TEST_F(RegistryApi, PrincipalsAndGrantsDecideWhatATokenMayDo) {
   Registry viewer = connect(viewer_token);
   EXPECT_EQ(error_kind_of([&] { viewer.create_brain(NewBrain("mine")); }),
             ErrorKind::kPermissionDenied);
-  EXPECT_EQ(viewer.brains().size(), 2u);
+  EXPECT_EQ(viewer.brains().brains_size(), 2);
 
   r.revoke("dog-1", "rex");
   EXPECT_EQ(error_kind_of([&] { robot.pull("rex"); }), ErrorKind::kPermissionDenied);
@@ -211,7 +211,7 @@ TEST_F(RegistryApi, AWatcherGetsALiveSessionsFramesAndAJobsProgressToItsEnd) {
   r.end_session(EndSession(id));
 
   const proto::Job job = r.submit_job(JobSpec("rex", 200));
-  EXPECT_EQ(r.jobs().size(), 1u);
+  EXPECT_EQ(r.jobs().jobs_size(), 1);
   bool ended = false;
   std::string last_status;
   watcher.watch_job(job.id(), [&](const proto::Event& e) {
