@@ -65,26 +65,21 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--cpg", *cpg, "sine, freenove, mogli")->capture_default_str();
     c->add_option("--seed", *seed, "seed of the fresh brain")->capture_default_str();
     c->callback([&ctx, name, body, preset, cpg, seed] {
-      proto::Request r;
-      auto* m = r.mutable_create_brain();
-      m->set_name(*name);
-      m->set_body(*body);
-      m->set_preset(*preset);
-      m->set_cpg(*cpg);
-      m->set_seed(*seed);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.brain())) print_brain(reply.brain());
+      client::NewBrain made(*name, *body);
+      made.preset = *preset;
+      made.cpg = *cpg;
+      made.seed = *seed;
+      const proto::Brain b = ctx.registry().create_brain(made);
+      if (!ctx.print_json(b)) print_brain(b);
     });
   }
   {
     auto* c = brain->add_subcommand("list", "every brain you can reach");
     c->callback([&ctx] {
-      proto::Request r;
-      r.mutable_list_brains();
-      const auto reply = ctx.call(r);
-      if (ctx.print_json(reply.brains())) return;
+      const proto::BrainList list = ctx.registry().brains();
+      if (ctx.print_json(list)) return;
       std::vector<std::vector<std::string>> rows;
-      for (const auto& b : reply.brains().brains()) {
+      for (const auto& b : list.brains()) {
         rows.push_back({b.name(), b.body(), b.preset(), short_id(b.head().id()),
                         std::to_string(b.head().total_steps()),
                         std::to_string(b.head().session_count())});
@@ -97,10 +92,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     auto name = std::make_shared<std::string>();
     c->add_option("name", *name)->required();
     c->callback([&ctx, name] {
-      proto::Request r;
-      r.mutable_show_brain()->set_name(*name);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.brain())) print_brain(reply.brain());
+      const proto::Brain b = ctx.registry().brain(*name);
+      if (!ctx.print_json(b)) print_brain(b);
     });
   }
   {
@@ -110,11 +103,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("name", *name)->required();
     c->add_option("--limit", *limit, "at most this many (0 = all)");
     c->callback([&ctx, name, limit] {
-      proto::Request r;
-      r.mutable_brain_log()->set_brain(*name);
-      r.mutable_brain_log()->set_limit(*limit);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.versions())) print_versions(reply.versions());
+      const proto::VersionList versions = ctx.registry().log(*name, *limit);
+      if (!ctx.print_json(versions)) print_versions(versions);
     });
   }
   {
@@ -127,14 +117,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("from", *from, "version (id, prefix, ref, ref~N)")->capture_default_str();
     c->add_option("to", *to, "version")->capture_default_str();
     c->callback([&ctx, name, from, to] {
-      proto::Request r;
-      auto* m = r.mutable_diff();
-      m->set_brain(*name);
-      m->set_from(*from);
-      m->set_to(*to);
-      const auto reply = ctx.call(r);
-      if (ctx.print_json(reply.diff())) return;
-      const auto& d = reply.diff();
+      const proto::Diff d = ctx.registry().diff(*name, *from, *to);
+      if (ctx.print_json(d)) return;
       fmt::print("{} -> {}\n", short_id(d.from()), short_id(d.to()));
       fmt::print("by synapse group:\n");
       for (const auto& g : d.synapse_groups()) print_change(g);
@@ -158,11 +142,7 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("tag", *tag, "ref name, such as stable")->required();
     c->add_option("version", *target)->capture_default_str();
     c->callback([&ctx, name, tag, target] {
-      proto::Request r;
-      r.mutable_tag()->set_brain(*name);
-      r.mutable_tag()->set_tag(*tag);
-      r.mutable_tag()->set_target(*target);
-      print_ref(ctx, ctx.call(r).ref());
+      print_ref(ctx, ctx.registry().tag(*name, *tag, *target));
     });
   }
   {
@@ -177,13 +157,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--ref", *ref)->capture_default_str();
     c->add_option("--why", *why, "recorded in the ref log");
     c->callback([&ctx, name, target, ref, why] {
-      proto::Request r;
-      auto* m = r.mutable_rollback();
-      m->set_brain(*name);
-      m->set_ref(*ref);
-      m->set_target(target->empty() ? *ref + "~1" : *target);
-      m->set_why(*why);
-      print_ref(ctx, ctx.call(r).ref());
+      print_ref(ctx, ctx.registry().rollback(*name, target->empty() ? *ref + "~1" : *target, *ref,
+                                             *why));
     });
   }
   {
@@ -193,10 +168,7 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("name", *name)->required();
     c->add_option("--ref", *ref)->capture_default_str();
     c->callback([&ctx, name, ref] {
-      proto::Request r;
-      r.mutable_undo()->set_brain(*name);
-      r.mutable_undo()->set_ref(*ref);
-      print_ref(ctx, ctx.call(r).ref());
+      print_ref(ctx, ctx.registry().undo(*name, *ref));
     });
   }
   {
@@ -206,13 +178,10 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("name", *name)->required();
     c->add_option("--ref", *ref)->capture_default_str();
     c->callback([&ctx, name, ref] {
-      proto::Request r;
-      r.mutable_ref_log()->set_brain(*name);
-      r.mutable_ref_log()->set_ref(*ref);
-      const auto reply = ctx.call(r);
-      if (ctx.print_json(reply.ref_log())) return;
+      const proto::RefLog log = ctx.registry().ref_log(*name, *ref);
+      if (ctx.print_json(log)) return;
       std::vector<std::vector<std::string>> rows;
-      for (const auto& m : reply.ref_log().moves()) {
+      for (const auto& m : log.moves()) {
         rows.push_back({local_time(m.at_unix_ms()), short_id(m.old_version()),
                         short_id(m.new_version()), m.who(), m.why()});
       }
@@ -227,10 +196,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("name", *name)->required();
     c->add_flag("--yes", *yes, "really delete")->required();
     c->callback([&ctx, name, yes] {
-      proto::Request r;
-      r.mutable_delete_brain()->set_name(*name);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.done())) fmt::print("deleted brain {}\n", *name);
+      ctx.registry().delete_brain(*name);
+      if (!ctx.print_json(proto::Done())) fmt::print("deleted brain {}\n", *name);
     });
   }
   {
@@ -247,15 +214,10 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--body", *body, "body of a new brain [freenove]");
     c->add_option("--message", *message);
     c->callback([&ctx, name, file, body, message] {
-      proto::Request r;
-      auto* m = r.mutable_import_brain();
-      m->set_name(*name);
-      m->set_body(*body);
-      m->set_message(*message);
-      *m->mutable_state() = read_brain_file(*file);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.pushed()))
-        fmt::print("imported {} as version {}\n", *file, short_id(reply.pushed().version().id()));
+      const proto::Pushed pushed =
+          ctx.registry().import_brain(*name, read_brain_file(*file), *body, *message);
+      if (!ctx.print_json(pushed))
+        fmt::print("imported {} as version {}\n", *file, short_id(pushed.version().id()));
     });
   }
   {
@@ -268,13 +230,10 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--version", *spec)->capture_default_str();
     c->callback([&ctx, name, file, spec] {
       require_brain_file_folder(*file);
-      proto::Request r;
-      r.mutable_pull()->set_brain(*name);
-      r.mutable_pull()->set_spec(*spec);
-      const auto reply = ctx.call(r);
-      write_brain_file(*file, reply.pulled().state());
-      if (!ctx.print_json(reply.pulled().version()))
-        fmt::print("wrote version {} to {}\n", short_id(reply.pulled().version().id()), *file);
+      const proto::Pulled pulled = ctx.registry().pull(*name, *spec);
+      write_brain_file(*file, pulled.state());
+      if (!ctx.print_json(pulled.version()))
+        fmt::print("wrote version {} to {}\n", short_id(pulled.version().id()), *file);
     });
   }
 }
@@ -289,13 +248,10 @@ void add_version_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("brain", *name)->required();
     c->add_option("version", *spec)->capture_default_str();
     c->callback([&ctx, name, spec] {
-      proto::Request r;
-      r.mutable_pull()->set_brain(*name);
-      r.mutable_pull()->set_spec(*spec);
-      const auto reply = ctx.call(r);
-      if (ctx.print_json(reply.pulled().version())) return;
+      const proto::Pulled pulled = ctx.registry().pull(*name, *spec);
+      if (ctx.print_json(pulled.version())) return;
       proto::VersionList list;
-      *list.add_versions() = reply.pulled().version();
+      *list.add_versions() = pulled.version();
       print_versions(list);
     });
   }
@@ -309,13 +265,10 @@ void add_version_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("-o,--output", *file, "brain file to write")->required();
     c->callback([&ctx, name, spec, file] {
       require_brain_file_folder(*file);
-      proto::Request r;
-      r.mutable_pull()->set_brain(*name);
-      r.mutable_pull()->set_spec(*spec);
-      const auto reply = ctx.call(r);
-      write_brain_file(*file, reply.pulled().state());
-      if (!ctx.print_json(reply.pulled().version()))
-        fmt::print("{} {} -> {}\n", *name, short_id(reply.pulled().version().id()), *file);
+      const proto::Pulled pulled = ctx.registry().pull(*name, *spec);
+      write_brain_file(*file, pulled.state());
+      if (!ctx.print_json(pulled.version()))
+        fmt::print("{} {} -> {}\n", *name, short_id(pulled.version().id()), *file);
     });
   }
   {
@@ -332,16 +285,12 @@ void add_version_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--branch-on-conflict", *branch,
                   "if head has moved on, keep the push under this ref instead of refusing it");
     c->callback([&ctx, name, file, parent, message, branch] {
-      proto::Request r;
-      auto* m = r.mutable_push();
-      m->set_brain(*name);
-      m->set_parent(*parent);
-      m->set_message(*message);
-      m->set_branch_on_conflict(*branch);
-      *m->mutable_state() = read_brain_file(*file);
-      const auto reply = ctx.call(r);
-      if (ctx.print_json(reply.pushed())) return;
-      const auto& p = reply.pushed();
+      const proto::BrainState state = read_brain_file(*file);
+      client::Push push(*name, state, *parent);
+      push.message = *message;
+      push.branch_on_conflict = *branch;
+      const proto::Pushed p = ctx.registry().push(push);
+      if (ctx.print_json(p)) return;
       fmt::print("{} {}{}\n", p.new_version() ? "pushed" : "already stored",
                  short_id(p.version().id()), p.ref().empty() ? "" : " (" + p.ref() + ")");
     });
