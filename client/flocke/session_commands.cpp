@@ -45,40 +45,27 @@ constexpr std::uint32_t kReplayPageFrames = 20000;
 // Progress on a terminal only from this many frames: shorter replays take a few seconds.
 constexpr std::int64_t kReplayProgressFrames = 100000;
 
-proto::BrainState pull_state(CliContext& ctx, const std::string& brain,
-                             const std::string& version) {
-  proto::Request r;
-  r.mutable_pull()->set_brain(brain);
-  r.mutable_pull()->set_spec(version);
-  return ctx.call(r).pulled().state();
-}
-
 // Replays session `id` and prints what it found; true when every step and the end match.
 bool replay_session(CliContext& ctx, std::int64_t id) {
-  proto::Request show;
-  show.mutable_show_session()->set_session_id(id);
-  const proto::Session session = ctx.call(show).session();
-  proto::Request show_brain;
-  show_brain.mutable_show_brain()->set_name(session.brain());
-  const client::SessionStart start = client::session_start(session, ctx.call(show_brain).brain());
+  const proto::Session session = ctx.registry().session(id);
+  const client::SessionStart start =
+      client::session_start(session, ctx.registry().brain(session.brain()));
 
   std::optional<proto::BrainState> start_state;
   if (!start.start_version.empty())
-    start_state = pull_state(ctx, session.brain(), start.start_version);
+    start_state = ctx.registry().pull(session.brain(), start.start_version).state();
   Brain brain = client::make_session_brain(start.spec, start_state ? &*start_state : nullptr);
   start_state.reset();  // the brain holds it now; a large state need not stay twice
 
   const bool progress = isatty(STDERR_FILENO) && session.frame_count() >= kReplayProgressFrames;
   client::SessionReplayer replayer(brain);
   try {
-    proto::Request read;
-    read.mutable_read_frames()->set_session_id(id);
-    read.mutable_read_frames()->set_limit(kReplayPageFrames);
+    std::uint64_t from = 0;
     for (;;) {
-      const proto::FrameBatch page = ctx.call(read).frames();
+      const proto::FrameBatch page = ctx.registry().read_frames(id, from, kReplayPageFrames);
       if (page.frames().empty()) break;
       for (const proto::Frame& frame : page.frames()) replayer.step(frame);
-      read.mutable_read_frames()->set_from_sequence(page.frames().rbegin()->sequence() + 1);
+      from = page.frames().rbegin()->sequence() + 1;
       if (progress)
         fmt::print(stderr, "\rreplayed {} of {} steps", replayer.report().steps,
                    session.frame_count());
@@ -93,7 +80,7 @@ bool replay_session(CliContext& ctx, std::int64_t id) {
 
   std::optional<proto::BrainState> end_state;
   if (!session.end_version().empty())
-    end_state = pull_state(ctx, session.brain(), session.end_version());
+    end_state = ctx.registry().pull(session.brain(), session.end_version()).state();
   const client::ReplayReport report = replayer.finish(end_state ? &*end_state : nullptr);
   const auto& diff = report.first_difference;
   const bool matches = !diff && report.end_state_matches.value_or(true);
@@ -149,16 +136,15 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     c->add_flag("--live", *live, "live (and interrupted) sessions only");
     c->add_option("--limit", *limit)->capture_default_str();
     c->callback([&ctx, brain, robot, live, limit] {
-      proto::Request r;
-      auto* m = r.mutable_list_sessions();
-      m->set_brain(*brain);
-      m->set_robot(*robot);
-      m->set_live_only(*live);
-      m->set_limit(*limit);
-      const auto reply = ctx.call(r);
-      if (ctx.print_json(reply.sessions())) return;
+      client::SessionQuery query;
+      query.brain = *brain;
+      query.robot = *robot;
+      query.live_only = *live;
+      query.limit = *limit;
+      const proto::SessionList list = ctx.registry().sessions(query);
+      if (ctx.print_json(list)) return;
       std::vector<std::vector<std::string>> rows;
-      for (const auto& s : reply.sessions().sessions()) rows.push_back(session_row(s));
+      for (const auto& s : list.sessions()) rows.push_back(session_row(s));
       print_table(kSessionHeader, rows);
     });
   }
@@ -167,9 +153,7 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     auto id = std::make_shared<std::int64_t>(0);
     c->add_option("id", *id)->required();
     c->callback([&ctx, id] {
-      proto::Request r;
-      r.mutable_show_session()->set_session_id(*id);
-      print_session(ctx, ctx.call(r).session());
+      print_session(ctx, ctx.registry().session(*id));
     });
   }
   {
@@ -179,17 +163,15 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("id", *id)->required();
     c->add_option("-o,--output", *file, "CSV file (default: standard output)");
     c->callback([&ctx, id, file] {
-      proto::Request r;
-      r.mutable_export_session()->set_session_id(*id);
-      const auto reply = ctx.call(r);
+      const std::string csv = ctx.registry().export_csv(*id);
       if (file->empty()) {
-        std::fwrite(reply.csv().csv().data(), 1, reply.csv().csv().size(), stdout);
+        std::fwrite(csv.data(), 1, csv.size(), stdout);
         return;
       }
       std::ofstream out(*file, std::ios::binary);
-      out << reply.csv().csv();
+      out << csv;
       if (!out.flush()) throw Error(ErrorKind::kIo, "cannot write " + *file);
-      fmt::print(stderr, "wrote {} bytes to {}\n", reply.csv().csv().size(), *file);
+      fmt::print(stderr, "wrote {} bytes to {}\n", csv.size(), *file);
     });
   }
   {
@@ -200,12 +182,9 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("id", *id)->required();
     c->add_option("--reason", *reason);
     c->callback([&ctx, id, reason] {
-      proto::Request r;
-      r.mutable_stop_session()->set_session_id(*id);
-      r.mutable_stop_session()->set_reason(*reason);
-      const auto reply = ctx.call(r);
-      if (!ctx.print_json(reply.session()))
-        fmt::print("asked session {} ({}) to stop\n", *id, reply.session().robot());
+      const proto::Session stopped = ctx.registry().stop_session(*id, *reason);
+      if (!ctx.print_json(stopped))
+        fmt::print("asked session {} ({}) to stop\n", *id, stopped.robot());
     });
   }
   {
@@ -215,8 +194,6 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("id", *id)->required();
     c->add_option("--frames", *count, "stop after this many frames (0 = until the session ends)");
     c->callback([&ctx, id, count] {
-      proto::Request r;
-      r.mutable_watch_session()->set_session_id(*id);
       // Shared with the handler, which the connection may call until it is closed.
       struct Watch {
         std::promise<std::string> ended;
@@ -227,7 +204,8 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
       auto done = w->ended.get_future();
       const bool json = ctx.json;
       const long limit = *count;
-      auto answer = ctx.connect().send_watch(r, [w, json, limit](const proto::Event& e) {
+      // Throws unless the session exists and is live.
+      ctx.registry().watch_session(*id, [w, json, limit](const proto::Event& e) {
         if (w->finished) return;
         if (e.has_frames()) {
           for (const auto& f : e.frames().frames()) {
@@ -254,7 +232,6 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
           w->ended.set_value(e.watch_ended().reason());
         }
       });
-      answer.get();  // the session exists and is live, else this throws
       fmt::print(stderr, "watch ended: {}\n", done.get());
     });
   }
@@ -270,10 +247,9 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--kind", *kind, "sim or hardware")->capture_default_str();
     c->callback([&ctx, brain, file, kind] {
       const auto batches = read_frame_file(*file);
-      proto::Request start;
-      start.mutable_start_session()->set_brain(*brain);
-      start.mutable_start_session()->set_kind(*kind);
-      const auto started = ctx.call(start).session_started().session();
+      client::NewSession start(*brain);
+      start.kind = *kind;
+      const proto::Session started = ctx.registry().start_session(start).session();
       std::deque<std::future<proto::Response>> acks;
       for (const auto& b : batches) {
         proto::Request append;
@@ -286,9 +262,7 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
         }
       }
       for (auto& a : acks) a.get();
-      proto::Request end;
-      end.mutable_end_session()->set_session_id(started.id());
-      print_session(ctx, ctx.call(end).session());
+      print_session(ctx, ctx.registry().end_session(client::EndSession(started.id())));
     });
   }
   {
