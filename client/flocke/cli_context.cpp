@@ -38,7 +38,6 @@ client::Registry& CliContext::registry() {
   return *typed;
 }
 
-proto::Response CliContext::call(const proto::Request& request) { return connect().call(request); }
 
 std::string json_of(const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;

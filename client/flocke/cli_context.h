@@ -31,8 +31,6 @@ struct CliContext {
   client::Registry& registry();
   // The server, token and TLS settings every verb uses (Error(kUnauthenticated): no token).
   client::ConnectOptions connect_options() const;
-  // Sends one request and returns its answer (throws the server's error).
-  proto::Response call(const proto::Request& request);
   // --json: prints the message as JSON (proto field names, every field); else nothing.
   bool print_json(const google::protobuf::Message& message) const;
 };
