@@ -81,6 +81,12 @@ std::string Metrics::prometheus_text(const Gauges& g, const ServerConfig& limits
   metric("flocke_jobs_queued", "gauge", "Training jobs waiting.", g.queued_jobs);
   metric("flocke_jobs_running", "gauge", "Training jobs running.", g.running_jobs);
   metric("flocke_store_bytes", "gauge", "Size of the store's files.", g.store_bytes);
+  metric("flocke_store_checkpoints_total", "counter",
+         "Checkpoints of the store's write-ahead log into its file (on the pool's thread).",
+         g.store_checkpoints);
+  metric("flocke_store_checkpoint_failures_total", "counter",
+         "... of which failed (a full disk): the log grows until one succeeds.",
+         g.store_checkpoint_failures);
   metric("flocke_uptime_seconds", "gauge", "Seconds since the server started.", g.uptime_s);
 
   out +=

@@ -46,6 +46,8 @@ class Metrics {
     std::int64_t queued_jobs = 0;
     std::int64_t running_jobs = 0;
     std::int64_t store_bytes = 0;
+    std::int64_t store_checkpoints = 0;  // the pool's WAL checkpoints (registry_pool.h)
+    std::int64_t store_checkpoint_failures = 0;
     double uptime_s = 0;
   };
   // `limits`: the settings a hostile client meets, shown beside what they count.

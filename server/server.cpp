@@ -178,6 +178,8 @@ struct Server::Impl {
       spdlog::warn("metrics: jobs unreadable: {}", e.what());
     }
     g.store_bytes = static_cast<std::int64_t>(context.store_bytes());
+    g.store_checkpoints = context.pool.checkpoints();
+    g.store_checkpoint_failures = context.pool.checkpoint_failures();
     return g;
   }
 

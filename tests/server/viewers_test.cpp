@@ -80,6 +80,9 @@ TEST_F(Viewers, TwoViewersGetTheFramesAStalledOneIsSkippedAndTheRobotIsNotSlowed
   EXPECT_GE(metric(page, "flocke_batch_ack_seconds_count"), static_cast<double>(kFrames / 200));
   EXPECT_NE(page.find("flocke_batch_ack_seconds_bucket{le=\"+Inf\"}"), std::string::npos);
   EXPECT_GE(metric(page, "flocke_store_bytes"), 1);
+  // 60,000 frames take the log past 1000 pages: the pool's thread checkpointed it.
+  EXPECT_GE(metric(page, "flocke_store_checkpoints_total"), 1);
+  EXPECT_EQ(metric(page, "flocke_store_checkpoint_failures_total"), 0);
   EXPECT_NE(http_get(server_->http_port(), "/healthz").find("\r\n\r\nok"), std::string::npos);
   EXPECT_NE(http_get(server_->http_port(), "/nothing").find("404"), std::string::npos);
 }
