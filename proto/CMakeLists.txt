@@ -1,7 +1,7 @@
 # Wire and state schema, and the small library both ends link: the error vocabulary and
 # the length-prefixed framing. protoc runs at build time; generated code lands in the
 # build tree and is included as "proto/<name>.pb.h".
-flocke_link_headers(proto error.h framing.h names.h wire_error.h)
+flocke_link_headers(proto error.h framing.h names.h wire_defaults.h wire_error.h)
 add_library(flocke_proto STATIC brain_state.proto frame.proto api.proto error.cpp framing.cpp
   wire_error.cpp names.cpp)
 # Generated next to the links, so "proto/frame.pb.h" is found where "proto/error.h" is.

@@ -17,7 +17,8 @@ Error invalid(const std::string& message) { return Error(ErrorKind::kInvalidArgu
 Endpoint parse_endpoint(std::string_view text) {
   const auto colon = text.rfind(':');
   if (colon == std::string_view::npos || colon == 0 || colon + 1 == text.size()) {
-    throw invalid("'" + std::string(text) + "' is not HOST:PORT (such as 127.0.0.1:7433)");
+    throw invalid("'" + std::string(text) + "' is not HOST:PORT (such as " + wire::kDefaultServer +
+                  ")");
   }
   unsigned port = 0;
   const std::string_view digits = text.substr(colon + 1);

@@ -10,6 +10,8 @@
 #include <string>
 #include <string_view>
 
+#include "proto/wire_defaults.h"
+
 namespace flocke::server {
 
 struct Endpoint {
@@ -20,12 +22,11 @@ struct Endpoint {
 // "HOST:PORT" (port 0 = any free port); Error(kInvalidArgument) otherwise.
 Endpoint parse_endpoint(std::string_view text);
 
-inline constexpr std::uint16_t kDefaultPort = 7433;
 inline constexpr std::uint16_t kDefaultHttpPort = 7434;
 
 struct ServerConfig {
   std::filesystem::path data_dir = "flocke-data";
-  Endpoint listen{"127.0.0.1", kDefaultPort};
+  Endpoint listen{wire::kDefaultHost, wire::kDefaultPort};
   std::optional<Endpoint> http = Endpoint{"127.0.0.1", kDefaultHttpPort};
   std::filesystem::path tls_cert;  // both set: the wire is TLS only
   std::filesystem::path tls_key;
@@ -35,7 +36,7 @@ struct ServerConfig {
   std::chrono::milliseconds idle_timeout{60'000};     // no message this long: closed
   std::chrono::milliseconds request_timeout{30'000};  // a frame begun must arrive within this
   std::chrono::milliseconds heartbeat{15'000};        // clients ping when idle this long
-  std::uint32_t max_frame_bytes = 64u << 20;
+  std::uint32_t max_frame_bytes = wire::kDefaultMaxFrameBytes;
   int frame_window = 32;  // frame batches of one connection waiting to be stored
   std::size_t frame_window_bytes = 16u << 20;  // ... and their bytes: past either, reading waits
   std::size_t viewer_queue_bytes = 4u << 20;   // a slow viewer skips events beyond this

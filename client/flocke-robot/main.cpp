@@ -17,6 +17,7 @@
 #include "client/robot/stop_signals.h"
 #include "client/robot/synthetic_backend.h"
 #include "proto/names.h"
+#include "proto/wire_defaults.h"
 #ifdef FLOCKE_HAVE_MUJOCO
 #include "client/flocke-robot/sim_backend.h"
 #endif
@@ -214,7 +215,8 @@ int run(const RunArgs& a) {
 int main(int argc, char** argv) {
   RunArgs a;
   CLI::App app{"flocke-robot: run one robot session of a brain (pull, run, stream, push)"};
-  app.add_option("--server", a.server, "HOST:PORT [$FLOCKE_SERVER, else 127.0.0.1:7433]");
+  app.add_option("--server", a.server,
+                 std::string("HOST:PORT [$FLOCKE_SERVER, else ") + wire::kDefaultServer + "]");
   app.set_config("--config", "",
                  "TOML file of these options (keys: the long names, such as "
                  "server = \"host:7433\"); flags override it");

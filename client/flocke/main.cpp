@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "client/flocke/cli_context.h"
+#include "proto/wire_defaults.h"
 
 namespace {
 
@@ -27,7 +28,8 @@ int main(int argc, char** argv) {
   CLI::App app{"flocke: brains, versions, sessions, jobs and robots on a flocke-server"};
   app.require_subcommand(1);
   app.fallthrough();  // global options may follow the verb (flocke brain list --json)
-  app.add_option("--server", ctx.server, "HOST:PORT [$FLOCKE_SERVER, else 127.0.0.1:7433]");
+  app.add_option("--server", ctx.server,
+                 std::string("HOST:PORT [$FLOCKE_SERVER, else ") + flocke::wire::kDefaultServer + "]");
   app.add_option("--token", ctx.token,
                  "access token [$FLOCKE_TOKEN, else ./flocke-data/admin.token]");
   app.add_option("--data", ctx.data_dir, "the local server's data folder, for its admin.token")

@@ -34,7 +34,7 @@ std::pair<std::string, std::string> split_server(const std::string& server) {
   const auto colon = server.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == server.size()) {
     throw Error(ErrorKind::kInvalidArgument,
-                "'" + server + "' is not HOST:PORT (such as 127.0.0.1:7433)");
+                "'" + server + "' is not HOST:PORT (such as " + wire::kDefaultServer + ")");
   }
   return {server.substr(0, colon), server.substr(colon + 1)};
 }
@@ -421,7 +421,7 @@ void ServerConnection::close() {
 
 std::string default_server() {
   const char* server = std::getenv("FLOCKE_SERVER");
-  return server && *server ? server : "127.0.0.1:7433";
+  return server && *server ? server : wire::kDefaultServer;
 }
 
 std::string token_from_file(const std::filesystem::path& path) {

@@ -15,11 +15,12 @@
 
 #include "proto/api.pb.h"
 #include "proto/error.h"
+#include "proto/wire_defaults.h"
 
 namespace flocke::client {
 
 struct ConnectOptions {
-  std::string server = "127.0.0.1:7433";  // HOST:PORT
+  std::string server = wire::kDefaultServer;  // HOST:PORT
   std::string token;
   std::string client_name = "libflocke-client";
   std::chrono::milliseconds connect_timeout{5000};
@@ -30,7 +31,7 @@ struct ConnectOptions {
   bool tls = false;
   std::filesystem::path tls_ca;  // verify the server against these certificates ("" = system)
   bool tls_verify = true;
-  std::uint32_t max_frame_bytes = 64u << 20;
+  std::uint32_t max_frame_bytes = wire::kDefaultMaxFrameBytes;
 };
 
 // Throws Error(kUnavailable) when the server cannot be reached in `attempts`, with the

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "proto/error.h"
+#include "proto/wire_defaults.h"
 #include "server/server.h"
 
 namespace {
@@ -35,7 +36,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_file, "TOML file of settings (flags override it)")
       ->check(CLI::ExistingFile);
   app.add_option("--data", data, "folder of the store and admin.token [./flocke-data]");
-  app.add_option("--listen", listen, "address of the wire, HOST:PORT [127.0.0.1:7433]");
+  app.add_option("--listen", listen,
+                 std::string("address of the wire, HOST:PORT [") + flocke::wire::kDefaultServer + "]");
   app.add_option("--http", http,
                  "address of /healthz and /metrics, HOST:PORT or off [127.0.0.1:7434]");
   app.add_option("--tls-cert", tls_cert, "PEM certificate chain: the wire is TLS only");
