@@ -25,19 +25,10 @@ client::ConnectOptions CliContext::connect_options() const {
   return options;
 }
 
-client::ServerConnection& CliContext::connect() {
-  if (!connection) connection = client::ServerConnection::open(connect_options());
-  return *connection;
-}
-
 client::Registry& CliContext::registry() {
-  if (!typed) {
-    connect();
-    typed.emplace(connection);
-  }
-  return *typed;
+  if (!registry_) registry_.emplace(client::Registry::connect(connect_options()));
+  return *registry_;
 }
-
 
 std::string json_of(const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;

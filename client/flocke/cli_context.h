@@ -23,12 +23,11 @@ struct CliContext {
   bool tls = false;
   std::string tls_ca;
   double timeout_s = 60;
-  std::shared_ptr<client::ServerConnection> connection;
-  std::optional<client::Registry> typed;  // over `connection`
+  std::optional<client::Registry> registry_;  // connected on first use
 
-  client::ServerConnection& connect();
-  // The typed API on the same connection (opened on first use).
+  // The server, through the typed API, on the command's one connection.
   client::Registry& registry();
+  client::ServerConnection& connect() { return registry().connection(); }
   // The server, token and TLS settings every verb uses (Error(kUnauthenticated): no token).
   client::ConnectOptions connect_options() const;
   // --json: prints the message as JSON (proto field names, every field); else nothing.

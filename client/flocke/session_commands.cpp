@@ -59,24 +59,28 @@ bool replay_session(CliContext& ctx, std::int64_t id) {
 
   const bool progress = isatty(STDERR_FILENO) && session.frame_count() >= kReplayProgressFrames;
   client::SessionReplayer replayer(brain);
+  const auto show_progress = [&] {
+    fmt::print(stderr, "\rreplayed {} of {} steps", replayer.report().steps,
+               session.frame_count());
+  };
   try {
-    std::uint64_t from = 0;
-    for (;;) {
-      const proto::FrameBatch page = ctx.registry().read_frames(id, from, kReplayPageFrames);
-      if (page.frames().empty()) break;
-      for (const proto::Frame& frame : page.frames()) replayer.step(frame);
-      from = page.frames().rbegin()->sequence() + 1;
-      if (progress)
-        fmt::print(stderr, "\rreplayed {} of {} steps", replayer.report().steps,
-                   session.frame_count());
-    }
+    ctx.registry().every_frame(
+        id,
+        [&](const proto::Frame& frame) {
+          replayer.step(frame);
+          if (progress && replayer.report().steps % kReplayPageFrames == 0) show_progress();
+        },
+        kReplayPageFrames);
   } catch (const Error& e) {
     if (progress) fmt::print(stderr, "\n");
     if (e.kind() != ErrorKind::kInvalidArgument) throw;
     // A frame without the replay fields, or a gap: the session's record, not the request.
     throw Error(ErrorKind::kInvalidArgument, "session " + std::to_string(id) + ": " + e.what());
   }
-  if (progress) fmt::print(stderr, "\n");
+  if (progress) {
+    show_progress();
+    fmt::print(stderr, "\n");
+  }
 
   std::optional<proto::BrainState> end_state;
   if (!session.end_version().empty())

@@ -1,26 +1,38 @@
 // The typed API: each verb builds its request, calls, and takes the answer of its kind.
 #include "client/lib/registry.h"
 
-#include <string_view>
+#include <string>
 
 namespace flocke::client {
 namespace {
 
-// The answer's `Reply`, or Error(kProtocol) naming what came instead.
+// The name of a Request's or Response's kind ("pull", "pulled"), for messages.
+std::string kind_name(const google::protobuf::Message& message, int kind) {
+  const auto* field = message.GetDescriptor()->FindFieldByNumber(kind);
+  return field ? field->name() : "nothing";
+}
+
+// The answer's `Reply`, or Error(kProtocol) naming what came instead of it to `request`.
 template <class Reply>
-const Reply& answer_of(const proto::Response& response, bool (proto::Response::*has)() const,
-                       const Reply& (proto::Response::*get)() const, std::string_view verb) {
+Reply answer_of(const proto::Request& request, const proto::Response& response,
+                bool (proto::Response::*has)() const, const Reply& (proto::Response::*get)() const) {
   if (!(response.*has)()) {
-    const auto* field = response.GetDescriptor()->FindFieldByNumber(response.kind_case());
-    throw Error(ErrorKind::kProtocol, std::string("the server answered ") +
-                                          (field ? field->name() : std::string("nothing")) +
-                                          " to " + std::string(verb));
+    throw Error(ErrorKind::kProtocol, "the server answered " +
+                                          kind_name(response, response.kind_case()) + " to " +
+                                          kind_name(request, request.kind_case()));
   }
   return (response.*get)();
 }
 
-void expect_done(const proto::Response& response, std::string_view verb) {
-  answer_of(response, &proto::Response::has_done, &proto::Response::done, verb);
+// Sends `request` and waits for its answer of kind `Reply`.
+template <class Reply>
+Reply ask(ServerConnection& connection, const proto::Request& request,
+          bool (proto::Response::*has)() const, const Reply& (proto::Response::*get)() const) {
+  return answer_of(request, connection.call(request), has, get);
+}
+
+void ask_done(ServerConnection& connection, const proto::Request& request) {
+  ask(connection, request, &proto::Response::has_done, &proto::Response::done);
 }
 
 }  // namespace
@@ -37,14 +49,13 @@ Registry::Registry(std::shared_ptr<ServerConnection> connection)
 void Registry::ping() {
   proto::Request r;
   r.mutable_ping();
-  answer_of(connection_->call(r), &proto::Response::has_pong, &proto::Response::pong, "ping");
+  ask(*connection_, r, &proto::Response::has_pong, &proto::Response::pong);
 }
 
 proto::ServerStatus Registry::server_status() {
   proto::Request r;
   r.mutable_server_status();
-  return answer_of(connection_->call(r), &proto::Response::has_server_status,
-                   &proto::Response::server_status, "server_status");
+  return ask(*connection_, r, &proto::Response::has_server_status, &proto::Response::server_status);
 }
 
 proto::Brain Registry::create_brain(const NewBrain& brain) {
@@ -55,36 +66,32 @@ proto::Brain Registry::create_brain(const NewBrain& brain) {
   c->set_preset(brain.preset);
   c->set_seed(brain.seed);
   c->set_cpg(brain.cpg);
-  return answer_of(connection_->call(r), &proto::Response::has_brain, &proto::Response::brain,
-                   "create_brain");
+  return ask(*connection_, r, &proto::Response::has_brain, &proto::Response::brain);
 }
 
 proto::BrainList Registry::brains() {
   proto::Request r;
   r.mutable_list_brains();
-  return answer_of(connection_->call(r), &proto::Response::has_brains,
-                           &proto::Response::brains, "list_brains");
+  return ask(*connection_, r, &proto::Response::has_brains, &proto::Response::brains);
 }
 
 proto::Brain Registry::brain(const std::string& name) {
   proto::Request r;
   r.mutable_show_brain()->set_name(name);
-  return answer_of(connection_->call(r), &proto::Response::has_brain, &proto::Response::brain,
-                   "show_brain");
+  return ask(*connection_, r, &proto::Response::has_brain, &proto::Response::brain);
 }
 
 void Registry::delete_brain(const std::string& name) {
   proto::Request r;
   r.mutable_delete_brain()->set_name(name);
-  expect_done(connection_->call(r), "delete_brain");
+  ask_done(*connection_, r);
 }
 
 proto::VersionList Registry::log(const std::string& brain, std::uint32_t limit) {
   proto::Request r;
   r.mutable_brain_log()->set_brain(brain);
   r.mutable_brain_log()->set_limit(limit);
-  return answer_of(connection_->call(r), &proto::Response::has_versions,
-                           &proto::Response::versions, "brain_log");
+  return ask(*connection_, r, &proto::Response::has_versions, &proto::Response::versions);
 }
 
 proto::Diff Registry::diff(const std::string& brain, const std::string& from,
@@ -94,8 +101,7 @@ proto::Diff Registry::diff(const std::string& brain, const std::string& from,
   d->set_brain(brain);
   d->set_from(from);
   d->set_to(to);
-  return answer_of(connection_->call(r), &proto::Response::has_diff, &proto::Response::diff,
-                   "diff");
+  return ask(*connection_, r, &proto::Response::has_diff, &proto::Response::diff);
 }
 
 proto::RefPosition Registry::tag(const std::string& brain, const std::string& tag,
@@ -105,7 +111,7 @@ proto::RefPosition Registry::tag(const std::string& brain, const std::string& ta
   t->set_brain(brain);
   t->set_tag(tag);
   t->set_target(target);
-  return answer_of(connection_->call(r), &proto::Response::has_ref, &proto::Response::ref, "tag");
+  return ask(*connection_, r, &proto::Response::has_ref, &proto::Response::ref);
 }
 
 proto::RefPosition Registry::rollback(const std::string& brain, const std::string& target,
@@ -116,31 +122,28 @@ proto::RefPosition Registry::rollback(const std::string& brain, const std::strin
   b->set_target(target);
   b->set_ref(ref);
   b->set_why(why);
-  return answer_of(connection_->call(r), &proto::Response::has_ref, &proto::Response::ref,
-                   "rollback");
+  return ask(*connection_, r, &proto::Response::has_ref, &proto::Response::ref);
 }
 
 proto::RefPosition Registry::undo(const std::string& brain, const std::string& ref) {
   proto::Request r;
   r.mutable_undo()->set_brain(brain);
   r.mutable_undo()->set_ref(ref);
-  return answer_of(connection_->call(r), &proto::Response::has_ref, &proto::Response::ref, "undo");
+  return ask(*connection_, r, &proto::Response::has_ref, &proto::Response::ref);
 }
 
 proto::RefLog Registry::ref_log(const std::string& brain, const std::string& ref) {
   proto::Request r;
   r.mutable_ref_log()->set_brain(brain);
   r.mutable_ref_log()->set_ref(ref);
-  return answer_of(connection_->call(r), &proto::Response::has_ref_log,
-                           &proto::Response::ref_log, "ref_log");
+  return ask(*connection_, r, &proto::Response::has_ref_log, &proto::Response::ref_log);
 }
 
 proto::Pulled Registry::pull(const std::string& brain, const std::string& spec) {
   proto::Request r;
   r.mutable_pull()->set_brain(brain);
   r.mutable_pull()->set_spec(spec);
-  return answer_of(connection_->call(r), &proto::Response::has_pulled, &proto::Response::pulled,
-                   "pull");
+  return ask(*connection_, r, &proto::Response::has_pulled, &proto::Response::pulled);
 }
 
 proto::Pushed Registry::push(const Push& push) {
@@ -153,8 +156,7 @@ proto::Pushed Registry::push(const Push& push) {
   p->set_session_id(push.session_id);
   p->set_branch_on_conflict(push.branch_on_conflict);
   p->set_branch(push.branch);
-  return answer_of(connection_->call(r), &proto::Response::has_pushed, &proto::Response::pushed,
-                   "push");
+  return ask(*connection_, r, &proto::Response::has_pushed, &proto::Response::pushed);
 }
 
 proto::Pushed Registry::import_brain(const std::string& name, const proto::BrainState& state,
@@ -165,8 +167,7 @@ proto::Pushed Registry::import_brain(const std::string& name, const proto::Brain
   i->set_body(body);
   *i->mutable_state() = state;
   i->set_message(message);
-  return answer_of(connection_->call(r), &proto::Response::has_pushed, &proto::Response::pushed,
-                   "import_brain");
+  return ask(*connection_, r, &proto::Response::has_pushed, &proto::Response::pushed);
 }
 
 proto::SessionStarted Registry::start_session(const NewSession& session) {
@@ -177,16 +178,14 @@ proto::SessionStarted Registry::start_session(const NewSession& session) {
   s->set_spec(session.spec);
   s->set_with_state(session.with_state);
   s->set_fresh(session.fresh);
-  return answer_of(connection_->call(r), &proto::Response::has_session_started,
-                   &proto::Response::session_started, "start_session");
+  return ask(*connection_, r, &proto::Response::has_session_started, &proto::Response::session_started);
 }
 
 proto::FramesAck Registry::append_frames(std::int64_t session_id, const proto::FrameBatch& batch) {
   proto::Request r;
   r.mutable_append_frames()->set_session_id(session_id);
   *r.mutable_append_frames()->mutable_batch() = batch;
-  return answer_of(connection_->call(r), &proto::Response::has_frames_ack,
-                   &proto::Response::frames_ack, "append_frames");
+  return ask(*connection_, r, &proto::Response::has_frames_ack, &proto::Response::frames_ack);
 }
 
 proto::Session Registry::end_session(const EndSession& end) {
@@ -196,15 +195,13 @@ proto::Session Registry::end_session(const EndSession& end) {
   e->set_aborted(end.aborted);
   e->set_end_version(end.end_version);
   e->set_summary_json(end.summary_json);
-  return answer_of(connection_->call(r), &proto::Response::has_session, &proto::Response::session,
-                   "end_session");
+  return ask(*connection_, r, &proto::Response::has_session, &proto::Response::session);
 }
 
 proto::Session Registry::resume_session(std::int64_t session_id) {
   proto::Request r;
   r.mutable_resume_session()->set_session_id(session_id);
-  return answer_of(connection_->call(r), &proto::Response::has_session, &proto::Response::session,
-                   "resume_session");
+  return ask(*connection_, r, &proto::Response::has_session, &proto::Response::session);
 }
 
 proto::SessionList Registry::sessions(const SessionQuery& query) {
@@ -214,30 +211,26 @@ proto::SessionList Registry::sessions(const SessionQuery& query) {
   l->set_robot(query.robot);
   l->set_live_only(query.live_only);
   l->set_limit(query.limit);
-  return answer_of(connection_->call(r), &proto::Response::has_sessions,
-                           &proto::Response::sessions, "list_sessions");
+  return ask(*connection_, r, &proto::Response::has_sessions, &proto::Response::sessions);
 }
 
 proto::Session Registry::session(std::int64_t session_id) {
   proto::Request r;
   r.mutable_show_session()->set_session_id(session_id);
-  return answer_of(connection_->call(r), &proto::Response::has_session, &proto::Response::session,
-                   "show_session");
+  return ask(*connection_, r, &proto::Response::has_session, &proto::Response::session);
 }
 
 proto::Session Registry::stop_session(std::int64_t session_id, const std::string& reason) {
   proto::Request r;
   r.mutable_stop_session()->set_session_id(session_id);
   r.mutable_stop_session()->set_reason(reason);
-  return answer_of(connection_->call(r), &proto::Response::has_session, &proto::Response::session,
-                   "stop_session");
+  return ask(*connection_, r, &proto::Response::has_session, &proto::Response::session);
 }
 
 std::string Registry::export_csv(std::int64_t session_id) {
   proto::Request r;
   r.mutable_export_session()->set_session_id(session_id);
-  return answer_of(connection_->call(r), &proto::Response::has_csv, &proto::Response::csv,
-                   "export_session")
+  return ask(*connection_, r, &proto::Response::has_csv, &proto::Response::csv)
       .csv();
 }
 
@@ -248,15 +241,15 @@ proto::FrameBatch Registry::read_frames(std::int64_t session_id, std::uint64_t f
   f->set_session_id(session_id);
   f->set_from_sequence(from_sequence);
   f->set_limit(limit);
-  return answer_of(connection_->call(r), &proto::Response::has_frames, &proto::Response::frames,
-                   "read_frames");
+  return ask(*connection_, r, &proto::Response::has_frames, &proto::Response::frames);
 }
 
 void Registry::every_frame(std::int64_t session_id,
-                           const std::function<void(const proto::Frame&)>& each) {
+                           const std::function<void(const proto::Frame&)>& each,
+                           std::uint32_t page_frames) {
   std::uint64_t from = 0;
   for (;;) {
-    const proto::FrameBatch page = read_frames(session_id, from);
+    const proto::FrameBatch page = read_frames(session_id, from, page_frames);
     if (page.frames_size() == 0) return;
     for (const proto::Frame& frame : page.frames()) each(frame);
     from = page.frames(page.frames_size() - 1).sequence() + 1;
@@ -270,22 +263,19 @@ proto::Series Registry::series(std::int64_t session_id, std::uint32_t buckets,
   s->set_session_id(session_id);
   s->set_buckets(buckets);
   for (const auto& c : columns) s->add_columns(c);
-  return answer_of(connection_->call(r), &proto::Response::has_series, &proto::Response::series,
-                   "read_series");
+  return ask(*connection_, r, &proto::Response::has_series, &proto::Response::series);
 }
 
 proto::ReplayVerdict Registry::replay(std::int64_t session_id) {
   proto::Request r;
   r.mutable_replay_session()->set_session_id(session_id);
-  return answer_of(connection_->call(r), &proto::Response::has_replay, &proto::Response::replay,
-                   "replay_session");
+  return ask(*connection_, r, &proto::Response::has_replay, &proto::Response::replay);
 }
 
 proto::Session Registry::watch_session(std::int64_t session_id, EventHandler on_event) {
   proto::Request r;
   r.mutable_watch_session()->set_session_id(session_id);
-  return answer_of(connection_->send_watch(r, std::move(on_event)).get(),
-                   &proto::Response::has_session, &proto::Response::session, "watch_session");
+  return answer_of(r, connection_->send_watch(r, std::move(on_event)).get(), &proto::Response::has_session, &proto::Response::session);
 }
 
 proto::Job Registry::submit_job(const JobSpec& job) {
@@ -299,35 +289,31 @@ proto::Job Registry::submit_job(const JobSpec& job) {
   s->set_fresh(job.fresh);
   for (const auto& w : job.without) s->add_without(w);
   s->set_course(job.course);
-  return answer_of(connection_->call(r), &proto::Response::has_job, &proto::Response::job,
-                   "submit_job");
+  return ask(*connection_, r, &proto::Response::has_job, &proto::Response::job);
 }
 
 proto::JobList Registry::jobs() {
   proto::Request r;
   r.mutable_list_jobs();
-  return answer_of(connection_->call(r), &proto::Response::has_jobs, &proto::Response::jobs, "list_jobs");
+  return ask(*connection_, r, &proto::Response::has_jobs, &proto::Response::jobs);
 }
 
 proto::Job Registry::job(std::int64_t job_id) {
   proto::Request r;
   r.mutable_show_job()->set_job_id(job_id);
-  return answer_of(connection_->call(r), &proto::Response::has_job, &proto::Response::job,
-                   "show_job");
+  return ask(*connection_, r, &proto::Response::has_job, &proto::Response::job);
 }
 
 proto::Job Registry::cancel_job(std::int64_t job_id) {
   proto::Request r;
   r.mutable_cancel_job()->set_job_id(job_id);
-  return answer_of(connection_->call(r), &proto::Response::has_job, &proto::Response::job,
-                   "cancel_job");
+  return ask(*connection_, r, &proto::Response::has_job, &proto::Response::job);
 }
 
 proto::Job Registry::watch_job(std::int64_t job_id, EventHandler on_event) {
   proto::Request r;
   r.mutable_watch_job()->set_job_id(job_id);
-  return answer_of(connection_->send_watch(r, std::move(on_event)).get(),
-                   &proto::Response::has_job, &proto::Response::job, "watch_job");
+  return answer_of(r, connection_->send_watch(r, std::move(on_event)).get(), &proto::Response::has_job, &proto::Response::job);
 }
 
 std::string Registry::add_principal(const std::string& name, const std::string& kind,
@@ -337,51 +323,47 @@ std::string Registry::add_principal(const std::string& name, const std::string& 
   a->set_name(name);
   a->set_kind(kind);
   a->set_role(role);
-  return answer_of(connection_->call(r), &proto::Response::has_token, &proto::Response::token,
-                   "add_principal")
+  return ask(*connection_, r, &proto::Response::has_token, &proto::Response::token)
       .token();
 }
 
 proto::PrincipalList Registry::principals() {
   proto::Request r;
   r.mutable_list_principals();
-  return answer_of(connection_->call(r), &proto::Response::has_principals,
-                           &proto::Response::principals, "list_principals");
+  return ask(*connection_, r, &proto::Response::has_principals, &proto::Response::principals);
 }
 
 proto::RobotList Registry::robots() {
   proto::Request r;
   r.mutable_list_robots();
-  return answer_of(connection_->call(r), &proto::Response::has_robots,
-                           &proto::Response::robots, "list_robots");
+  return ask(*connection_, r, &proto::Response::has_robots, &proto::Response::robots);
 }
 
 void Registry::grant(const std::string& name, const std::string& brain) {
   proto::Request r;
   r.mutable_grant()->set_name(name);
   r.mutable_grant()->set_brain(brain);
-  expect_done(connection_->call(r), "grant");
+  ask_done(*connection_, r);
 }
 
 void Registry::revoke(const std::string& name, const std::string& brain) {
   proto::Request r;
   r.mutable_revoke()->set_name(name);
   r.mutable_revoke()->set_brain(brain);
-  expect_done(connection_->call(r), "revoke");
+  ask_done(*connection_, r);
 }
 
 std::string Registry::rotate_token(const std::string& name) {
   proto::Request r;
   r.mutable_rotate_token()->set_name(name);
-  return answer_of(connection_->call(r), &proto::Response::has_token, &proto::Response::token,
-                   "rotate_token")
+  return ask(*connection_, r, &proto::Response::has_token, &proto::Response::token)
       .token();
 }
 
 void Registry::remove_principal(const std::string& name) {
   proto::Request r;
   r.mutable_remove_principal()->set_name(name);
-  expect_done(connection_->call(r), "remove_principal");
+  ask_done(*connection_, r);
 }
 
 }  // namespace flocke::client

@@ -124,10 +124,11 @@ class Registry {
   proto::Session stop_session(std::int64_t session_id, const std::string& reason = "");
   std::string export_csv(std::int64_t session_id);
   // One page of stored frames from `from_sequence` on (empty: no more); every_frame pages
-  // through them all.
+  // through them all, `page_frames` a page (0 = the server's default).
   proto::FrameBatch read_frames(std::int64_t session_id, std::uint64_t from_sequence = 0,
                                 std::uint32_t limit = 0);
-  void every_frame(std::int64_t session_id, const std::function<void(const proto::Frame&)>& each);
+  void every_frame(std::int64_t session_id, const std::function<void(const proto::Frame&)>& each,
+                   std::uint32_t page_frames = 0);
   proto::Series series(std::int64_t session_id, std::uint32_t buckets = 0,
                        const std::vector<std::string>& columns = {});
   proto::ReplayVerdict replay(std::int64_t session_id);
