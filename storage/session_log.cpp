@@ -361,8 +361,6 @@ std::string SessionLog::status_of(std::int64_t session) {
   return s->column_text(0);
 }
 
-SessionInfo SessionLog::info(std::int64_t session) { return info(session, true); }
-
 SessionInfo SessionLog::info(std::int64_t session, bool with_counts) {
   const auto use = db_.use();
   auto q = db_.cached(

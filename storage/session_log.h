@@ -136,8 +136,8 @@ class SessionLog {
   // an ended or aborted one is kInvalidArgument.
   void resume(std::int64_t session);
 
-  SessionInfo info(std::int64_t session);
-  SessionInfo info(std::int64_t session, bool with_counts);
+  // with_counts: as SessionFilter's.
+  SessionInfo info(std::int64_t session, bool with_counts = true);
   // Sessions of a brain, newest first.
   std::vector<SessionInfo> of_brain(std::string_view brain);
   std::vector<SessionInfo> list(const SessionFilter& filter);

@@ -5,7 +5,6 @@
 
 namespace flocke::storage {
 
-
 void throw_sqlite(sqlite3* db, std::string_view what) {
   const std::string message = std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "no database");
   switch (db ? sqlite3_errcode(db) & 0xff : SQLITE_ERROR) {
