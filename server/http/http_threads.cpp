@@ -9,7 +9,10 @@
 #include <latch>
 
 namespace flocke::server {
+namespace {
 
+// Lowers the calling thread's CPU priority by `nice_increment` (Linux: a thread's own nice
+// value). A failure leaves the priority as it was: it costs speed, never correctness.
 void lower_this_thread_priority(int nice_increment) {
   // On Linux setpriority on a thread id sets that thread's nice value alone.
   const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
@@ -18,6 +21,8 @@ void lower_this_thread_priority(int nice_increment) {
   if (now == -1 && errno != 0) return;
   (void)::setpriority(PRIO_PROCESS, tid, now + nice_increment);
 }
+
+}  // namespace
 
 HttpThreads::HttpThreads(int store_threads)
     : work_(boost::asio::make_work_guard(io_)), store_(static_cast<std::size_t>(store_threads)) {

@@ -38,8 +38,4 @@ class HttpThreads {
   std::thread network_;
 };
 
-// Lowers the calling thread's CPU priority by `nice_increment` (Linux: a thread's own nice
-// value). A failure leaves the priority as it was: it costs speed, never correctness.
-void lower_this_thread_priority(int nice_increment);
-
 }  // namespace flocke::server
