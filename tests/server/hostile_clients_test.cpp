@@ -152,9 +152,11 @@ class HostileClientsCapped : public HostileClients {
     held.push_back(std::make_unique<RawClient>(server_->port(), 0, source));
     held.back()->hello(server_->admin_token());
     const auto reply = held.back()->read();
+    // No reply at all is neither an admission nor a refusal; the test stops on it.
+    if (!reply) ADD_FAILURE() << "no answer to Hello from " << source << "\n" << server_->log();
     if (message && reply && reply->has_error()) *message = reply->error().message();
     if (reply && reply->response().has_hello()) return proto::ERROR_UNSPECIFIED;
-    return code_of(reply);
+    return reply ? code_of(reply) : proto::INTERNAL;
   }
 };
 
@@ -177,7 +179,7 @@ TEST_F(HostileClientsCapped, ConnectionsOverTheCapsAreRefusedWithUnavailableAndC
   // The client library says why, not only that the link closed.
   try {
     connect(server_->admin_token());
-    ADD_FAILURE() << "a connection over the cap was let in";
+    ADD_FAILURE() << "a connection over the cap was let in\n" << server_->log();
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kUnavailable);
     EXPECT_NE(std::string(e.what()).find("max_connections"), std::string::npos) << e.what();
