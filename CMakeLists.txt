@@ -18,8 +18,14 @@ option(FLOCKE_WITH_MUJOCO "Build the simulator parts, storage, the server and th
 # neither MuJoCo nor the server: proto's framing, core's, client's unit tests and
 # flocke-command-trace; the aarch64 build runs them under qemu (deploy/build-aarch64.sh).
 option(FLOCKE_BUILD_TESTS "Build the test suites and benchmarks" ${FLOCKE_WITH_MUJOCO})
+# `import flocke` (python/): on where the server is built; off on the Pi's build.
+option(FLOCKE_WITH_PYTHON "Build the Python module (pybind11)" ${FLOCKE_WITH_MUJOCO})
 
 add_compile_options(-Wall -Wextra)
+# The Python module is a shared object, and it links the static libraries.
+if(FLOCKE_WITH_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 if(FLOCKE_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -57,6 +63,9 @@ add_subdirectory(client)
 if(FLOCKE_WITH_MUJOCO)
   add_subdirectory(storage)
   add_subdirectory(server)
+endif()
+if(FLOCKE_WITH_PYTHON)
+  add_subdirectory(python)
 endif()
 if(FLOCKE_BUILD_TESTS)
   add_subdirectory(tests)

@@ -26,6 +26,8 @@ packages=(
   python3-protobuf          # the wire spoken from Python (tests/proto)
   libjs-chart.js            # the dashboard's charts, compiled into flocke-server (server/web)
   chromium chromium-driver python3-selenium  # the dashboard's tests in a real browser (tests/web)
+  pybind11-dev python3-pybind11 python3-dev  # `import flocke`, built by CMake (python/)
+  python3-numpy python3-pandas python3-matplotlib python3-pytest  # its arrays, tests, examples/
 )
 
 missing=()

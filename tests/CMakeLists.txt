@@ -1,4 +1,4 @@
-# Test suites by layer (ctest -L core|models|storage|server|client|integration) and the
+# Test suites by layer (ctest -L core|models|storage|server|client|python|integration) and the
 # benchmark binary flocke-bench. Without MuJoCo (FLOCKE_WITH_MUJOCO=OFF, the Pi's and the
 # aarch64 cross build's configuration) only proto/, core/ and client/ are here, each with
 # the tests that need neither MuJoCo nor the server, and Google Benchmark is not needed.
@@ -20,4 +20,7 @@ add_subdirectory(server)
 add_subdirectory(web)
 add_subdirectory(fuzz)
 add_subdirectory(load)
+if(FLOCKE_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 add_subdirectory(bench)

@@ -15,6 +15,7 @@
 #include "client/lib/frame_file.h"
 #include "client/lib/session_brain.h"
 #include "client/lib/session_replay.h"
+#include "proto/wire_defaults.h"
 
 namespace flocke::cli {
 namespace {
@@ -41,7 +42,7 @@ void print_session(const CliContext& ctx, const proto::Session& s) {
 }
 
 // ReadFrames pages as large as the server sends, for the fewest round trips.
-constexpr std::uint32_t kReplayPageFrames = 20000;
+constexpr std::uint32_t kReplayPageFrames = wire::kMaxReadFrames;
 // Progress on a terminal only from this many frames: shorter replays take a few seconds.
 constexpr std::int64_t kReplayProgressFrames = 100000;
 

@@ -3,6 +3,7 @@
 
 #include <sstream>
 
+#include "proto/wire_defaults.h"
 #include "server/replay_verdict.h"
 #include "server/session_series.h"
 #include "server/wire_convert.h"
@@ -12,10 +13,8 @@ namespace flocke::server {
 using storage::Role;
 namespace {
 
-// ReadFrames' caps: ~350 bytes a frame makes 20000 about 7 MB, far under the default 64 MiB
-// frame; a smaller configured max_frame_bytes is honoured by counting bytes too.
-constexpr std::uint32_t kDefaultReadFrames = 5000;
-constexpr std::uint32_t kMaxReadFrames = 20000;
+using wire::kDefaultReadFrames;  // ReadFrames' caps (proto/wire_defaults.h)
+using wire::kMaxReadFrames;
 // The Envelope, Response and FrameBatch around the frames, generously.
 constexpr std::size_t kReadFramesOverheadBytes = 1024;
 

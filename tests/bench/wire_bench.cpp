@@ -1,6 +1,8 @@
 // flocke-wire-bench: pull and push of a brain over loopback against a real flocke-server
 // (in this process, its own threads and store in a temp folder), as a robot does them at
 // the start and end of a session. Prints p50, p99 and max per operation; asserts nothing.
+// With --pull-from it only pulls a brain from a server already running, through the typed
+// client API: the C++ baseline of tests/bench/python_bench.py.
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "client/lib/registry.h"
 #include "client/lib/server_connection.h"
 #include "core/brain.h"
 #include "core/brain_state.h"
@@ -30,6 +33,25 @@ void report(const char* what, std::vector<double> ms, std::size_t bytes) {
              what, ms.size(), bytes / 1e3, at(0.5), at(0.9), at(0.99), ms.back());
 }
 
+// `rounds` pulls of `brain`'s head from the server at `address`.
+int pull_from(const std::string& address, const std::string& token, const std::string& brain,
+              int rounds) {
+  flocke::client::ConnectOptions o;
+  o.server = address;
+  o.token = token;
+  auto registry = flocke::client::Registry::connect(o);
+  std::vector<double> pull_ms;
+  std::size_t bytes = 0;
+  for (int i = 0; i < rounds; ++i) {
+    const auto t0 = Clock::now();
+    const auto pulled = registry.pull(brain);
+    pull_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    bytes = pulled.state().ByteSizeLong();
+  }
+  report("pull", pull_ms, bytes);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,7 +62,20 @@ int main(int argc, char** argv) {
   app.add_option("--body", body, "freenove (freenove-560) or go2")->capture_default_str();
   app.add_option("--rounds", rounds, "pushes, then as many pulls")->capture_default_str();
   app.add_option("--changed", fraction, "fraction of weights a session changes")->capture_default_str();
+  std::string pull_server, token, pull_brain;
+  auto* external = app.add_option("--pull-from", pull_server,
+                                  "only pull --brain from this running server (HOST:PORT)");
+  app.add_option("--token", token, "the server's token, for --pull-from")->needs(external);
+  app.add_option("--brain", pull_brain, "the brain to pull, for --pull-from")->needs(external);
   CLI11_PARSE(app, argc, argv);
+  if (!pull_server.empty()) {
+    try {
+      return pull_from(pull_server, token, pull_brain, rounds);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "flocke-wire-bench: {}\n", e.what());
+      return 1;
+    }
+  }
 
   const auto dir = std::filesystem::temp_directory_path() / ("flocke-wire-bench-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
