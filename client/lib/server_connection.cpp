@@ -36,7 +36,14 @@ std::pair<std::string, std::string> split_server(const std::string& server) {
     throw Error(ErrorKind::kInvalidArgument,
                 "'" + server + "' is not HOST:PORT (such as " + wire::kDefaultServer + ")");
   }
-  return {server.substr(0, colon), server.substr(colon + 1)};
+  const std::string port = server.substr(colon + 1);
+  // The resolver would take "99999" as a port modulo 65536, and a word as a service name.
+  const bool digits = port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos;
+  if (!digits || std::stoi(port) < 1 || std::stoi(port) > 65535) {
+    throw Error(ErrorKind::kInvalidArgument,
+                "'" + server + "': the port must be a number from 1 to 65535");
+  }
+  return {server.substr(0, colon), port};
 }
 
 }  // namespace

@@ -224,6 +224,9 @@ cannot be reached and Unauthorized for a token it does not know.)");
       .def("push", [](Registry& r, const std::string& brain, py::object state_object,
                       std::optional<std::string> parent, const std::string& message,
                       const std::string& branch, const std::string& branch_on_conflict) {
+         if (!py::isinstance<proto::BrainState>(state_object))
+           throw py::type_error("push takes a flocke.State (pull(), State.read(), Brain.state()), not " +
+                                py::str(py::type::of(state_object).attr("__name__")).cast<std::string>());
          const StatePtr state = state_object.cast<StatePtr>();
          if (!parent) {  // a pulled state grew from its own version
            parent = py::hasattr(state_object, "version")

@@ -180,6 +180,23 @@ TEST_F(RegistryApi, TheServersRefusalsComeBackAsErrorsOfTheirKind) {
   EXPECT_EQ(error_kind_of([&] { r.job(424242); }), ErrorKind::kNotFound);
 }
 
+// An address the resolver would bend (a port modulo 65536, a service name) is refused as
+// it is written, before any connection is tried.
+TEST(RegistryAddress, APortOutsideOneTo65535IsAnInvalidArgumentNamingTheAddress) {
+  for (const char* address : {"127.0.0.1:99999", "127.0.0.1:0", "127.0.0.1:http", "127.0.0.1:-1"}) {
+    ConnectOptions o;
+    o.server = address;
+    o.token = "x";
+    try {
+      Registry::connect(o);
+      ADD_FAILURE() << address << " was taken";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument) << address << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(address), std::string::npos) << e.what();
+    }
+  }
+}
+
 // A live session's frames reach a watcher on another link as they are appended, and a
 // job's progress reaches its watcher until the job ends.
 TEST_F(RegistryApi, AWatcherGetsALiveSessionsFramesAndAJobsProgressToItsEnd) {

@@ -92,3 +92,13 @@ def test_a_state_over_the_frame_cap_is_too_large(client):
     with pytest.raises(flocke.TooLarge):
         client.push("huge", huge)
     assert len(client.log("huge")) == 1
+
+
+def test_a_push_of_something_that_is_no_state_is_a_type_error_naming_it(client):
+    with pytest.raises(TypeError, match="flocke.State.*not int"):
+        client.push("anything", 42)
+
+
+def test_a_port_out_of_range_is_an_invalid_argument_not_another_port():
+    with pytest.raises(flocke.InvalidArgument, match="1 to 65535"):
+        flocke.connect("127.0.0.1:99999", "x" * 64)
