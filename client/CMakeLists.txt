@@ -11,12 +11,17 @@ add_library(flocke_session_replay STATIC lib/session_brain.cpp lib/session_repla
 target_include_directories(flocke_session_replay PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_link_libraries(flocke_session_replay PUBLIC flocke_proto flocke_core flocke_bodies
   PRIVATE nlohmann_json::nlohmann_json)
+# The one environment of files, locks and the clock (lib/env.h): the client's, and the
+# server's for its admin.token.
+add_library(flocke_env STATIC lib/env.cpp)
+target_include_directories(flocke_env PUBLIC ${FLOCKE_INCLUDE_DIR})
+target_link_libraries(flocke_env PUBLIC flocke_proto)
 add_library(flocke_client STATIC lib/brain_file.cpp lib/frame_file.cpp lib/registry.cpp
   lib/server_connection.cpp
-  lib/session_stream.cpp lib/small_file.cpp)
+  lib/session_spool.cpp lib/session_stream.cpp)
 flocke_link_folder(client)
 target_include_directories(flocke_client PUBLIC ${FLOCKE_INCLUDE_DIR})
-target_link_libraries(flocke_client PUBLIC flocke_proto flocke_core flocke_bodies flocke_session_replay
+target_link_libraries(flocke_client PUBLIC flocke_proto flocke_env flocke_core flocke_bodies flocke_session_replay
   PRIVATE Boost::headers OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json)
 
 # flocke_hardware: the Pi's devices (PCA9685, MPU6050 over i2c-dev; HC-SR04 over libgpiod).

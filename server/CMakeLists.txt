@@ -45,7 +45,7 @@ add_custom_command(
 target_include_directories(flocke_server PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_compile_definitions(flocke_server PUBLIC FLOCKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(flocke_server PUBLIC flocke_proto flocke_core flocke_models flocke_storage
-  flocke_session_replay
+  flocke_session_replay flocke_env
   Boost::headers OpenSSL::SSL OpenSSL::Crypto spdlog::spdlog fmt::fmt
   PRIVATE nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 

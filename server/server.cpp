@@ -1,10 +1,7 @@
 // Wiring: io threads, storage threads, acceptor, connections, HTTP, jobs, shutdown.
 #include "server/server.h"
 
-#include <fcntl.h>
 #include <spdlog/spdlog.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <utility>  // before Boost 1.74 Asio, whose awaitable.hpp uses std::exchange
 
@@ -16,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "client/lib/env.h"
 #include "proto/error.h"
 #include "server/connection.h"
 #include "server/http/http_server.h"
@@ -43,21 +41,6 @@ bool wait_for_connections(const ServerContext& context,
   while (context.connection_objects.load() > 0 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   return context.connection_objects.load() == 0;
-}
-
-// Writes the token readable by the owner only (0600), durably, replacing any old file.
-void write_token_file(const std::filesystem::path& path, const std::string& token) {
-  const std::string temp = path.string() + ".tmp";
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (fd < 0) throw Error(ErrorKind::kIo, "cannot write " + temp + ": " + std::strerror(errno));
-  const std::string line = token + "\n";
-  const bool ok = ::fchmod(fd, 0600) == 0 &&
-                  ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size()) &&
-                  ::fsync(fd) == 0;
-  ::close(fd);
-  if (!ok || std::rename(temp.c_str(), path.c_str()) != 0) {
-    throw Error(ErrorKind::kIo, "cannot write " + path.string() + ": " + std::strerror(errno));
-  }
 }
 
 tcp::endpoint resolve_endpoint(const Endpoint& where, const char* flag) {
@@ -295,7 +278,8 @@ Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(con
     if (reg->accounts().list().empty()) {
       const std::string token =
           reg->accounts().add("admin", storage::PrincipalKind::kUser, storage::Role::kAdmin);
-      write_token_file(admin_token_file(), token);
+      // Readable by the owner only, durably, replacing any old file.
+      client::Env::standard().write_file_durably(admin_token_file(), token + "\n", 0600);
       s.created_admin = true;
       spdlog::info("first start: created user 'admin'; its token is in {} (mode 0600)",
                    admin_token_file().string());

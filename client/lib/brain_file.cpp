@@ -1,36 +1,14 @@
 // Brain file reading and atomic, durable writing.
 #include "client/lib/brain_file.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "client/lib/env.h"
 #include "core/brain_state.h"
 
 namespace flocke {
-namespace {
-
-std::string system_error_text() { return std::strerror(errno); }
-
-// Writes all of `bytes` to `fd`, or throws naming `path`.
-void write_all(int fd, const std::string& bytes, const std::filesystem::path& path) {
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0)
-      throw BrainFileError(path.string() + ": cannot write brain file: " + system_error_text());
-    written += static_cast<std::size_t>(n);
-  }
-}
-
-}  // namespace
 
 proto::BrainState read_brain_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -60,21 +38,8 @@ void require_brain_file_folder(const std::filesystem::path& path) {
   }
 }
 
-void sync_folder(const std::filesystem::path& folder) {
-  const std::filesystem::path name = folder.empty() ? "." : folder;
-  const int fd = ::open(name.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0)
-    throw BrainFileError(name.string() +
-                         ": cannot open the folder to sync it: " + system_error_text());
-  const bool failed = ::fsync(fd) != 0;
-  const std::string reason = failed ? system_error_text() : "";
-  ::close(fd);
-  if (failed) throw BrainFileError(name.string() + ": cannot sync the folder: " + reason);
-}
-
-// A temporary file of its own in the same folder (mkstemp: two writers, threads or
-// processes, never share one), written and fsynced, then renamed over the target and the
-// folder fsynced: a reader or a crash sees the old brain or the new one, never half.
+// Through the client's Env: a temporary file of its own, fsync, rename, fsync of the folder,
+// so a reader or a crash sees the old brain or the new one, never half.
 void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state) {
   try {
     check_brain_state(state);
@@ -84,29 +49,11 @@ void write_brain_file(const std::filesystem::path& path, const proto::BrainState
   std::string bytes;
   if (!state.SerializeToString(&bytes))
     throw BrainFileError(path.string() + ": cannot serialise brain state");
-  std::string temporary = path.string() + ".tmp.XXXXXX";
-  const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
-  if (fd < 0)
-    throw BrainFileError(path.string() + ": cannot create brain file: " + system_error_text(),
-                         errno == ENOENT ? ErrorKind::kNotFound : ErrorKind::kIo);
   try {
-    if (::fchmod(fd, 0644) != 0)
-      throw BrainFileError(temporary + ": cannot set permissions: " + system_error_text());
-    write_all(fd, bytes, temporary);
-    if (::fsync(fd) != 0)
-      throw BrainFileError(temporary + ": cannot sync brain file: " + system_error_text());
-  } catch (...) {
-    ::close(fd);
-    ::unlink(temporary.c_str());
-    throw;
+    client::Env::standard().write_file_durably(path, bytes);
+  } catch (const Error& e) {
+    throw BrainFileError(std::string("brain file: ") + e.what(), e.kind());
   }
-  ::close(fd);
-  if (::rename(temporary.c_str(), path.c_str()) != 0) {
-    const std::string reason = system_error_text();
-    ::unlink(temporary.c_str());
-    throw BrainFileError(path.string() + ": cannot replace brain file: " + reason);
-  }
-  sync_folder(path.parent_path());
 }
 
 Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& config) {

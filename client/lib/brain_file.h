@@ -1,6 +1,6 @@
-// Brain files on disk: a serialised BrainState, written atomically and durably (temporary
-// file, fsync, rename, fsync of the folder) so a crash or power cut never leaves half a
-// brain: the old file or the new one.
+// Brain files on disk: a serialised BrainState, written atomically and durably through the
+// client's Env (client/lib/env.h) so a crash or power cut never leaves half a brain: the
+// old file or the new one.
 #pragma once
 
 #include <filesystem>
@@ -31,8 +31,5 @@ Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& conf
 // BrainFileError(kNotFound) unless the folder a brain file is to be written in exists:
 // programs call it before a run, so a long run is not lost to a typo in --save.
 void require_brain_file_folder(const std::filesystem::path& path);
-// fsync of a folder, so a rename in it survives a power cut; BrainFileError(kIo) if the
-// folder cannot be opened or synced.
-void sync_folder(const std::filesystem::path& folder);
 
 }  // namespace flocke

@@ -1,31 +1,16 @@
-// The session's sender thread and its spool folder:
-//   meta         brain, session id, start version, robot and the branch pushes go to
-//                (written once, at the start)
-//   pushed       the last version pushed (an autosave): the parent of the next push
-//   frames.log   every batch, framed as in telemetry files, fsync'd before it is sent
-//   acked        the first sequence not yet acknowledged (a hint: resends are harmless)
-//   end.brain    the learnt brain, and end.meta its summary: written by finish()
-// The folder is removed once the server has the session's end.
+// The session's sender thread: it spools each batch (client/lib/session_spool.h has the
+// folder's format), streams it in a window, reconnects and resends, pushes and ends.
 #include "client/lib/session_stream.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
-#include <charconv>
 #include <condition_variable>
 #include <deque>
-#include <fstream>
 #include <future>
 #include <mutex>
-#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
-#include "client/lib/brain_file.h"
-#include "client/lib/small_file.h"
-#include "proto/framing.h"
+#include "client/lib/session_spool.h"
 
 namespace flocke::client {
 namespace {
@@ -37,8 +22,6 @@ void hear(SessionStream::ServerSays& says, const proto::Event& event) {
   if (event.has_stop()) says.stop_requested = true;
   if (event.has_watchers()) says.watched = event.watchers().count() > 0;
 }
-
-Error io_error(const std::string& message) { return Error(ErrorKind::kIo, message); }
 
 }  // namespace
 
@@ -54,30 +37,14 @@ struct SessionStream::Sender {
     bool push = true;  // false: abandoned, no brain to push (the robot lost it)
   };
 
-  Sender(const SessionOptions& o, std::int64_t session, std::string start,
-         std::filesystem::path dir, SessionStream::ServerSays& says)
+  Sender(const SessionOptions& o, SessionSpool spool_, SessionStream::ServerSays& says)
       : options(o),
-        id(session),
-        start_version(std::move(start)),
+        id(spool_.meta().session_id),
+        start_version(spool_.meta().start_version),
         parent(start_version),
-        folder(std::move(dir)),
-        server_says(says) {
-    const std::string log_path = (folder / "frames.log").string();
-    // One process per session folder: a second flocke-robot on the same spool (or a
-    // restarted one while the old is still pushing) must not resume or end it.
-    const std::string lock_path = (folder / "lock").string();
-    lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
-      if (lock_fd >= 0) ::close(lock_fd);
-      throw Error(ErrorKind::kConflict, "the spool of session " + std::to_string(session) + " in " +
-                                            folder.string() + " is in use by another flocke-robot");
-    }
-    log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (log_fd < 0) {
-      ::close(lock_fd);
-      throw io_error("cannot open the spool " + log_path + ": " + std::strerror(errno));
-    }
-  }
+        robot(spool_.meta().robot),
+        spool(std::move(spool_)),
+        server_says(says) {}
 
   ~Sender() {
     {
@@ -87,8 +54,6 @@ struct SessionStream::Sender {
     wake.notify_all();
     if (thread.joinable()) thread.join();
     if (connection) connection->close();
-    if (log_fd >= 0) ::close(log_fd);
-    if (lock_fd >= 0) ::close(lock_fd);  // and with it the lock
   }
 
   void run() {
@@ -106,7 +71,7 @@ struct SessionStream::Sender {
         fresh.swap(incoming);
       }
       try {
-        for (auto& batch : fresh) spool(batch);
+        for (auto& batch : fresh) spool_batch(*batch);
       } catch (const Error& e) {
         record_error(e);  // the disk is full or gone: keep streaming what we have
       }
@@ -220,7 +185,7 @@ struct SessionStream::Sender {
     if (pushed.version().id() != parent) {
       parent = pushed.version().id();
       try {
-        write_small_file(folder / "pushed", parent + "\n");
+        spool.set_pushed(parent);
       } catch (const Error& e) {
         record_error(e);  // only recover() after a restart needs it; the push landed
       }
@@ -300,29 +265,11 @@ struct SessionStream::Sender {
     stats.link_up = up;
   }
 
-  void spool(const std::shared_ptr<const proto::FrameBatch>& batch) {
-    std::string record;
-    framing::append_record(*batch, record);
-    const char* p = record.data();
-    std::size_t left = record.size();
-    const off_t before = ::lseek(log_fd, 0, SEEK_END);
-    while (left > 0) {
-      const ssize_t n = ::write(log_fd, p, left);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        const int error = errno;
-        // No torn record for recover() to stop at: the log ends at the last whole batch.
-        if (before >= 0) (void)!::ftruncate(log_fd, before);
-        throw io_error("cannot write the spool in " + folder.string() + ": " +
-                       std::strerror(error));
-      }
-      p += n;
-      left -= static_cast<std::size_t>(n);
-    }
-    if (::fsync(log_fd) != 0)
-      throw io_error("cannot sync the spool in " + folder.string() + ": " + std::strerror(errno));
+  void spool_batch(const proto::FrameBatch& batch) {
+    spool.append(batch);
     std::lock_guard lock(mutex);
     ++stats.batches_spooled;
+    stats.frames_spooled += static_cast<std::uint64_t>(batch.frames_size());
   }
 
   void acknowledge_front() {
@@ -335,8 +282,10 @@ struct SessionStream::Sender {
       std::lock_guard lock(mutex);
       ++stats.batches_acked;
     }
-    // A hint for recover(); not synced: a lost update only means a harmless resend.
-    std::ofstream(folder / "acked", std::ios::trunc) << next << "\n";
+    try {
+      spool.set_acked(next);  // a hint for recover(); a lost one only means a resend
+    } catch (const Error&) {
+    }
     wake.notify_all();
   }
 
@@ -376,8 +325,7 @@ struct SessionStream::Sender {
           throw;
       }
       SessionEnd done{pushed.version().id(), pushed.ref(), session.frame_count()};
-      std::error_code ec;
-      std::filesystem::remove_all(folder, ec);  // the server has it all
+      spool.remove();  // the server has it all
       std::lock_guard lock(mutex);
       result = done;
       wake.notify_all();
@@ -404,9 +352,8 @@ struct SessionStream::Sender {
   std::string start_version;
   std::string parent;  // the version the next push grows from
   std::string robot;   // the session's robot: its conflict branch is <robot>/<id>
-  std::filesystem::path folder;
+  SessionSpool spool;
   SessionStream::ServerSays& server_says;
-  int log_fd = -1;
   std::unique_ptr<ServerConnection> connection;
 
   std::mutex mutex;
@@ -424,23 +371,21 @@ struct SessionStream::Sender {
   // Sender thread only.
   std::optional<std::pair<proto::BrainState, std::string>> in_doubt;  // sent, answer lost
   std::optional<proto::Pushed> end_pushed;
-  int lock_fd = -1;
   std::deque<Item> unacked;
   std::deque<std::future<proto::Response>> inflight;  // for the first inflight.size() of unacked
   std::thread thread;
 };
 
-SessionStream::SessionStream(const SessionOptions& options, std::int64_t id,
-                             std::string start_version, std::filesystem::path folder)
+SessionStream::SessionStream(const SessionOptions& options, SessionSpool spool)
     : options_(options),
-      id_(id),
-      start_version_(std::move(start_version)),
-      folder_(std::move(folder)) {
+      id_(spool.meta().session_id),
+      start_version_(spool.meta().start_version),
+      folder_(spool.folder()) {
   if (options_.frames_per_batch < 1 || options_.frames_per_batch > 10000)
     throw Error(ErrorKind::kInvalidArgument, "frames_per_batch must be 1-10000");
   if (options_.window < 1)
     throw Error(ErrorKind::kInvalidArgument, "the window must be at least 1");
-  sender_ = std::make_unique<Sender>(options_, id_, start_version_, folder_, server_says_);
+  sender_ = std::make_unique<Sender>(options_, std::move(spool), server_says_);
 }
 
 SessionStream::~SessionStream() = default;
@@ -461,23 +406,15 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   r->set_fresh(options.fresh);
   const proto::SessionStarted started = connection->call(request).session_started();
   if (start_state) *start_state = started.state();
-  const std::int64_t id = started.session().id();
-  const std::filesystem::path folder = options.spool_dir / ("session-" + std::to_string(id));
-  if (std::filesystem::exists(folder)) {
-    // The same id from another server (a spool carried between servers): kept aside, never
-    // mixed into this session's frames.
-    std::filesystem::rename(
-        folder, folder.string() + ".other-" +
-                    std::to_string(std::chrono::system_clock::now().time_since_epoch().count()));
-  }
-  std::filesystem::create_directories(folder);
-  write_small_file(folder / "meta", options.brain + "\n" + std::to_string(id) + "\n" +
-                                        started.session().start_version() + "\n" +
-                                        started.session().robot() + "\n" + options.push_branch +
-                                        "\n" + options.connect.server + "\n");
+  SessionSpool::Meta meta;
+  meta.brain = options.brain;
+  meta.session_id = started.session().id();
+  meta.start_version = started.session().start_version();
+  meta.robot = started.session().robot();
+  meta.push_branch = options.push_branch;
+  meta.server = options.connect.server;
   std::unique_ptr<SessionStream> stream(
-      new SessionStream(options, id, started.session().start_version(), folder));
-  stream->sender_->robot = started.session().robot();
+      new SessionStream(options, SessionSpool::create(options.spool_dir, meta, *options.env)));
   connection->on_robot_event(
       [s = stream.get()](const proto::Event& e) { hear(s->server_says_, e); });
   stream->sender_->connection = std::move(connection);
@@ -488,72 +425,36 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
 
 std::vector<std::filesystem::path> SessionStream::unfinished(
     const std::filesystem::path& spool_dir) {
-  std::vector<std::filesystem::path> out;
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(spool_dir, ec)) {
-    if (entry.is_directory() && std::filesystem::exists(entry.path() / "meta"))
-      out.push_back(entry.path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+  return SessionSpool::unfinished(spool_dir);
 }
 
 std::unique_ptr<SessionStream> SessionStream::recover(const SessionOptions& options,
                                                       const std::filesystem::path& session_dir) {
-  std::istringstream meta(read_small_file(session_dir / "meta"));
-  std::string brain, id_text, start_version, robot, push_branch, server;
-  std::getline(meta, brain);
-  std::getline(meta, id_text);
-  std::getline(meta, start_version);
-  std::getline(meta, robot);
-  std::getline(meta, push_branch);
-  std::getline(meta, server);
-  std::int64_t session_id = 0;
-  const auto parsed = std::from_chars(id_text.data(), id_text.data() + id_text.size(), session_id);
-  if (brain.empty() || parsed.ec != std::errc() || session_id <= 0)
-    throw Error(ErrorKind::kCorrupt, session_dir.string() + "/meta is not a session's spool");
-  if (!server.empty() && server != options.connect.server) {
+  SessionSpool spool = SessionSpool::open(session_dir, *options.env);
+  const SessionSpool::Meta meta = spool.meta();
+  if (!meta.server.empty() && meta.server != options.connect.server) {
     throw Error(ErrorKind::kConflict, session_dir.string() + " is a session of the server at " +
-                                          server + ", not " + options.connect.server);
+                                          meta.server + ", not " + options.connect.server);
   }
   SessionOptions o = options;
-  o.brain = brain;
-  o.push_branch = push_branch;
-  std::unique_ptr<SessionStream> stream(
-      new SessionStream(o, session_id, start_version, session_dir));
-  stream->sender_->robot = robot;
-  if (std::filesystem::exists(session_dir / "pushed")) {
-    std::istringstream pushed(read_small_file(session_dir / "pushed"));
-    std::getline(pushed, stream->sender_->parent);
-  }
-
-  std::uint64_t acked = 0;
-  std::ifstream(session_dir / "acked") >> acked;
-  // Every whole batch after the last recorded ack goes again; a torn last record (the
-  // robot died while writing it) was never sent and is dropped.
-  framing::RecordReader reader;
-  const std::string log = read_small_file(session_dir / "frames.log");
-  reader.feed({reinterpret_cast<const std::uint8_t*>(log.data()), log.size()});
-  proto::FrameBatch batch;
-  std::uint64_t next = 0;
-  while (reader.next(batch)) {
-    const std::uint64_t end =
-        batch.first_sequence() + static_cast<std::uint64_t>(batch.frames_size());
-    next = std::max(next, end);
-    if (end > acked) {
+  o.brain = meta.brain;
+  o.push_branch = meta.push_branch;
+  const std::string pushed = spool.pushed();
+  const std::uint64_t acked = spool.acked();
+  SessionSpool::Log log = spool.read_log();
+  std::optional<SessionSpool::End> end = spool.read_end();
+  std::unique_ptr<SessionStream> stream(new SessionStream(o, std::move(spool)));
+  if (!pushed.empty()) stream->sender_->parent = pushed;
+  // Every whole batch after the last recorded ack goes again (the server stores a resent
+  // batch once); a torn last record was never sent and is dropped.
+  for (proto::FrameBatch& batch : log.batches) {
+    if (batch.first_sequence() + static_cast<std::uint64_t>(batch.frames_size()) > acked) {
       stream->sender_->unacked.push_back(
-          Sender::Item{std::make_shared<proto::FrameBatch>(batch), true});
+          Sender::Item{std::make_shared<proto::FrameBatch>(std::move(batch)), true});
     }
   }
-  stream->next_sequence_ = next;
-  if (std::filesystem::exists(session_dir / "end.meta")) {
-    std::istringstream end_meta(read_small_file(session_dir / "end.meta"));
-    std::string aborted, summary;
-    std::getline(end_meta, aborted);
-    std::getline(end_meta, summary);
-    stream->sender_->end =
-        Sender::End{read_brain_file(session_dir / "end.brain"), summary, aborted == "1"};
-  }
+  stream->next_sequence_ = log.next_sequence;
+  if (end) stream->sender_->end = Sender::End{std::move(end->state), end->summary_json, end->aborted};
   stream->sender_->run();
   return stream;
 }
@@ -590,12 +491,8 @@ SessionEnd SessionStream::finish(const proto::BrainState& learned, const std::st
   // spool that cannot take it (a full disk) does not keep the end from the server.
   const std::string summary = summary_json.empty() ? "{}" : summary_json;
   try {
-    write_brain_file(folder_ / "end.brain", learned);
-    write_small_file(folder_ / "end.meta",
-                     std::string(aborted ? "1" : "0") + "\n" + summary + "\n");
+    sender_->spool.write_end(SessionSpool::End{learned, summary, aborted});
   } catch (const Error& e) {
-    std::error_code ec;
-    std::filesystem::remove(folder_ / "end.meta", ec);
     sender_->record_error(e);
   }
   {

@@ -19,11 +19,14 @@
 #include <string>
 #include <vector>
 
+#include "client/lib/env.h"
 #include "client/lib/server_connection.h"
 #include "proto/brain_state.pb.h"
 #include "proto/frame.pb.h"
 
 namespace flocke::client {
+
+class SessionSpool;
 
 struct SessionOptions {
   ConnectOptions
@@ -37,11 +40,13 @@ struct SessionOptions {
   // branch <robot>/<session id>. Set: every push moves this branch and never head.
   std::string push_branch;
   bool fresh = false;  // the robot runs a fresh brain: no start version, nothing to pull
+  Env* env = &Env::standard();  // the spool's files (a power-cut one in tests)
 };
 
 struct SessionStats {
   std::uint64_t frames_added = 0;
   std::uint64_t batches_spooled = 0;
+  std::uint64_t frames_spooled = 0;  // synced to the spool: safe from a power cut
   std::uint64_t batches_acked = 0;
   std::uint64_t batches_resent = 0;  // sent again after a reconnect
   std::uint64_t reconnects = 0;
@@ -112,8 +117,7 @@ class SessionStream {
   struct Sender;
 
  private:
-  SessionStream(const SessionOptions& options, std::int64_t id, std::string start_version,
-                std::filesystem::path folder);
+  SessionStream(const SessionOptions& options, SessionSpool spool);
   SessionEnd wait_for_end(std::chrono::milliseconds deadline);
   // The frames of a batch not yet full, to the sender.
   void hand_over_pending();

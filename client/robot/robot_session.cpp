@@ -9,10 +9,7 @@
 //     synced            "<version>": uploaded, and the version its brain was pushed as
 #include "client/robot/robot_session.h"
 
-#include <fcntl.h>
 #include <fmt/core.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -27,7 +24,7 @@
 #include "client/lib/frame_file.h"
 #include "client/lib/registry.h"
 #include "client/lib/session_stream.h"
-#include "client/lib/small_file.h"
+#include "client/lib/env.h"
 #include "core/brain_state.h"
 
 namespace flocke::robot {
@@ -370,7 +367,7 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   meta["preset"] = brain.config().preset;
   meta["cpg"] = std::string(cpg_kind_name(brain.config().cpg));
   meta["kind"] = std::string(backend.kind());
-  client::write_small_file(result.session_dir / "meta.json", meta.dump(2) + "\n");
+  client::Env::standard().write_file_durably(result.session_dir / "meta.json", meta.dump(2) + "\n");
   // The start itself, so sync finds the version it was by content, whatever happened since.
   if (start) write_brain_file(result.session_dir / "start.pb", *start);
 
@@ -399,7 +396,7 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   if (result.figures.end != LoopEnd::kStoppedAtOnce) backend.stand();
   brain.end_session();
   result.after = brain.counters();
-  client::sync_file(result.session_dir / "frames.log");
+  client::Env::standard().sync_file(result.session_dir / "frames.log");
 
   RobotSessionOptions described;
   described.fresh = fresh;
@@ -412,7 +409,7 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   const auto& summary = result.summary;
   const proto::BrainState end = save_brain_state(brain);
   // end.pb last of the session's files: a session with it is whole.
-  client::write_small_file(result.session_dir / "summary.json", summary.dump() + "\n");
+  client::Env::standard().write_file_durably(result.session_dir / "summary.json", summary.dump() + "\n");
   write_brain_file(result.session_dir / "end.pb", end);
   write_brain_file(brain_path, end);  // the next offline session starts from here
   say(options.log,
@@ -435,7 +432,7 @@ std::string pull_for_offline(const client::ConnectOptions& connect, const std::s
   std::filesystem::create_directories(dir);
   write_brain_file(dir / "origin.pb", pulled.state());
   write_brain_file(dir / "brain.pb", pulled.state());
-  client::write_small_file(dir / "origin",
+  client::Env::standard().write_file_durably(dir / "origin",
                            brain + "\n" + pulled.version().id() + "\n" + body + "\n");
   return pulled.version().id();
 }
@@ -456,31 +453,19 @@ std::string start_version_of(const std::filesystem::path& dir,
   for (std::size_t i = index; i-- > 0;) {
     if (std::filesystem::exists(sessions[i] / "synced") &&
         same_state(start, sessions[i] / "end.pb"))
-      return first_line(client::read_small_file(sessions[i] / "synced"));
+      return first_line(client::Env::standard().read_file(sessions[i] / "synced"));
   }
   if (!origin_version.empty() && same_state(start, dir / "origin.pb")) return origin_version;
   return "";
 }
 
-// Only one sync of a folder at a time.
-class FolderLock {
- public:
-  explicit FolderLock(const std::filesystem::path& dir) {
-    const auto path = dir / "sync.lock";
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0 || ::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      if (fd_ >= 0) ::close(fd_);
-      throw Error(ErrorKind::kConflict,
-                  "another flocke-robot sync of " + dir.string() + " is running");
-    }
-  }
-  ~FolderLock() { ::close(fd_); }
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
+// Only one sync of a folder at a time: its lock, or Error(kConflict).
+std::unique_ptr<client::FileLock> lock_folder_for_sync(const std::filesystem::path& dir) {
+  auto lock = client::Env::standard().try_lock(dir / "sync.lock");
+  if (!lock)
+    throw Error(ErrorKind::kConflict, "another flocke-robot sync of " + dir.string() + " is running");
+  return lock;
+}
 
 }  // namespace
 
@@ -490,12 +475,12 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
   SyncReport report;
   if (!std::filesystem::is_directory(dir / "sessions"))
     throw Error(ErrorKind::kNotFound, dir.string() + " holds no offline sessions");
-  FolderLock lock(dir);
+  const auto lock = lock_folder_for_sync(dir);
   const auto sessions = offline_sessions(dir);
 
   std::string origin_version;
   if (std::filesystem::exists(dir / "origin")) {
-    std::istringstream origin(client::read_small_file(dir / "origin"));
+    std::istringstream origin(client::Env::standard().read_file(dir / "origin"));
     std::string origin_brain;
     std::getline(origin, origin_brain);
     std::getline(origin, origin_version);
@@ -518,14 +503,14 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
     // A sync killed mid-upload: if the server has the whole session, it is recorded as
     // uploaded; else that partial session ends as aborted and the upload starts again.
     if (std::filesystem::exists(folder / "uploading")) {
-      const std::string text = first_line(client::read_small_file(folder / "uploading"));
+      const std::string text = first_line(client::Env::standard().read_file(folder / "uploading"));
       std::int64_t earlier = 0;
       if (std::from_chars(text.data(), text.data() + text.size(), earlier).ec == std::errc() &&
           earlier > 0) {
         try {
           const proto::Session s = registry.session(earlier);
           if (s.status() == "ended" && !s.end_version().empty()) {
-            client::write_small_file(folder / "synced", s.end_version() + "\n");
+            client::Env::standard().write_file_durably(folder / "synced", s.end_version() + "\n");
             std::filesystem::remove(folder / "uploading");
             ++report.already;
             continue;
@@ -536,7 +521,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
         }
       }
     }
-    const auto meta = nlohmann::json::parse(client::read_small_file(folder / "meta.json"));
+    const auto meta = nlohmann::json::parse(client::Env::standard().read_file(folder / "meta.json"));
     const bool fresh = meta.value("start", "") == "fresh";
     const std::string start =
         fresh ? std::string() : start_version_of(dir, sessions, i, origin_version);
@@ -553,15 +538,15 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
     so.spool_dir = dir / "spool";
     so.fresh = fresh;
     auto stream = client::SessionStream::start(so, nullptr, start);
-    client::write_small_file(folder / "uploading", std::to_string(stream->id()) + "\n");
+    client::Env::standard().write_file_durably(folder / "uploading", std::to_string(stream->id()) + "\n");
     for (const auto& batch : read_frame_file(folder / "frames.log"))
       for (const auto& frame : batch.frames()) stream->add(frame);
-    auto summary = nlohmann::ordered_json::parse(client::read_small_file(folder / "summary.json"));
+    auto summary = nlohmann::ordered_json::parse(client::Env::standard().read_file(folder / "summary.json"));
     summary["start"] = fresh ? std::string("fresh") : start;
     summary["offline"] = folder.filename().string();
     const auto end = stream->finish(read_brain_file(folder / "end.pb"), summary.dump(),
                                     std::chrono::minutes(30));
-    client::write_small_file(folder / "synced", end.version + "\n");
+    client::Env::standard().write_file_durably(folder / "synced", end.version + "\n");
     std::filesystem::remove(folder / "uploading");
     ++report.uploaded;
     report.session_ids.push_back(stream->id());

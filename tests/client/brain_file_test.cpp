@@ -146,16 +146,16 @@ TEST_F(BrainFile, TwoWritersOfOnePathNeverCollide) {
   EXPECT_EQ(files, 1) << "temporary files were left behind";
 }
 
-// The folder's fsync makes the rename durable; a folder that cannot be opened for it is an
-// error, not a silent success.
-TEST_F(BrainFile, AFolderThatCannotBeSyncedIsAnError) {
+// A brain file for a folder that is not there is an error naming the file, not a silent
+// success or a crash.
+TEST_F(BrainFile, AFolderThatIsNotThereIsNotFoundNamingTheFile) {
   try {
-    sync_folder(folder_ / "gone");
-    FAIL() << "synced a folder that does not exist";
+    write_brain_file(folder_ / "gone" / "brain.pb", save_brain_state(Brain(BrainConfig{})));
+    FAIL() << "wrote into a folder that does not exist";
   } catch (const BrainFileError& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kNotFound);
     EXPECT_NE(std::string(e.what()).find("gone"), std::string::npos) << e.what();
   }
-  EXPECT_NO_THROW(sync_folder(folder_));
 }
 
 }  // namespace
