@@ -181,11 +181,23 @@ proto::SessionStarted Registry::start_session(const NewSession& session) {
   return ask(*connection_, r, &proto::Response::has_session_started, &proto::Response::session_started);
 }
 
-proto::FramesAck Registry::append_frames(std::int64_t session_id, const proto::FrameBatch& batch) {
+namespace {
+proto::Request append_request(std::int64_t session_id, const proto::FrameBatch& batch) {
   proto::Request r;
   r.mutable_append_frames()->set_session_id(session_id);
   *r.mutable_append_frames()->mutable_batch() = batch;
-  return ask(*connection_, r, &proto::Response::has_frames_ack, &proto::Response::frames_ack);
+  return r;
+}
+}  // namespace
+
+proto::FramesAck Registry::append_frames(std::int64_t session_id, const proto::FrameBatch& batch) {
+  return ask(*connection_, append_request(session_id, batch), &proto::Response::has_frames_ack,
+             &proto::Response::frames_ack);
+}
+
+std::future<proto::Response> Registry::send_frames(std::int64_t session_id,
+                                                   const proto::FrameBatch& batch) {
+  return connection_->send(append_request(session_id, batch));
 }
 
 proto::Session Registry::end_session(const EndSession& end) {

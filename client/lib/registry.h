@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <future>
 #include <memory>
 #include <string>
 #include <utility>
@@ -117,6 +118,9 @@ class Registry {
   // Sessions.
   proto::SessionStarted start_session(const NewSession& session);
   proto::FramesAck append_frames(std::int64_t session_id, const proto::FrameBatch& batch);
+  // The same without waiting, for a window of batches in flight: the future holds the
+  // answer (a FramesAck) or the error.
+  std::future<proto::Response> send_frames(std::int64_t session_id, const proto::FrameBatch& batch);
   proto::Session end_session(const EndSession& end);
   proto::Session resume_session(std::int64_t session_id);
   proto::SessionList sessions(const SessionQuery& query = {});

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "client/lib/registry.h"
 #include "client/lib/session_spool.h"
 
 namespace flocke::client {
@@ -53,7 +54,7 @@ struct SessionStream::Sender {
     }
     wake.notify_all();
     if (thread.joinable()) thread.join();
-    if (connection) connection->close();
+    if (server) server->connection().close();
   }
 
   void run() {
@@ -62,7 +63,7 @@ struct SessionStream::Sender {
 
   void loop() {
     auto backoff = options.connect.backoff_initial;
-    bool connected_once = connection != nullptr;
+    bool connected_once = server.has_value();
     for (;;) {
       std::deque<std::shared_ptr<const proto::FrameBatch>> fresh;
       {
@@ -81,9 +82,9 @@ struct SessionStream::Sender {
         continue;
       }
 
-      if (!connection || !connection->alive()) {
+      if (!server || !server->connection().alive()) {
         inflight.clear();
-        connection.reset();
+        server.reset();
         set_link(false);
         if (unacked.empty() && !end_pending() && !autosave_pending()) {
           idle_wait();
@@ -106,15 +107,12 @@ struct SessionStream::Sender {
       while (static_cast<int>(inflight.size()) < options.window &&
              inflight.size() < unacked.size()) {
         Item& item = unacked[inflight.size()];
-        proto::Request request;
-        request.mutable_append_frames()->set_session_id(id);
-        *request.mutable_append_frames()->mutable_batch() = *item.batch;
         if (item.sent_before) {
           std::lock_guard lock(mutex);
           ++stats.batches_resent;
         }
         item.sent_before = true;
-        inflight.push_back(connection->send(request));
+        inflight.push_back(server->send_frames(id, *item.batch));
       }
 
       if (!inflight.empty()) {
@@ -131,7 +129,7 @@ struct SessionStream::Sender {
               std::unique_lock lock(mutex);
               wake.wait_for(lock, options.connect.backoff_max, [&] { return stopping; });
             }
-            connection.reset();
+            server.reset();
             continue;
           }
           record_error(e);  // refused for good (not live, other content): never storable
@@ -170,18 +168,14 @@ struct SessionStream::Sender {
 
   // A push of the brain as it stands, on the last version pushed; the session goes on.
   proto::Pushed push_state(const proto::BrainState& state, const std::string& message) {
-    proto::Request push;
-    auto* p = push.mutable_push();
-    p->set_brain(options.brain);
-    *p->mutable_state() = state;
-    p->set_parent(parent);
-    p->set_message(message);
-    p->set_session_id(id);
+    Push p(options.brain, state, parent);
+    p.message = message;
+    p.session_id = id;
     if (options.push_branch.empty())
-      p->set_branch_on_conflict(conflict_branch());
+      p.branch_on_conflict = conflict_branch();
     else
-      p->set_branch(options.push_branch);
-    proto::Pushed pushed = connection->call(push).pushed();
+      p.branch = options.push_branch;
+    proto::Pushed pushed = server->push(p);
     if (pushed.version().id() != parent) {
       parent = pushed.version().id();
       try {
@@ -215,7 +209,7 @@ struct SessionStream::Sender {
         // It may have landed: pushed again before anything else, so the next push grows
         // from it instead of losing to it (the same push again is acknowledged again).
         if (!in_doubt) in_doubt = std::move(save);
-        connection.reset();
+        server.reset();
         return;
       }
       record_error(err);  // refused: the end's push still carries everything
@@ -232,19 +226,19 @@ struct SessionStream::Sender {
   }
 
   bool reconnect() {
+    std::optional<Registry> fresh;
     try {
       ConnectOptions once = options.connect;
       once.attempts = 1;
-      auto fresh = ServerConnection::open(once);
-      fresh->on_robot_event([this](const proto::Event& e) { hear(server_says, e); });
-      proto::Request resume;
-      resume.mutable_resume_session()->set_session_id(id);
-      fresh->call(resume);
-      connection = std::move(fresh);
+      fresh.emplace(Registry::connect(once));
+      fresh->connection().on_robot_event([this](const proto::Event& e) { hear(server_says, e); });
+      fresh->resume_session(id);
+      server = std::move(fresh);
       set_link(true);
       return true;
     } catch (const Error& e) {
       if (e.kind() == ErrorKind::kUnavailable) return false;
+      if (e.kind() != ErrorKind::kIo && fresh && ended_before(*fresh)) return false;
       record_error(e);
       // Refused for good (the session ended, its brain deleted, the token revoked):
       // waiting for the link to come back would never end.
@@ -256,6 +250,33 @@ struct SessionStream::Sender {
         result = SessionEnd{};
         wake.notify_all();
       }
+      return false;
+    }
+  }
+
+  // A spooled end the server already has (the robot died after the server ended the
+  // session and before the spool was removed): the session is done, and so is the spool.
+  // Only an end with a push: an abandoned session ended by somebody else is not ours, and
+  // neither is an end that names no version (an admin's).
+  bool ended_before(Registry& r) {
+    std::optional<End> spooled;
+    {
+      std::lock_guard lock(mutex);
+      spooled = end;
+    }
+    if (!spooled || !spooled->push) return false;
+    try {
+      const proto::Session session = r.session(id);
+      if (session.status() != (spooled->aborted ? "aborted" : "ended") ||
+          session.end_version().empty())
+        return false;
+      spool.remove();
+      std::lock_guard lock(mutex);
+      refused = true;  // nothing more to send
+      result = SessionEnd{session.end_version(), "", session.frame_count()};
+      wake.notify_all();
+      return true;
+    } catch (const Error&) {
       return false;
     }
   }
@@ -303,21 +324,17 @@ struct SessionStream::Sender {
       }
       const proto::Pushed pushed = end_pushed.value_or(proto::Pushed());
 
-      proto::Request finish;
-      auto* f = finish.mutable_end_session();
-      f->set_session_id(id);
-      f->set_aborted(e.aborted);
-      f->set_end_version(pushed.version().id());
-      f->set_summary_json(e.summary_json);
+      EndSession finish(id);
+      finish.aborted = e.aborted;
+      finish.end_version = pushed.version().id();
+      finish.summary_json = e.summary_json;
       proto::Session session;
       try {
-        session = connection->call(finish).session();
+        session = server->end_session(finish);
       } catch (const Error& err) {
         // Our earlier EndSession landed but its answer was lost: the session has ended.
         if (err.kind() != ErrorKind::kInvalidArgument) throw;
-        proto::Request show;
-        show.mutable_show_session()->set_session_id(id);
-        session = connection->call(show).session();
+        session = server->session(id);
         // Ended by us, with what we pushed; anything else (aborted by someone else) is
         // not this robot's end and is said so.
         if (session.status() != (e.aborted ? "aborted" : "ended") ||
@@ -331,7 +348,7 @@ struct SessionStream::Sender {
       wake.notify_all();
     } catch (const Error& err) {
       if (err.kind() == ErrorKind::kUnavailable) {
-        connection.reset();
+        server.reset();
         return;
       }
       std::lock_guard lock(mutex);
@@ -354,7 +371,7 @@ struct SessionStream::Sender {
   std::string robot;   // the session's robot: its conflict branch is <robot>/<id>
   SessionSpool spool;
   SessionStream::ServerSays& server_says;
-  std::unique_ptr<ServerConnection> connection;
+  std::optional<Registry> server;  // the link, while it is up
 
   std::mutex mutex;
   std::condition_variable wake;
@@ -396,15 +413,13 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   if (options.spool_dir.empty())
     throw Error(ErrorKind::kInvalidArgument, "a session needs a spool folder");
   std::filesystem::create_directories(options.spool_dir);
-  auto connection = ServerConnection::open(options.connect);
-  proto::Request request;
-  auto* r = request.mutable_start_session();
-  r->set_brain(options.brain);
-  r->set_kind(options.kind);
-  r->set_spec(start_spec);
-  r->set_with_state(start_state != nullptr && !options.fresh);
-  r->set_fresh(options.fresh);
-  const proto::SessionStarted started = connection->call(request).session_started();
+  Registry server = Registry::connect(options.connect);
+  NewSession request(options.brain);
+  request.kind = options.kind;
+  request.spec = start_spec;
+  request.with_state = start_state != nullptr && !options.fresh;
+  request.fresh = options.fresh;
+  const proto::SessionStarted started = server.start_session(request);
   if (start_state) *start_state = started.state();
   SessionSpool::Meta meta;
   meta.brain = options.brain;
@@ -415,9 +430,9 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   meta.server = options.connect.server;
   std::unique_ptr<SessionStream> stream(
       new SessionStream(options, SessionSpool::create(options.spool_dir, meta, *options.env)));
-  connection->on_robot_event(
+  server.connection().on_robot_event(
       [s = stream.get()](const proto::Event& e) { hear(s->server_says_, e); });
-  stream->sender_->connection = std::move(connection);
+  stream->sender_->server = std::move(server);
   stream->sender_->set_link(true);
   stream->sender_->run();
   return stream;

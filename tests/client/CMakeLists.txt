@@ -15,7 +15,7 @@ if(NOT FLOCKE_WITH_MUJOCO)
 endif()
 
 add_executable(flocke-client-server-tests session_stream_test.cpp flocke_cli_test.cpp registry_test.cpp
-  session_replay_cli_test.cpp)
+  session_replay_cli_test.cpp spool_power_loss_test.cpp)
 target_include_directories(flocke-client-server-tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server)
 target_link_libraries(flocke-client-server-tests PRIVATE flocke_client flocke_core
   nlohmann_json::nlohmann_json GTest::gtest_main)
