@@ -6,7 +6,6 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <deque>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -15,6 +14,7 @@
 #include "client/lib/frame_file.h"
 #include "client/lib/session_brain.h"
 #include "client/lib/session_replay.h"
+#include "client/lib/session_stream.h"
 #include "proto/wire_defaults.h"
 
 namespace flocke::cli {
@@ -252,22 +252,24 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--kind", *kind, "sim or hardware")->capture_default_str();
     c->callback([&ctx, brain, file, kind] {
       const auto batches = read_frame_file(*file);
-      client::NewSession start(*brain);
-      start.kind = *kind;
-      const proto::Session started = ctx.registry().start_session(start).session();
-      std::deque<std::future<proto::Response>> acks;
-      for (const auto& b : batches) {
-        proto::Request append;
-        append.mutable_append_frames()->set_session_id(started.id());
-        *append.mutable_append_frames()->mutable_batch() = b;
-        acks.push_back(ctx.connect().send(append));
-        while (acks.size() > 16) {
-          acks.front().get();
-          acks.pop_front();
-        }
-      }
-      for (auto& a : acks) a.get();
-      print_session(ctx, ctx.registry().end_session(client::EndSession(started.id())));
+      // Streamed as a robot streams (SessionStream's window and retries), its spool a
+      // folder of its own that goes with the session's end.
+      const auto spool = std::filesystem::temp_directory_path() /
+                         fmt::format("flocke-upload-{}", ::getpid());
+      client::SessionOptions o;
+      o.connect = ctx.connect_options();
+      o.brain = *brain;
+      o.kind = *kind;
+      o.spool_dir = spool;
+      auto stream = client::SessionStream::start(o, nullptr, "", ctx.registry());  // its link
+      for (const auto& b : batches)
+        for (const auto& f : b.frames()) stream->add(f);
+      stream->end_without_brain("{}", false, std::chrono::minutes(5));
+      const std::int64_t id = stream->id();
+      stream.reset();
+      std::error_code ec;
+      std::filesystem::remove_all(spool, ec);
+      print_session(ctx, ctx.registry().session(id));
     });
   }
   {

@@ -38,14 +38,15 @@ struct SessionStream::Sender {
     bool push = true;  // false: abandoned, no brain to push (the robot lost it)
   };
 
-  Sender(const SessionOptions& o, SessionSpool spool_, SessionStream::ServerSays& says)
+  Sender(const SessionOptions& o, SessionSpool spool_,
+         std::shared_ptr<SessionStream::ServerSays> says)
       : options(o),
         id(spool_.meta().session_id),
         start_version(spool_.meta().start_version),
         parent(start_version),
         robot(spool_.meta().robot),
         spool(std::move(spool_)),
-        server_says(says) {}
+        server_says(std::move(says)) {}
 
   ~Sender() {
     {
@@ -54,7 +55,13 @@ struct SessionStream::Sender {
     }
     wake.notify_all();
     if (thread.joinable()) thread.join();
-    if (server) server->connection().close();
+    if (server) server->connection().on_robot_event(nullptr);  // a shared link lives on
+  }
+
+  // The server's events for this session (a stop, the watchers) on `link`.
+  void listen(Registry& link) {
+    link.connection().on_robot_event(
+        [says = server_says](const proto::Event& e) { hear(*says, e); });
   }
 
   void run() {
@@ -231,7 +238,7 @@ struct SessionStream::Sender {
       ConnectOptions once = options.connect;
       once.attempts = 1;
       fresh.emplace(Registry::connect(once));
-      fresh->connection().on_robot_event([this](const proto::Event& e) { hear(server_says, e); });
+      listen(*fresh);
       fresh->resume_session(id);
       server = std::move(fresh);
       set_link(true);
@@ -370,7 +377,8 @@ struct SessionStream::Sender {
   std::string parent;  // the version the next push grows from
   std::string robot;   // the session's robot: its conflict branch is <robot>/<id>
   SessionSpool spool;
-  SessionStream::ServerSays& server_says;
+  // Shared with the link's handler, which may outlive this sender on a shared link.
+  std::shared_ptr<SessionStream::ServerSays> server_says;
   std::optional<Registry> server;  // the link, while it is up
 
   std::mutex mutex;
@@ -409,11 +417,12 @@ SessionStream::~SessionStream() = default;
 
 std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& options,
                                                     proto::BrainState* start_state,
-                                                    const std::string& start_spec) {
+                                                    const std::string& start_spec,
+                                                    std::optional<Registry> link) {
   if (options.spool_dir.empty())
     throw Error(ErrorKind::kInvalidArgument, "a session needs a spool folder");
   std::filesystem::create_directories(options.spool_dir);
-  Registry server = Registry::connect(options.connect);
+  Registry server = link ? std::move(*link) : Registry::connect(options.connect);
   NewSession request(options.brain);
   request.kind = options.kind;
   request.spec = start_spec;
@@ -430,8 +439,7 @@ std::unique_ptr<SessionStream> SessionStream::start(const SessionOptions& option
   meta.server = options.connect.server;
   std::unique_ptr<SessionStream> stream(
       new SessionStream(options, SessionSpool::create(options.spool_dir, meta, *options.env)));
-  server.connection().on_robot_event(
-      [s = stream.get()](const proto::Event& e) { hear(s->server_says_, e); });
+  stream->sender_->listen(server);
   stream->sender_->server = std::move(server);
   stream->sender_->set_link(true);
   stream->sender_->run();
@@ -530,6 +538,11 @@ bool SessionStream::has_spooled_end() const {
 }
 
 SessionEnd SessionStream::abandon(const std::string& reason, std::chrono::milliseconds deadline) {
+  return end_without_brain(nlohmann::json({{"reason", reason}}).dump(), true, deadline);
+}
+
+SessionEnd SessionStream::end_without_brain(const std::string& summary_json, bool aborted,
+                                            std::chrono::milliseconds deadline) {
   if (has_spooled_end())
     throw Error(ErrorKind::kInvalidArgument,
                 "session " + std::to_string(id_) + " has a spooled end: finish it instead");
@@ -537,8 +550,8 @@ SessionEnd SessionStream::abandon(const std::string& reason, std::chrono::millis
   {
     std::lock_guard lock(sender_->mutex);
     Sender::End end;
-    end.summary_json = nlohmann::json({{"reason", reason}}).dump();
-    end.aborted = true;
+    end.summary_json = summary_json.empty() ? "{}" : summary_json;
+    end.aborted = aborted;
     end.push = false;
     sender_->end = std::move(end);
     sender_->wake.notify_all();

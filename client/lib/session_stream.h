@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "client/lib/env.h"
+#include "client/lib/registry.h"
 #include "client/lib/server_connection.h"
 #include "proto/brain_state.pb.h"
 #include "proto/frame.pb.h"
@@ -65,10 +66,13 @@ struct SessionEnd {
 class SessionStream {
  public:
   // Starts a session of options.brain at `start_spec` ("" = head); needs the server now.
-  // The start version's state is returned through `start_state` if given.
+  // The start version's state is returned through `start_state` if given. `link`: a
+  // connection the caller already holds, which the session then streams on (one link per
+  // robot session); else it connects with options.connect.
   static std::unique_ptr<SessionStream> start(const SessionOptions& options,
                                               proto::BrainState* start_state = nullptr,
-                                              const std::string& start_spec = "");
+                                              const std::string& start_spec = "",
+                                              std::optional<Registry> link = std::nullopt);
   // The sessions a previous run left unfinished in options.spool_dir.
   static std::vector<std::filesystem::path> unfinished(const std::filesystem::path& spool_dir);
   // Picks one of them up: sends what was not acknowledged and, if its end was spooled,
@@ -100,6 +104,10 @@ class SessionStream {
   // of the spool is sent, then the session ends as aborted with `reason` and no push
   // (its brain was lost with the robot; an autosave, if any, is on the server).
   SessionEnd abandon(const std::string& reason, std::chrono::milliseconds deadline);
+  // Ends the session once every frame is acknowledged, with `summary_json` and no push:
+  // frames that carry no brain (an uploaded telemetry file). abandon() is this, aborted.
+  SessionEnd end_without_brain(const std::string& summary_json, bool aborted,
+                               std::chrono::milliseconds deadline);
   // For a recovered session whose end was spooled before the restart.
   SessionEnd finish_spooled(std::chrono::milliseconds deadline);
   bool has_spooled_end() const;
@@ -110,8 +118,8 @@ class SessionStream {
     std::atomic<bool> stop_requested{false};
     std::atomic<bool> watched{false};
   };
-  bool stop_requested() const { return server_says_.stop_requested; }
-  bool watched() const { return server_says_.watched.load(std::memory_order_relaxed); }
+  bool stop_requested() const { return server_says_->stop_requested; }
+  bool watched() const { return server_says_->watched.load(std::memory_order_relaxed); }
   SessionStats stats() const;
 
   struct Sender;
@@ -128,7 +136,7 @@ class SessionStream {
   std::filesystem::path folder_;
   proto::FrameBatch pending_;
   std::uint64_t next_sequence_ = 0;
-  ServerSays server_says_;
+  std::shared_ptr<ServerSays> server_says_ = std::make_shared<ServerSays>();
   std::unique_ptr<Sender> sender_;
 };
 

@@ -142,10 +142,9 @@ nlohmann::ordered_json session_summary(const SessionFigures& f, const RobotSessi
 RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOptions& options,
                                      StopFlag& stop) {
   RobotSessionOptions o = options;
-  {
-    auto registry = client::Registry::connect(o.connect);
-    o.brain_spec.body = brain_body(registry, o.brain, o.brain_spec.body);
-  }
+  // One link for the whole session: the body's check, then the stream on it.
+  auto registry = client::Registry::connect(o.connect);
+  o.brain_spec.body = brain_body(registry, o.brain, o.brain_spec.body);
   client::SessionOptions so;
   so.connect = o.connect;
   so.brain = o.brain;
@@ -154,17 +153,13 @@ RobotSessionResult run_robot_session(RobotBackend& backend, const RobotSessionOp
   so.push_branch = o.push_branch;
   so.fresh = o.fresh;
   proto::BrainState start_state;
-  auto stream = client::SessionStream::start(so, &start_state, o.start_spec);
+  auto stream = client::SessionStream::start(so, &start_state, o.start_spec, std::move(registry));
 
   RobotSessionResult result;
   result.session_id = stream->id();
   result.start_version = stream->start_version();
   if (!o.fresh && result.start_version.empty()) {
-    auto registry = client::Registry::connect(o.connect);
-    end_session_aborted(registry, stream->id(), "the brain has no version to start from");
-    const auto folder = stream->folder();
-    stream.reset();
-    std::filesystem::remove_all(folder);
+    stream->abandon("the brain has no version to start from", o.finish_deadline);
     throw Error(ErrorKind::kNotFound, "brain '" + o.brain +
                                           "' has no version yet: start it with --fresh (its "
                                           "first push becomes the head)");
