@@ -73,3 +73,16 @@ def test_live_frames_arrive_while_a_robot_streams_and_end_with_its_session(serve
 def test_frames_of_an_unknown_session_are_not_found(client):
     with pytest.raises(flocke.NotFound):
         client.frames(987654)
+
+
+def connections_accepted(server):
+    import urllib.request
+    page = urllib.request.urlopen(f"http://127.0.0.1:{server.http_port}/metrics", timeout=10).read()
+    line = next(l for l in page.decode().splitlines() if l.startswith("flocke_connections_total "))
+    return int(float(line.split()[1]))
+
+
+def test_a_robot_session_is_one_connection_to_the_server(server, robot, tmp_path):
+    before = connections_accepted(server)
+    run_robot(server, "dog", robot, tmp_path, steps=300)
+    assert connections_accepted(server) - before == 1
