@@ -76,14 +76,14 @@ class TensorReader {
   explicit TensorReader(const proto::BrainState& in) : in_(in) {
     for (const auto& t : in.tensors()) {
       if (!by_name_.emplace(t.name(), &t).second)
-        throw BrainStateError("brain state has tensor '" + t.name() + "' twice");
+        throw Error(ErrorKind::kInvalidArgument, "brain state has tensor '" + t.name() + "' twice");
     }
   }
 
   template <typename T>
   void operator()(const std::string& name, T& value) {
     const auto it = by_name_.find(name);
-    if (it == by_name_.end()) throw BrainStateError("brain state has no tensor '" + name + "'");
+    if (it == by_name_.end()) throw Error(ErrorKind::kInvalidArgument, "brain state has no tensor '" + name + "'");
     read(*it->second, value);
     named_.insert(it->first);
   }
@@ -107,7 +107,7 @@ class TensorReader {
     if (named_.size() == by_name_.size()) return;
     for (const auto& t : in_.tensors()) {
       if (!named_.count(t.name())) {
-        throw BrainStateError("brain state has " + std::to_string(by_name_.size() - named_.size()) +
+        throw Error(ErrorKind::kInvalidArgument, "brain state has " + std::to_string(by_name_.size() - named_.size()) +
                               " tensors the '" + preset + "' layout does not name, the first '" +
                               t.name() + "'");
       }
@@ -117,7 +117,7 @@ class TensorReader {
  private:
   static void expect_size(const proto::Tensor& t, std::size_t got, std::size_t want) {
     if (got != want) {
-      throw BrainStateError("brain state tensor '" + t.name() + "' has " + std::to_string(got) +
+      throw Error(ErrorKind::kInvalidArgument, "brain state tensor '" + t.name() + "' has " + std::to_string(got) +
                             " values, expected " + std::to_string(want));
     }
   }
@@ -125,12 +125,12 @@ class TensorReader {
   static void expect_finite(const proto::Tensor& t) {
     for (float x : t.floats()) {
       if (!std::isfinite(x))
-        throw BrainStateError("brain state tensor '" + t.name() + "' holds a non-finite value");
+        throw Error(ErrorKind::kInvalidArgument, "brain state tensor '" + t.name() + "' holds a non-finite value");
     }
   }
   static std::int32_t to_int32(const proto::Tensor& t, std::int64_t x) {
     if (x < INT32_MIN || x > INT32_MAX)
-      throw BrainStateError("brain state tensor '" + t.name() + "' holds an integer out of range");
+      throw Error(ErrorKind::kInvalidArgument, "brain state tensor '" + t.name() + "' holds an integer out of range");
     return static_cast<std::int32_t>(x);
   }
   static void read(const proto::Tensor& t, float& v) {
@@ -186,7 +186,7 @@ class TensorReader {
     v.resize(static_cast<std::size_t>(t.ints_size()));
     for (int i = 0; i < t.ints_size(); ++i) {
       if (t.ints(i) < 0 || t.ints(i) > 0xFFFFFFFFll)
-        throw BrainStateError("brain state tensor '" + t.name() + "' has an index out of range");
+        throw Error(ErrorKind::kInvalidArgument, "brain state tensor '" + t.name() + "' has an index out of range");
       v[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(t.ints(i));
     }
   }
@@ -399,37 +399,36 @@ void check_topology(const Topology& t) {
   const auto n = static_cast<std::size_t>(t.neuron_count);
   const auto& rows = t.synapses;
   if (t.sign.size() != n) {
-    throw BrainStateError("brain state tensor 'topology.sign' has " +
+    throw Error(ErrorKind::kInvalidArgument, "brain state tensor 'topology.sign' has " +
                           std::to_string(t.sign.size()) + " values for " + std::to_string(n) +
                           " neurons");
   }
   if (rows.row_begin.size() != n + 1 || rows.row_begin.front() != 0 ||
       rows.row_begin.back() != rows.post.size()) {
-    throw BrainStateError("brain state tensor 'topology.row_begin' does not fit 'topology.post'");
+    throw Error(ErrorKind::kInvalidArgument, "brain state tensor 'topology.row_begin' does not fit 'topology.post'");
   }
   if (rows.weight.size() != rows.post.size()) {
-    throw BrainStateError("brain state tensor 'topology.weight' has " +
+    throw Error(ErrorKind::kInvalidArgument, "brain state tensor 'topology.weight' has " +
                           std::to_string(rows.weight.size()) + " values for " +
                           std::to_string(rows.post.size()) + " synapses");
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (rows.row_begin[i + 1] < rows.row_begin[i]) {
-      throw BrainStateError("brain state tensor 'topology.row_begin' is not ordered");
+      throw Error(ErrorKind::kInvalidArgument, "brain state tensor 'topology.row_begin' is not ordered");
     }
     if (t.sign[i] != 1.0f && t.sign[i] != -1.0f) {
-      throw BrainStateError("brain state tensor 'topology.sign' holds a value other than +-1");
+      throw Error(ErrorKind::kInvalidArgument, "brain state tensor 'topology.sign' holds a value other than +-1");
     }
   }
   for (std::size_t s = 0; s < rows.post.size(); ++s) {
     if (rows.post[s] >= n) {
-      throw BrainStateError(
-          "brain state tensor 'topology.post' names a neuron outside the network");
+      throw Error(ErrorKind::kInvalidArgument, "brain state tensor 'topology.post' names a neuron outside the network");
     }
   }
 }
 
 void expect_range(bool ok, const char* what) {
-  if (!ok) throw BrainStateError(std::string("brain state '") + what + "' is out of range");
+  if (!ok) throw Error(ErrorKind::kInvalidArgument, std::string("brain state '") + what + "' is out of range");
 }
 
 bool all_binary(const Eigen::ArrayXf& x) { return ((x == 0.0f) || (x == 1.0f)).all(); }
@@ -555,26 +554,25 @@ proto::BrainState save_brain_state(const Brain& const_brain) {
 
 Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   if (state.format_version() != kBrainStateFormatVersion) {
-    throw BrainStateError("brain state format " + std::to_string(state.format_version()) +
+    throw Error(ErrorKind::kSchema, "brain state format " + std::to_string(state.format_version()) +
                               " is not supported (this build reads format " +
-                              std::to_string(kBrainStateFormatVersion) + ")",
-                          ErrorKind::kSchema);
+                              std::to_string(kBrainStateFormatVersion) + ")");
   }
   TopologyPreset preset;
   try {
     preset = preset_by_name(state.topology_preset());
   } catch (const Error& e) {
-    throw BrainStateError(std::string("brain state: ") + e.what());
+    throw Error(ErrorKind::kInvalidArgument, std::string("brain state: ") + e.what());
   }
   std::uint64_t wanted_fingerprint = 0;
   try {
     wanted_fingerprint = topology_fingerprint(preset_by_name(config.preset));
   } catch (const Error& e) {
-    throw BrainStateError(std::string("brain configuration: ") + e.what());
+    throw Error(ErrorKind::kInvalidArgument, std::string("brain configuration: ") + e.what());
   }
   if (config.preset != state.topology_preset() ||
       state.topology_fingerprint() != topology_fingerprint(preset)) {
-    throw BrainStateError("brain topology mismatch: the brain is '" + state.topology_preset() +
+    throw Error(ErrorKind::kInvalidArgument, "brain topology mismatch: the brain is '" + state.topology_preset() +
                           "' (fingerprint " + fingerprint_hex(state.topology_fingerprint()) +
                           "), expected '" + config.preset + "' (fingerprint " +
                           fingerprint_hex(wanted_fingerprint) + ")");
@@ -582,14 +580,14 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   try {
     config.cpg = cpg_kind_from_name(state.cpg());
   } catch (const Error& e) {
-    throw BrainStateError(std::string("brain state: ") + e.what());
+    throw Error(ErrorKind::kInvalidArgument, std::string("brain state: ") + e.what());
   }
   config.seed = state.seed();
 
   TensorReader reader(state);
   Topology topology = layout_topology(preset);
   if (state.neuron_count() != static_cast<std::uint32_t>(topology.neuron_count)) {
-    throw BrainStateError("brain state has " + std::to_string(state.neuron_count()) +
+    throw Error(ErrorKind::kInvalidArgument, "brain state has " + std::to_string(state.neuron_count()) +
                           " neurons, preset '" + preset.name + "' has " +
                           std::to_string(topology.neuron_count));
   }
@@ -601,7 +599,7 @@ Brain restore_brain(const proto::BrainState& state, BrainConfig config) {
   reader.require_every_tensor_named(preset.name);
   if (const auto misfit = brain.cerebellum().state_misfit(brain.cerebellum().state());
       !misfit.empty()) {
-    throw BrainStateError("brain state " + std::string(misfit) + " (the '" + preset.name +
+    throw Error(ErrorKind::kInvalidArgument, "brain state " + std::string(misfit) + " (the '" + preset.name +
                           "' topology)");
   }
   check_ranges(brain);

@@ -10,25 +10,16 @@
 
 namespace flocke {
 
-// A BrainState that cannot become a brain: another topology, missing or malformed
-// tensors (kInvalidArgument), or a format this build cannot read (kSchema). The message
-// names what is wrong.
-class BrainStateError : public Error {
- public:
-  explicit BrainStateError(const std::string& message, ErrorKind kind = ErrorKind::kInvalidArgument)
-      : Error(kind, message) {}
-};
-
 inline constexpr std::uint32_t kBrainStateFormatVersion = 1;
 
 proto::BrainState save_brain_state(const Brain& brain);
 
 // Rebuilds the brain from `state` with the given configuration. The configuration's
-// preset must be the state's (else BrainStateError); its cpg kind is taken from the
-// state. Throws BrainStateError on any mismatch.
+// preset must be the state's (else Error); its cpg kind is taken from the
+// state. Throws Error on any mismatch.
 Brain restore_brain(const proto::BrainState& state, BrainConfig config);
 
-// Throws the BrainStateError that restore_brain would throw for `state` on its own preset
+// Throws the Error that restore_brain would throw for `state` on its own preset
 // with the default configuration (a non-finite value, a wrong shape, a missing tensor,
 // another format), naming the tensor. Writers call it so nothing unloadable is stored.
 void check_brain_state(const proto::BrainState& state);

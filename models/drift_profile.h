@@ -9,14 +9,6 @@
 
 namespace flocke {
 
-// A drift profile that cannot be read (kNotFound) or is malformed (kInvalidArgument).
-class DriftProfileError : public Error {
- public:
-  explicit DriftProfileError(const std::string& message,
-                             ErrorKind kind = ErrorKind::kInvalidArgument)
-      : Error(kind, message) {}
-};
-
 struct DriftProfile {
   float yaw_rate_deg_per_s = 0.0f;
   float yaw_noise_std_deg_per_s = 0.0f;
@@ -29,7 +21,7 @@ struct DriftProfile {
 
 // {"yaw_drift": {"rate_deg_per_s", "noise_std_deg_per_s", "accelerates_under_load",
 //  "max_rate_deg_per_s"}, "roll_bias": {"mean_deg", "noise_std_deg"}, "servo_asymmetry": ...}
-// Throws DriftProfileError naming the file and the problem.
+// Throws Error naming the file and the problem.
 DriftProfile load_drift_profile(const std::filesystem::path& path);
 
 }  // namespace flocke

@@ -23,8 +23,8 @@ MujocoBody::MujocoBody(World world, BodyDescription description)
   for (int j = 0; j < kMotorCount; ++j) {
     const int joint = world_.id_of(mjOBJ_JOINT, description_.joints[j], "joint");
     if (m->jnt_type[joint] != mjJNT_HINGE) {
-      throw ModelError(world_.body_file().string() + ": joint '" + description_.joints[j] +
-                       "' must be a hinge");
+      throw Error(ErrorKind::kInvalidArgument, world_.body_file().string() + ": joint '" +
+                                                   description_.joints[j] + "' must be a hinge");
     }
     qpos_adr_[j] = m->jnt_qposadr[joint];
     dof_adr_[j] = m->jnt_dofadr[joint];
@@ -32,8 +32,9 @@ MujocoBody::MujocoBody(World world, BodyDescription description)
   }
   const int root = world_.id_of(mjOBJ_JOINT, description_.root_joint, "joint");
   if (m->jnt_type[root] != mjJNT_FREE) {
-    throw ModelError(world_.body_file().string() + ": joint '" + description_.root_joint +
-                     "' must be a free joint");
+    throw Error(ErrorKind::kInvalidArgument, world_.body_file().string() + ": joint '" +
+                                                 description_.root_joint +
+                                                 "' must be a free joint");
   }
   root_qpos_ = m->jnt_qposadr[root];
   root_dof_ = m->jnt_dofadr[root];

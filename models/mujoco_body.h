@@ -16,7 +16,7 @@ namespace flocke {
 
 class MujocoBody {
  public:
-  // Resolves every name of `description` in `world`; throws ModelError for a missing one.
+  // Resolves every name of `description` in `world`; throws Error for a missing one.
   MujocoBody(World world, BodyDescription description);
 
   // The body standing at (x, y) facing `yaw`, at rest, commands at the stand pose, its

@@ -347,7 +347,8 @@ SceneRunner::SceneRunner(MujocoBody& body, const TrainingConfig& config)
     // Each seed its own hills; the body starts again on the drawn ground.
     const int geom = body.terrain_geom();
     if (geom < 0)
-      throw ModelError(scene_file(config.scene) + ": the hills scene has no heightfield");
+      throw Error(ErrorKind::kInvalidArgument,
+                  scene_file(config.scene) + ": the hills scene has no heightfield");
     draw_hills(body.world().model(), body.world().model()->geom_dataid[geom], config.seed);
     body.reset();
   }

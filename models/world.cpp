@@ -11,7 +11,7 @@ namespace {
 
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(path.string() + ": cannot open model file", ErrorKind::kNotFound);
+  if (!in) throw Error(ErrorKind::kNotFound, path.string() + ": cannot open model file");
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -23,7 +23,8 @@ struct MemoryFiles {
   ~MemoryFiles() { mj_deleteVFS(&vfs); }
   void add(const std::string& name, const std::string& text) {
     if (mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(text.size())) != 0) {
-      throw ModelError(name + ": cannot stage model file (duplicate name?)");
+      throw Error(ErrorKind::kInvalidArgument,
+                  name + ": cannot stage model file (duplicate name?)");
     }
     std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, name.c_str())], text.data(), text.size());
   }
@@ -51,7 +52,8 @@ World World::load(const std::filesystem::path& body_file, const std::filesystem:
     for (char& c : message) {
       if (c == '\n') c = ' ';
     }
-    throw ModelError(body_file.string() + " + " + scene_file.string() + ": " + message);
+    throw Error(ErrorKind::kInvalidArgument,
+                body_file.string() + " + " + scene_file.string() + ": " + message);
   }
   World world;
   world.model_.reset(model);
@@ -63,7 +65,9 @@ World World::load(const std::filesystem::path& body_file, const std::filesystem:
 
 int World::id_of(mjtObj type, const std::string& name, const char* what) const {
   const int id = mj_name2id(model_.get(), type, name.c_str());
-  if (id < 0) throw ModelError(body_file_.string() + ": no " + what + " named '" + name + "'");
+  if (id < 0)
+    throw Error(ErrorKind::kInvalidArgument,
+                body_file_.string() + ": no " + what + " named '" + name + "'");
   return id;
 }
 

@@ -12,18 +12,10 @@
 
 namespace flocke {
 
-// A model that cannot be loaded or lacks something the binding needs. The message names
-// the file and the problem in one line; kNotFound for a missing file.
-class ModelError : public Error {
- public:
-  explicit ModelError(const std::string& message, ErrorKind kind = ErrorKind::kInvalidArgument)
-      : Error(kind, message) {}
-};
-
 class World {
  public:
   // Composes `body_file` with `scene_file` (both MJCF with a <mujoco> root). Throws
-  // ModelError naming the file for a missing file or MuJoCo's parse or compile error.
+  // Error naming the file for a missing file or MuJoCo's parse or compile error.
   static World load(const std::filesystem::path& body_file,
                     const std::filesystem::path& scene_file);
 
@@ -32,7 +24,7 @@ class World {
   const std::filesystem::path& body_file() const { return body_file_; }
   const std::filesystem::path& scene_file() const { return scene_file_; }
 
-  // Object id by name, or ModelError naming the body file and the missing object.
+  // Object id by name, or Error naming the body file and the missing object.
   int id_of(mjtObj type, const std::string& name, const char* what) const;
 
  private:

@@ -16,8 +16,14 @@ std::string_view error_kind_name(ErrorKind kind) {
     case ErrorKind::kUnauthenticated: return "unauthenticated";
     case ErrorKind::kPermissionDenied: return "permission denied";
     case ErrorKind::kProtocol: return "protocol";
+    case ErrorKind::kLinkLost: return "link lost";
+    case ErrorKind::kInternal: return "internal";
   }
   return "?";
+}
+
+bool may_succeed_later(ErrorKind kind) {
+  return kind == ErrorKind::kUnavailable || kind == ErrorKind::kLinkLost;
 }
 
 }  // namespace flocke

@@ -16,6 +16,8 @@ proto::ErrorCode wire_error_code(ErrorKind kind) {
     case ErrorKind::kUnauthenticated: return proto::UNAUTHENTICATED;
     case ErrorKind::kPermissionDenied: return proto::PERMISSION_DENIED;
     case ErrorKind::kProtocol: return proto::PROTOCOL;
+    case ErrorKind::kInternal: return proto::INTERNAL;
+    case ErrorKind::kLinkLost: return proto::UNAVAILABLE;  // a client's own; never sent
   }
   return proto::INTERNAL;
 }
@@ -32,7 +34,8 @@ ErrorKind error_kind_of(proto::ErrorCode code) {
     case proto::UNAUTHENTICATED: return ErrorKind::kUnauthenticated;
     case proto::PERMISSION_DENIED: return ErrorKind::kPermissionDenied;
     case proto::PROTOCOL: return ErrorKind::kProtocol;
-    default: return ErrorKind::kIo;
+    case proto::IO: return ErrorKind::kIo;
+    default: return ErrorKind::kInternal;  // INTERNAL, or a code of a newer server
   }
 }
 

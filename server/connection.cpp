@@ -273,7 +273,7 @@ void Connection<Stream>::check_hello(std::uint64_t id, proto::Hello hello) {
     } catch (const Error& e) {
       error = e;
     } catch (const std::exception& e) {
-      error = Error(ErrorKind::kIo, e.what());
+      error = Error(ErrorKind::kInternal, std::string("inside the server: ") + e.what());
     }
     asio::post(self->stream_.get_executor(), [self, id, caller, error, client = hello.client()] {
       self->on_hello_checked(id, caller, error, client);
@@ -352,7 +352,7 @@ void Connection<Stream>::run_on_storage(std::uint64_t id, proto::Request request
       error = Error(ErrorKind::kTooLarge, "the request needs more memory than the server has");
     } catch (const std::exception& e) {
       spdlog::error("{}: request failed inside the server: {}", self->peer_, log_text(e.what()));
-      error = Error(ErrorKind::kIo, std::string("inside the server: ") + e.what());
+      error = Error(ErrorKind::kInternal, std::string("inside the server: ") + e.what());
     }
     asio::post(self->stream_.get_executor(), [self, id, kind, response = std::move(response),
                                               error = std::move(error)]() mutable {

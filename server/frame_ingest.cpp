@@ -104,7 +104,8 @@ void FrameIngest::run() {
     } catch (const Error& e) {
       for (auto& a : appends) a.error = e;
     } catch (const std::exception& e) {
-      for (auto& a : appends) a.error = Error(ErrorKind::kIo, e.what());
+      for (auto& a : appends)
+        a.error = Error(ErrorKind::kInternal, std::string("inside the server: ") + e.what());
     }
     log_failed_writes(appends);
     for (std::size_t i = 0; i < taken.size(); ++i) {

@@ -8,7 +8,7 @@ find_package(PkgConfig REQUIRED)
 find_package(nlohmann_json REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 flocke_link_headers(storage accounts.h brain_registry.h job_queue.h registry_options.h
-  registry_pool.h session_log.h storage_error.h)
+  registry_pool.h session_log.h)
 add_library(flocke_storage STATIC
   accounts.cpp brain_registry.cpp job_queue.cpp registry_maintenance.cpp registry_pool.cpp
   session_log.cpp

@@ -16,7 +16,7 @@ namespace {
 std::string new_token() {
   std::array<std::uint8_t, 32> bytes{};
   if (RAND_bytes(bytes.data(), static_cast<int>(bytes.size())) != 1) {
-    throw StorageError(StorageErrorKind::kIo, "no random bytes for a token (OpenSSL RAND_bytes)");
+    throw Error(ErrorKind::kIo, "no random bytes for a token (OpenSSL RAND_bytes)");
   }
   return to_hex(bytes);
 }
@@ -30,9 +30,8 @@ Principal read_principal(Statement& q) {
                    q.column_text(1) == "robot" ? PrincipalKind::kRobot : PrincipalKind::kUser,
                    role_from_name(q.column_text(2)), q.column_int(3)};
 }
-StorageError no_principal(std::string_view name) {
-  return StorageError(StorageErrorKind::kNotFound,
-                      "no robot or user named '" + std::string(name) + "'");
+Error no_principal(std::string_view name) {
+  return Error(ErrorKind::kNotFound, "no robot or user named '" + std::string(name) + "'");
 }
 
 }  // namespace
@@ -50,8 +49,8 @@ Role role_from_name(std::string_view name) {
   for (Role r : {Role::kAdmin, Role::kRobot, Role::kViewer}) {
     if (role_name(r) == name) return r;
   }
-  throw StorageError(StorageErrorKind::kInvalidArgument,
-                     "unknown role '" + std::string(name) + "' (admin, robot, viewer)");
+  throw Error(ErrorKind::kInvalidArgument,
+              "unknown role '" + std::string(name) + "' (admin, robot, viewer)");
 }
 
 std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) {
@@ -61,7 +60,7 @@ std::string Accounts::add(std::string_view name, PrincipalKind kind, Role role) 
   auto exists = db_.prepare("SELECT 1 FROM principals WHERE name = ?");
   exists.bind(1, name);
   if (exists.step())
-    throw StorageError(StorageErrorKind::kConflict, "'" + std::string(name) + "' already exists");
+    throw Error(ErrorKind::kConflict, "'" + std::string(name) + "' already exists");
   const std::string token = new_token();
   auto q = db_.prepare(
       "INSERT INTO principals (name, kind, role, token_hash, created_ms) VALUES (?, ?, ?, ?, ?)");
@@ -81,8 +80,7 @@ std::string Accounts::rotate_token(std::string_view name) {
   auto q = db_.prepare("UPDATE principals SET token_hash = ? WHERE name = ?");
   q.bind_blob(1, token_hash(token)).bind(2, name).run();
   if (db_.changes() != 1)
-    throw StorageError(StorageErrorKind::kNotFound,
-                       "no robot or user named '" + std::string(name) + "'");
+    throw Error(ErrorKind::kNotFound, "no robot or user named '" + std::string(name) + "'");
   tx.commit();
   return token;
 }
@@ -94,8 +92,7 @@ void Accounts::remove(std::string_view name) {
   auto q = db_.prepare("DELETE FROM principals WHERE name = ?");
   q.bind(1, name).run();
   if (db_.changes() != 1)
-    throw StorageError(StorageErrorKind::kNotFound,
-                       "no robot or user named '" + std::string(name) + "'");
+    throw Error(ErrorKind::kNotFound, "no robot or user named '" + std::string(name) + "'");
   tx.commit();
 }
 
@@ -140,9 +137,8 @@ void Accounts::revoke(std::string_view name, std::string_view brain) {
   auto q = db_.prepare("DELETE FROM grants WHERE principal = ? AND brain_id = ?");
   q.bind(1, name).bind(2, brain_id).run();
   if (db_.changes() != 1) {
-    throw StorageError(
-        StorageErrorKind::kNotFound,
-        "'" + std::string(name) + "' has no grant on brain '" + std::string(brain) + "'");
+    throw Error(ErrorKind::kNotFound,
+                "'" + std::string(name) + "' has no grant on brain '" + std::string(brain) + "'");
   }
   tx.commit();
 }

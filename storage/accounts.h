@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/error.h"
 #include "storage/registry_options.h"
-#include "storage/storage_error.h"
 
 namespace flocke::storage {
 

@@ -34,12 +34,12 @@ AuthorKind author_kind_from(std::string_view name) {
        {AuthorKind::kRobot, AuthorKind::kJob, AuthorKind::kUser, AuthorKind::kImport}) {
     if (author_kind_name(k) == name) return k;
   }
-  throw StorageError(StorageErrorKind::kCorrupt, "unknown author kind " + in_quotes(name));
+  throw Error(ErrorKind::kCorrupt, "unknown author kind " + in_quotes(name));
 }
 
 std::vector<ChunkHash> hashes_from_blob(std::span<const std::uint8_t> blob) {
   if (blob.size() % sizeof(ChunkHash) != 0) {
-    throw StorageError(StorageErrorKind::kCorrupt, "manifest hash list is misshapen");
+    throw Error(ErrorKind::kCorrupt, "manifest hash list is misshapen");
   }
   std::vector<ChunkHash> hashes(blob.size() / sizeof(ChunkHash));
   for (std::size_t i = 0; i < hashes.size(); ++i) {
@@ -56,9 +56,7 @@ std::vector<std::uint8_t> blob_from_hashes(const std::vector<ChunkHash>& hashes)
   return blob;
 }
 
-StorageError invalid(const std::string& message) {
-  return StorageError(StorageErrorKind::kInvalidArgument, message);
-}
+Error invalid(const std::string& message) { return Error(ErrorKind::kInvalidArgument, message); }
 
 // A tensor name appears in messages and logs: printable ASCII without spaces.
 bool is_printable_name(std::string_view name) {
@@ -137,7 +135,7 @@ VersionInfo BrainRegistry::Impl::version_info(std::string_view id) {
       "v.session_count, v.created_ms, coalesce(v.content_hash, '') FROM versions v JOIN brains b "
       "ON b.id = v.brain_id WHERE v.id = ?");
   q.bind(1, id);
-  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
+  if (!q.step()) throw Error(ErrorKind::kNotFound, "no version " + std::string(id));
   VersionInfo v;
   v.id = q.column_text(0);
   v.brain = q.column_text(1);
@@ -161,8 +159,7 @@ VersionContent BrainRegistry::Impl::load_content(std::string_view id) {
   {
     auto q = db.cached("SELECT manifest, id_scheme FROM versions WHERE id = ?");
     q->bind(1, id);
-    if (!q->step())
-      throw StorageError(StorageErrorKind::kNotFound, "no version " + std::string(id));
+    if (!q->step()) throw Error(ErrorKind::kNotFound, "no version " + std::string(id));
     pieces = hashes_from_blob(q->column_blob_view(0));
     scheme = static_cast<IdScheme>(q->column_int(1));
   }
@@ -176,14 +173,13 @@ VersionContent BrainRegistry::Impl::load_content(std::string_view id) {
                                  info.session, info.message});
     if (expected != id ||
         (scheme == IdScheme::kCommitObject && info.content_hash != content.content_hash)) {
-      throw StorageError(StorageErrorKind::kCorrupt,
-                         "its content or history does not match its id");
+      throw Error(ErrorKind::kCorrupt, "its content or history does not match its id");
     }
     return content;
-  } catch (const StorageError& e) {
-    if (e.kind() != StorageErrorKind::kCorrupt && e.kind() != StorageErrorKind::kNotFound) throw;
-    throw StorageError(StorageErrorKind::kCorrupt, "version " + std::string(id) + " of brain " +
-                                                       in_quotes(info.brain) + ": " + e.what());
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::kCorrupt && e.kind() != ErrorKind::kNotFound) throw;
+    throw Error(ErrorKind::kCorrupt, "version " + std::string(id) + " of brain " +
+                                         in_quotes(info.brain) + ": " + e.what());
   }
 }
 
@@ -195,17 +191,17 @@ void BrainRegistry::Impl::move_ref_locked(std::int64_t brain, std::string_view b
   require_version_of(db, brain, brain_name, target);
   if (who.size() > options.limits.max_message_bytes ||
       why.size() > options.limits.max_message_bytes) {
-    throw StorageError(StorageErrorKind::kTooLarge,
-                       "a ref move's who or why is over " +
-                           std::to_string(options.limits.max_message_bytes) + " bytes");
+    throw Error(ErrorKind::kTooLarge, "a ref move's who or why is over " +
+                                          std::to_string(options.limits.max_message_bytes) +
+                                          " bytes");
   }
   const auto current = ref_target(brain, ref);
   if (current.value_or("") != expected) {
-    throw StorageError(StorageErrorKind::kConflict,
-                       "ref " + in_quotes(ref) + " of brain " + in_quotes(brain_name) + " is at " +
-                           (current ? *current : std::string("nothing")) + ", not at " +
-                           (expected.empty() ? std::string("nothing") : std::string(expected)) +
-                           " as the writer expected");
+    throw Error(ErrorKind::kConflict,
+                "ref " + in_quotes(ref) + " of brain " + in_quotes(brain_name) + " is at " +
+                    (current ? *current : std::string("nothing")) + ", not at " +
+                    (expected.empty() ? std::string("nothing") : std::string(expected)) +
+                    " as the writer expected");
   }
   if (current) {
     auto u = db.cached("UPDATE refs SET version_id = ? WHERE brain_id = ? AND name = ?");
@@ -229,10 +225,9 @@ void BrainRegistry::Impl::move_ref_locked(std::int64_t brain, std::string_view b
 
 void BrainRegistry::Impl::check_state(const proto::BrainState& state) {
   if (state.ByteSizeLong() > options.limits.max_state_bytes) {
-    throw StorageError(StorageErrorKind::kTooLarge,
-                       "state of " + std::to_string(state.ByteSizeLong()) +
-                           " bytes is over the registry's limit of " +
-                           std::to_string(options.limits.max_state_bytes));
+    throw Error(ErrorKind::kTooLarge, "state of " + std::to_string(state.ByteSizeLong()) +
+                                          " bytes is over the registry's limit of " +
+                                          std::to_string(options.limits.max_state_bytes));
   }
   if (state.tensors_size() == 0) throw invalid("state has no tensors");
   std::unordered_set<std::string_view> names;
@@ -241,11 +236,10 @@ void BrainRegistry::Impl::check_state(const proto::BrainState& state) {
     const std::string_view name = t.name();
     if (name.empty()) throw invalid("tensor " + std::to_string(i) + " has no name");
     if (name.size() > options.limits.max_tensor_name_bytes) {
-      throw StorageError(StorageErrorKind::kTooLarge,
-                         "tensor " + std::to_string(i) + " has a name of " +
-                             std::to_string(name.size()) + " bytes ('" +
-                             std::string(name.substr(0, 40)) + "...'), over the limit of " +
-                             std::to_string(options.limits.max_tensor_name_bytes));
+      throw Error(ErrorKind::kTooLarge,
+                  "tensor " + std::to_string(i) + " has a name of " + std::to_string(name.size()) +
+                      " bytes ('" + std::string(name.substr(0, 40)) + "...'), over the limit of " +
+                      std::to_string(options.limits.max_tensor_name_bytes));
     }
     if (!is_printable_name(name)) {
       throw invalid("tensor " + std::to_string(i) +
@@ -263,10 +257,8 @@ void BrainRegistry::Impl::check_state(const proto::BrainState& state) {
   if (!options.check_state) return;
   try {
     options.check_state(state);
-  } catch (const StorageError&) {
-    throw;
   } catch (const Error& e) {
-    throw StorageError(e.kind(), std::string("state refused: ") + e.what());
+    throw Error(e.kind(), std::string("state refused: ") + e.what());
   } catch (const std::exception& e) {
     throw invalid(std::string("state refused: ") + e.what());
   }
@@ -289,18 +281,16 @@ std::pair<VersionInfo, bool> BrainRegistry::Impl::commit_locked(
   }
   require_name("author", author.name);
   if (message.size() > options.limits.max_message_bytes) {
-    throw StorageError(StorageErrorKind::kTooLarge,
-                       "a version message of " + std::to_string(message.size()) +
-                           " bytes is over the limit of " +
-                           std::to_string(options.limits.max_message_bytes));
+    throw Error(ErrorKind::kTooLarge, "a version message of " + std::to_string(message.size()) +
+                                          " bytes is over the limit of " +
+                                          std::to_string(options.limits.max_message_bytes));
   }
   if (session) {
     auto q = db.cached("SELECT 1 FROM sessions WHERE id = ? AND brain_id = ?");
     q->bind(1, *session).bind(2, brain);
     if (!q->step()) {
-      throw StorageError(
-          StorageErrorKind::kNotFound,
-          "brain " + in_quotes(brain_name) + " has no session " + std::to_string(*session));
+      throw Error(ErrorKind::kNotFound,
+                  "brain " + in_quotes(brain_name) + " has no session " + std::to_string(*session));
     }
   }
   check_state(state);
@@ -378,8 +368,7 @@ BrainInfo BrainRegistry::create_brain(std::string_view name, std::string_view bo
   auto exists = impl_->db.prepare("SELECT 1 FROM brains WHERE name = ?");
   exists.bind(1, name);
   if (exists.step()) {
-    throw StorageError(StorageErrorKind::kConflict,
-                       "a brain named " + in_quotes(name) + " already exists");
+    throw Error(ErrorKind::kConflict, "a brain named " + in_quotes(name) + " already exists");
   }
   BrainInfo info{std::string(name), std::string(body), std::string(topology_preset),
                  fingerprint_text(topology_fingerprint), impl_->now()};
@@ -410,8 +399,7 @@ BrainInfo BrainRegistry::brain(std::string_view name) {
   require_name("brain", name);
   auto q = impl_->db.prepare(std::string(kBrainColumns) + "WHERE name = ?");
   q.bind(1, name);
-  if (!q.step())
-    throw StorageError(StorageErrorKind::kNotFound, "no brain named " + in_quotes(name));
+  if (!q.step()) throw Error(ErrorKind::kNotFound, "no brain named " + in_quotes(name));
   return read_brain(q);
 }
 
@@ -435,10 +423,10 @@ void BrainRegistry::delete_brain(std::string_view name) {
   busy.bind(1, id);
   busy.step();
   if (busy.column_int(0) > 0 || busy.column_int(1) > 0) {
-    throw StorageError(StorageErrorKind::kConflict,
-                       "brain " + in_quotes(name) + " has " + std::to_string(busy.column_int(0)) +
-                           " live sessions and " + std::to_string(busy.column_int(1)) +
-                           " queued or running jobs: end or cancel them first");
+    throw Error(ErrorKind::kConflict,
+                "brain " + in_quotes(name) + " has " + std::to_string(busy.column_int(0)) +
+                    " live sessions and " + std::to_string(busy.column_int(1)) +
+                    " queued or running jobs: end or cancel them first");
   }
   // '~' is not allowed in names, so the new name can never be looked up or taken.
   auto q = db.prepare(
@@ -494,11 +482,11 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
     if (target.value_or("") != info.id) {
       if (target && *target != options.parent) {
         if (options.branch_on_conflict.empty()) {
-          throw StorageError(
-              StorageErrorKind::kConflict,
-              "push to branch " + in_quotes(options.branch) + " of brain " + in_quotes(brain) +
-                  " refused: it is at " + *target + ", the push was based on " +
-                  (options.parent.empty() ? std::string("nothing") : options.parent));
+          throw Error(ErrorKind::kConflict,
+                      "push to branch " + in_quotes(options.branch) + " of brain " +
+                          in_quotes(brain) + " refused: it is at " + *target +
+                          ", the push was based on " +
+                          (options.parent.empty() ? std::string("nothing") : options.parent));
         }
         keep_aside();
         tx.commit();
@@ -535,11 +523,11 @@ PushResult BrainRegistry::push(std::string_view brain, const proto::BrainState& 
   } else if (!options.branch_on_conflict.empty()) {
     keep_aside();
   } else {
-    throw StorageError(StorageErrorKind::kConflict,
-                       "push to brain " + in_quotes(brain) + " refused: head is at " +
-                           head.value_or("nothing") + ", the push was based on " +
-                           (options.parent.empty() ? std::string("nothing") : options.parent) +
-                           " (pull the head and merge, or push to a branch)");
+    throw Error(ErrorKind::kConflict,
+                "push to brain " + in_quotes(brain) + " refused: head is at " +
+                    head.value_or("nothing") + ", the push was based on " +
+                    (options.parent.empty() ? std::string("nothing") : options.parent) +
+                    " (pull the head and merge, or push to a branch)");
   }
   tx.commit();
   return result;
@@ -552,10 +540,9 @@ proto::BrainState BrainRegistry::checkout(std::string_view version_id) {
   const VersionContent content = impl_->load_content(version_id);
   try {
     return load_state(impl_->chunks, content.manifest);
-  } catch (const StorageError& e) {
-    if (e.kind() != StorageErrorKind::kCorrupt) throw;
-    throw StorageError(StorageErrorKind::kCorrupt,
-                       "version " + std::string(version_id) + ": " + e.what());
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::kCorrupt) throw;
+    throw Error(ErrorKind::kCorrupt, "version " + std::string(version_id) + ": " + e.what());
   }
 }
 
@@ -599,22 +586,21 @@ std::string BrainRegistry::resolve(std::string_view brain, std::string_view spec
         "SELECT id FROM versions WHERE brain_id = ? AND substr(id, 1, ?) = ? LIMIT 2");
     q.bind(1, id).bind(2, static_cast<std::int64_t>(base.size())).bind(3, base);
     if (!q.step()) {
-      throw StorageError(StorageErrorKind::kNotFound,
-                         "brain " + in_quotes(brain) + " has no version " + std::string(base));
+      throw Error(ErrorKind::kNotFound,
+                  "brain " + in_quotes(brain) + " has no version " + std::string(base));
     }
     version = q.column_text(0);
     if (q.step()) throw invalid(in_quotes(base) + " names more than one version: give more digits");
   } else {
-    throw StorageError(
-        StorageErrorKind::kNotFound,
-        "brain " + in_quotes(brain) + " has no ref or version " + in_quotes(base.substr(0, 80)));
+    throw Error(ErrorKind::kNotFound, "brain " + in_quotes(brain) + " has no ref or version " +
+                                          in_quotes(base.substr(0, 80)));
   }
   for (std::uint64_t i = 0; i < back; ++i) {
     const std::string parent = impl_->first_parent(version);
     if (parent.empty()) {
-      throw StorageError(StorageErrorKind::kNotFound, in_quotes(spec) + ": the history of brain " +
-                                                          in_quotes(brain) + " is only " +
-                                                          std::to_string(i) + " versions deep");
+      throw Error(ErrorKind::kNotFound, in_quotes(spec) + ": the history of brain " +
+                                            in_quotes(brain) + " is only " + std::to_string(i) +
+                                            " versions deep");
     }
     version = parent;
   }
@@ -654,8 +640,8 @@ std::string BrainRegistry::rollback(std::string_view brain, std::string_view ref
   require_ref_name("ref", ref);
   const auto current = impl_->ref_target(id, ref);
   if (!current) {
-    throw StorageError(StorageErrorKind::kNotFound,
-                       "brain " + in_quotes(brain) + " has no ref " + in_quotes(ref));
+    throw Error(ErrorKind::kNotFound,
+                "brain " + in_quotes(brain) + " has no ref " + in_quotes(ref));
   }
   const std::string to = resolve(brain, target);
   impl_->move_ref_locked(
@@ -677,8 +663,8 @@ std::string BrainRegistry::undo(std::string_view brain, std::string_view ref,
       "LIMIT 1");
   q.bind(1, id).bind(2, ref);
   if (!q.step()) {
-    throw StorageError(StorageErrorKind::kNotFound, "ref " + in_quotes(ref) + " of brain " +
-                                                        in_quotes(brain) + " has never moved");
+    throw Error(ErrorKind::kNotFound,
+                "ref " + in_quotes(ref) + " of brain " + in_quotes(brain) + " has never moved");
   }
   if (q.column_is_null(0)) {
     throw invalid("the last move of ref " + in_quotes(ref) + " created it: nothing to go back to");
@@ -688,10 +674,10 @@ std::string BrainRegistry::undo(std::string_view brain, std::string_view ref,
   auto exists = impl_->db.prepare("SELECT 1 FROM versions WHERE id = ?");
   exists.bind(1, old_version);
   if (!exists.step()) {
-    throw StorageError(StorageErrorKind::kNotFound,
-                       "cannot undo the last move of ref " + in_quotes(ref) + " of brain " +
-                           in_quotes(brain) + ": version " + old_version +
-                           ", where it was before, has been removed by retention");
+    throw Error(ErrorKind::kNotFound, "cannot undo the last move of ref " + in_quotes(ref) +
+                                          " of brain " + in_quotes(brain) + ": version " +
+                                          old_version +
+                                          ", where it was before, has been removed by retention");
   }
   impl_->move_ref_locked(id, brain, ref, new_version, old_version, who,
                          "undo: back to " + old_version);
@@ -712,8 +698,8 @@ std::vector<RefMove> BrainRegistry::ref_log(std::string_view brain, std::string_
                           q.column_text(4), q.column_int(5)});
   }
   if (out.empty() && !this->ref(brain, ref)) {
-    throw StorageError(StorageErrorKind::kNotFound,
-                       "brain " + in_quotes(brain) + " has no ref " + in_quotes(ref));
+    throw Error(ErrorKind::kNotFound,
+                "brain " + in_quotes(brain) + " has no ref " + in_quotes(ref));
   }
   return out;
 }

@@ -7,7 +7,7 @@
 //
 // Threads: a BrainRegistry, with its sessions(), jobs() and accounts(), is used by one
 // thread at a time; a second thread calling in while the first is inside is refused with
-// StorageError(kInvalidArgument). Open one registry per thread, or share a RegistryPool
+// Error(kInvalidArgument). Open one registry per thread, or share a RegistryPool
 // (registry_pool.h). Several registries and processes may use one file at once.
 #pragma once
 
@@ -21,12 +21,12 @@
 #include <vector>
 
 #include "proto/brain_state.pb.h"
+#include "proto/error.h"
 #include "proto/names.h"
 #include "storage/accounts.h"
 #include "storage/job_queue.h"
 #include "storage/registry_options.h"
 #include "storage/session_log.h"
-#include "storage/storage_error.h"
 
 namespace flocke::storage {
 
@@ -141,7 +141,7 @@ using flocke::kMaxRefLength;
 class BrainRegistry {
  public:
   // Opens the store at `path`, creating it (and migrating an older schema) as needed.
-  // A store written by a newer flocke is refused with StorageError(kSchema).
+  // A store written by a newer flocke is refused with Error(kSchema).
   explicit BrainRegistry(const std::filesystem::path& path, RegistryOptions options = {});
   ~BrainRegistry();
   BrainRegistry(BrainRegistry&&) noexcept;
@@ -180,7 +180,7 @@ class BrainRegistry {
   std::string resolve(std::string_view brain, std::string_view spec);
 
   // Moves (or creates, when expected is empty) a ref iff it points to `expected`;
-  // otherwise StorageError(kConflict) naming where it actually is.
+  // otherwise Error(kConflict) naming where it actually is.
   void move_ref(std::string_view brain, std::string_view ref, std::string_view expected,
                 std::string_view new_version, std::string_view who, std::string_view why);
   std::optional<std::string> ref(std::string_view brain, std::string_view ref);

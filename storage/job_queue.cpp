@@ -15,7 +15,7 @@ JobStatus status_from(std::string_view name) {
                       JobStatus::kFailed, JobStatus::kCancelled}) {
     if (job_status_name(s) == name) return s;
   }
-  throw StorageError(StorageErrorKind::kCorrupt, "unknown job status '" + std::string(name) + "'");
+  throw Error(ErrorKind::kCorrupt, "unknown job status '" + std::string(name) + "'");
 }
 
 constexpr const char* kJobColumns =
@@ -44,8 +44,8 @@ JobInfo read_job(Statement& q) {
 // A lease is positive and at most a week, so now + lease cannot overflow.
 void require_lease(std::chrono::milliseconds lease) {
   if (lease.count() <= 0 || lease > std::chrono::hours(24 * 7)) {
-    throw StorageError(StorageErrorKind::kInvalidArgument,
-                       "a job lease is a positive duration of at most a week");
+    throw Error(ErrorKind::kInvalidArgument,
+                "a job lease is a positive duration of at most a week");
   }
 }
 
@@ -112,18 +112,16 @@ std::optional<JobInfo> JobQueue::claim(std::string_view worker, std::chrono::mil
 void JobQueue::require_holder(std::int64_t job, std::string_view worker) {
   auto q = db_.prepare("SELECT status, worker, lease_expires_ms FROM jobs WHERE id = ?");
   q.bind(1, job);
-  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no job " + std::to_string(job));
+  if (!q.step()) throw Error(ErrorKind::kNotFound, "no job " + std::to_string(job));
   if (q.column_text(0) != "running" || q.column_text(1) != worker) {
-    throw StorageError(
-        StorageErrorKind::kConflict,
-        "job " + std::to_string(job) + " is " + q.column_text(0) +
-            (q.column_text(0) == "running" ? " on worker '" + q.column_text(1) + "'" : "") +
-            ", not held by '" + std::string(worker) + "'");
+    throw Error(ErrorKind::kConflict,
+                "job " + std::to_string(job) + " is " + q.column_text(0) +
+                    (q.column_text(0) == "running" ? " on worker '" + q.column_text(1) + "'" : "") +
+                    ", not held by '" + std::string(worker) + "'");
   }
   if (q.column_int(2) < now_()) {
-    throw StorageError(
-        StorageErrorKind::kConflict,
-        "job " + std::to_string(job) + ": the lease of '" + std::string(worker) + "' has expired");
+    throw Error(ErrorKind::kConflict, "job " + std::to_string(job) + ": the lease of '" +
+                                          std::string(worker) + "' has expired");
   }
 }
 
@@ -131,8 +129,8 @@ void JobQueue::heartbeat(std::int64_t job, std::string_view worker, double progr
                          std::chrono::milliseconds lease) {
   const auto use = db_.use();
   if (!std::isfinite(progress)) {
-    throw StorageError(StorageErrorKind::kInvalidArgument,
-                       "job " + std::to_string(job) + ": progress is a number in [0, 1]");
+    throw Error(ErrorKind::kInvalidArgument,
+                "job " + std::to_string(job) + ": progress is a number in [0, 1]");
   }
   require_lease(lease);
   WriteTransaction tx(db_);
@@ -157,9 +155,8 @@ void JobQueue::succeed(std::int64_t job, std::string_view worker, std::string_vi
       "?");
   v.bind(1, result_version).bind(2, job);
   if (!v.step())
-    throw StorageError(
-        StorageErrorKind::kNotFound,
-        "job " + std::to_string(job) + ": its brain has no version " + std::string(result_version));
+    throw Error(ErrorKind::kNotFound, "job " + std::to_string(job) + ": its brain has no version " +
+                                          std::string(result_version));
   auto q = db_.prepare(
       "UPDATE jobs SET status = 'succeeded', progress = 1, result_version = ?, updated_ms = ? "
       "WHERE id = ?");
@@ -200,9 +197,8 @@ void JobQueue::cancel(std::int64_t job) {
   q.bind(1, now_()).bind(2, job).run();
   if (db_.changes() != 1) {
     const JobInfo j = info(job);  // kNotFound for an unknown job
-    throw StorageError(
-        StorageErrorKind::kInvalidArgument,
-        "job " + std::to_string(job) + " has " + std::string(job_status_name(j.status)));
+    throw Error(ErrorKind::kInvalidArgument,
+                "job " + std::to_string(job) + " has " + std::string(job_status_name(j.status)));
   }
   tx.commit();
 }
@@ -211,7 +207,7 @@ JobInfo JobQueue::info(std::int64_t job) {
   const auto use = db_.use();
   auto q = db_.prepare(std::string(kJobColumns) + "WHERE j.id = ?");
   q.bind(1, job);
-  if (!q.step()) throw StorageError(StorageErrorKind::kNotFound, "no job " + std::to_string(job));
+  if (!q.step()) throw Error(ErrorKind::kNotFound, "no job " + std::to_string(job));
   return read_job(q);
 }
 

@@ -49,8 +49,8 @@ VerifyReport BrainRegistry::verify() {
     ++report.versions_checked;
     try {
       checkout(id);
-    } catch (const StorageError& e) {
-      if (e.kind() != StorageErrorKind::kCorrupt) throw;
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::kCorrupt) throw;
       report.problems.push_back(e.what());
     }
   }

@@ -32,9 +32,7 @@ SessionStatus status_from(std::string_view name) {
   return SessionStatus::kLive;
 }
 
-StorageError invalid(const std::string& message) {
-  return StorageError(StorageErrorKind::kInvalidArgument, message);
-}
+Error invalid(const std::string& message) { return Error(ErrorKind::kInvalidArgument, message); }
 
 }  // namespace
 
@@ -140,8 +138,7 @@ void SessionLog::append_all(std::vector<BatchAppend>& batches) {
 void SessionLog::require_takes_frames(std::int64_t session) {
   auto s = db_.cached("SELECT status, interrupted_ms IS NOT NULL FROM sessions WHERE id = ?");
   s->bind(1, session);
-  if (!s->step())
-    throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  if (!s->step()) throw Error(ErrorKind::kNotFound, "no session " + std::to_string(session));
   const std::string status = s->column_text(0);
   if (status != "live") {
     throw invalid("session " + std::to_string(session) + " has " + status +
@@ -239,10 +236,10 @@ bool SessionLog::append_locked(std::int64_t session, const proto::FrameBatch& ba
       if (seq < first || seq > last) continue;
       const proto::Frame& mine = batch.frames(static_cast<int>(seq - first));
       if (mine.SerializeAsString() != old.SerializeAsString()) {
-        throw StorageError(StorageErrorKind::kConflict,
-                           fmt::format("session {}: frame {} differs from the stored frame {} "
-                                       "(the batch of frames {}-{} overlaps stored frames {}-{})",
-                                       session, seq, seq, first, last, s.first, s.last));
+        throw Error(ErrorKind::kConflict,
+                    fmt::format("session {}: frame {} differs from the stored frame {} "
+                                "(the batch of frames {}-{} overlaps stored frames {}-{})",
+                                session, seq, seq, first, last, s.first, s.last));
       }
     }
   }
@@ -289,7 +286,7 @@ void SessionLog::insert_frames(std::int64_t session, const proto::FrameBatch& ba
       ZSTD_compressCCtx(c.cctx, c.compressed.data(), c.compressed.size(), c.serialized.data(),
                         c.serialized.size(), kFrameZstdLevel);
   if (ZSTD_isError(size))
-    throw StorageError(StorageErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(size));
+    throw Error(ErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(size));
   const std::uint64_t first = whole->first_sequence();
   auto insert = db_.cached(
       "INSERT INTO frame_batches (session_id, first_sequence, last_sequence, frame_count, "
@@ -311,17 +308,15 @@ void SessionLog::decode_batch(std::int64_t session, std::span<const std::uint8_t
   Codec& c = *codec_;
   const unsigned long long size = ZSTD_getFrameContentSize(payload.data(), payload.size());
   if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN || size > (1ull << 30)) {
-    throw StorageError(StorageErrorKind::kCorrupt,
-                       "session " + std::to_string(session) + ": frame batch from " +
-                           std::to_string(first_sequence) + " does not decompress");
+    throw Error(ErrorKind::kCorrupt, "session " + std::to_string(session) + ": frame batch from " +
+                                         std::to_string(first_sequence) + " does not decompress");
   }
   c.plain.resize(size);
   const std::size_t n =
       ZSTD_decompressDCtx(c.dctx, c.plain.data(), c.plain.size(), payload.data(), payload.size());
   if (ZSTD_isError(n) || n != size || !out.ParseFromString(c.plain)) {
-    throw StorageError(StorageErrorKind::kCorrupt,
-                       "session " + std::to_string(session) + ": frame batch from " +
-                           std::to_string(first_sequence) + " does not decode");
+    throw Error(ErrorKind::kCorrupt, "session " + std::to_string(session) + ": frame batch from " +
+                                         std::to_string(first_sequence) + " does not decode");
   }
 }
 
@@ -335,8 +330,7 @@ void SessionLog::end(std::int64_t session, SessionStatus status, std::string_vie
       "SELECT s.status, s.brain_id, b.name FROM sessions s JOIN brains b ON b.id = s.brain_id "
       "WHERE s.id = ?");
   s.bind(1, session);
-  if (!s.step())
-    throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  if (!s.step()) throw Error(ErrorKind::kNotFound, "no session " + std::to_string(session));
   if (s.column_text(0) != "live")
     throw invalid("session " + std::to_string(session) + " has already " + s.column_text(0));
   if (!end_version.empty()) require_version_of(db_, s.column_int(1), s.column_text(2), end_version);
@@ -356,8 +350,7 @@ void SessionLog::end(std::int64_t session, SessionStatus status, std::string_vie
 std::string SessionLog::status_of(std::int64_t session) {
   auto s = db_.cached("SELECT status FROM sessions WHERE id = ?");
   s->bind(1, session);
-  if (!s->step())
-    throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  if (!s->step()) throw Error(ErrorKind::kNotFound, "no session " + std::to_string(session));
   return s->column_text(0);
 }
 
@@ -373,8 +366,7 @@ SessionInfo SessionLog::info(std::int64_t session, bool with_counts) {
       "WHERE f.session_id = s.id) ELSE 0 END "
       "FROM sessions s JOIN brains b ON b.id = s.brain_id WHERE s.id = ?1");
   q->bind(1, session).bind(2, std::int64_t{with_counts ? 1 : 0});
-  if (!q->step())
-    throw StorageError(StorageErrorKind::kNotFound, "no session " + std::to_string(session));
+  if (!q->step()) throw Error(ErrorKind::kNotFound, "no session " + std::to_string(session));
   SessionInfo i;
   i.id = q->column_int(0);
   i.brain = q->column_text(1);

@@ -12,9 +12,9 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/error.h"
 #include "proto/frame.pb.h"
 #include "storage/registry_options.h"
-#include "storage/storage_error.h"
 
 namespace flocke::storage {
 
@@ -117,7 +117,7 @@ class SessionLog {
   // each at most kMaxFrameSequence, with times from 0 to kMaxFrameTimeS that never go
   // back). Frames already stored are compared, not stored again: the batch returns false
   // when it held no new frame, whatever batches its frames were first sent in; a frame
-  // that differs from the stored one of its sequence is StorageError(kConflict) naming
+  // that differs from the stored one of its sequence is Error(kConflict) naming
   // that sequence, and nothing of the batch is stored. A session that is not live is
   // kInvalidArgument.
   bool append(std::int64_t session, const proto::FrameBatch& batch);
@@ -150,7 +150,7 @@ class SessionLog {
   void export_csv(std::int64_t session, std::ostream& out, const FrameRange& range = {});
 
  private:
-  // The session's status name; StorageError(kNotFound) for an unknown session.
+  // The session's status name; Error(kNotFound) for an unknown session.
   std::string status_of(std::int64_t session);
   // append() inside the caller's write transaction, the new frames' spans to `stored`;
   // throws with nothing of the batch written.
@@ -160,7 +160,7 @@ class SessionLog {
   void require_takes_frames(std::int64_t session);
   // Writes frames [from, to) of `batch` as one stored batch (no check of what is stored).
   void insert_frames(std::int64_t session, const proto::FrameBatch& batch, int from, int to);
-  // The frames of a stored batch's payload; StorageError(kCorrupt) if it does not decode.
+  // The frames of a stored batch's payload; Error(kCorrupt) if it does not decode.
   void decode_batch(std::int64_t session, std::span<const std::uint8_t> payload,
                     std::int64_t first_sequence, proto::FrameBatch& out);
 

@@ -13,7 +13,7 @@ namespace flocke::robot {
 
 class SimBackend : public RobotBackend {
  public:
-  // Throws ModelError for a body or scene that does not load.
+  // Throws Error for a body or scene that does not load.
   SimBackend(const std::string& body, SceneKind scene, long steps, std::uint64_t seed);
 
   std::string_view kind() const override { return "sim"; }

@@ -14,16 +14,14 @@ proto::BrainState read_brain_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     const bool missing = !std::filesystem::exists(path);
-    throw BrainFileError(
-        path.string() + (missing ? ": no such brain file" : ": cannot open brain file"),
-        missing ? ErrorKind::kNotFound : ErrorKind::kIo);
+    throw Error(missing ? ErrorKind::kNotFound : ErrorKind::kIo,
+                path.string() + (missing ? ": no such brain file" : ": cannot open brain file"));
   }
   std::ostringstream bytes;
   bytes << in.rdbuf();
   proto::BrainState state;
   if (!state.ParseFromString(bytes.str()) || state.format_version() == 0) {
-    throw BrainFileError(path.string() + ": not a brain file (no valid BrainState)",
-                         ErrorKind::kCorrupt);
+    throw Error(ErrorKind::kCorrupt, path.string() + ": not a brain file (no valid BrainState)");
   }
   return state;
 }
@@ -32,9 +30,8 @@ void require_brain_file_folder(const std::filesystem::path& path) {
   const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
   std::error_code error;
   if (!std::filesystem::is_directory(folder, error)) {
-    throw BrainFileError(
-        path.string() + ": cannot save a brain there: no folder " + folder.string(),
-        ErrorKind::kNotFound);
+    throw Error(ErrorKind::kNotFound,
+                path.string() + ": cannot save a brain there: no folder " + folder.string());
   }
 }
 
@@ -43,16 +40,16 @@ void require_brain_file_folder(const std::filesystem::path& path) {
 void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state) {
   try {
     check_brain_state(state);
-  } catch (const BrainStateError& e) {
-    throw BrainFileError(path.string() + ": not written: " + e.what(), ErrorKind::kInvalidArgument);
+  } catch (const Error& e) {
+    throw Error(ErrorKind::kInvalidArgument, path.string() + ": not written: " + e.what());
   }
   std::string bytes;
   if (!state.SerializeToString(&bytes))
-    throw BrainFileError(path.string() + ": cannot serialise brain state");
+    throw Error(ErrorKind::kIo, path.string() + ": cannot serialise brain state");
   try {
     client::Env::standard().write_file_durably(path, bytes);
   } catch (const Error& e) {
-    throw BrainFileError(std::string("brain file: ") + e.what(), e.kind());
+    throw Error(e.kind(), std::string("brain file: ") + e.what());
   }
 }
 
@@ -60,8 +57,8 @@ Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& conf
   const proto::BrainState state = read_brain_file(path);
   try {
     return restore_brain(state, config);
-  } catch (const BrainStateError& e) {
-    throw BrainFileError(path.string() + ": " + e.what(), e.kind());
+  } catch (const Error& e) {
+    throw Error(e.kind(), path.string() + ": " + e.what());
   }
 }
 

@@ -12,23 +12,14 @@
 
 namespace flocke {
 
-// A brain file that cannot be read or written; the message names the file and the problem.
-// Kinds: kNotFound (no such file), kCorrupt (not a brain), kInvalidArgument (a brain this
-// configuration or build refuses), kIo (the file system failed).
-class BrainFileError : public Error {
- public:
-  explicit BrainFileError(const std::string& message, ErrorKind kind = ErrorKind::kIo)
-      : Error(kind, message) {}
-};
-
 proto::BrainState read_brain_file(const std::filesystem::path& path);
 // Refuses (kInvalidArgument, naming the tensor) a state that restore would refuse, and
 // leaves the file that was there; two writers of one path never collide.
 void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state);
 // Reads a brain file and restores it into `config`; a file of another topology, or with
-// state a brain refuses, is a BrainFileError naming the file.
+// state a brain refuses, is a Error naming the file.
 Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& config);
-// BrainFileError(kNotFound) unless the folder a brain file is to be written in exists:
+// Error(ErrorKind::kIo, kNotFound) unless the folder a brain file is to be written in exists:
 // programs call it before a run, so a long run is not lost to a typo in --save.
 void require_brain_file_folder(const std::filesystem::path& path);
 

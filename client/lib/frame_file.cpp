@@ -12,15 +12,15 @@ FrameFileWriter::FrameFileWriter(const std::filesystem::path& path, int frames_p
     : path_(path), frames_per_batch_(frames_per_batch) {
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) {
-    throw FrameFileError(path.string() + ": cannot create telemetry file: " + std::strerror(errno),
-                         errno == ENOENT ? ErrorKind::kNotFound : ErrorKind::kIo);
+    throw Error(errno == ENOENT ? ErrorKind::kNotFound : ErrorKind::kIo,
+                path.string() + ": cannot create telemetry file: " + std::strerror(errno));
   }
 }
 
 FrameFileWriter::~FrameFileWriter() {
   try {
     close();
-  } catch (const FrameFileError&) {
+  } catch (const Error&) {
   }
 }
 
@@ -35,7 +35,8 @@ void FrameFileWriter::write_batch() {
   buffer_.clear();
   framing::append_record(batch_, buffer_);
   if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
-    throw FrameFileError(path_.string() + ": cannot write telemetry: " + std::strerror(errno));
+    throw Error(ErrorKind::kIo,
+                path_.string() + ": cannot write telemetry: " + std::strerror(errno));
   }
   batch_.Clear();
 }
@@ -46,15 +47,16 @@ void FrameFileWriter::close() {
   const bool failed = std::fclose(file_) != 0;
   file_ = nullptr;
   if (failed) {
-    throw FrameFileError(path_.string() + ": cannot close telemetry file: " + std::strerror(errno));
+    throw Error(ErrorKind::kIo,
+                path_.string() + ": cannot close telemetry file: " + std::strerror(errno));
   }
 }
 
 std::vector<proto::FrameBatch> read_frame_file(const std::filesystem::path& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (!file) {
-    throw FrameFileError(path.string() + ": cannot open telemetry file: " + std::strerror(errno),
-                         errno == ENOENT ? ErrorKind::kNotFound : ErrorKind::kIo);
+    throw Error(errno == ENOENT ? ErrorKind::kNotFound : ErrorKind::kIo,
+                path.string() + ": cannot open telemetry file: " + std::strerror(errno));
   }
   std::vector<proto::FrameBatch> batches;
   framing::RecordReader reader;
@@ -69,16 +71,15 @@ std::vector<proto::FrameBatch> read_frame_file(const std::filesystem::path& path
     }
   } catch (const Error& e) {
     std::fclose(file);
-    throw FrameFileError(path.string() + ": " + e.what(), ErrorKind::kCorrupt);
+    throw Error(ErrorKind::kCorrupt, path.string() + ": " + e.what());
   }
   const bool read_failed = std::ferror(file) != 0;
   std::fclose(file);
-  if (read_failed) throw FrameFileError(path.string() + ": cannot read telemetry file");
+  if (read_failed) throw Error(ErrorKind::kIo, path.string() + ": cannot read telemetry file");
   if (reader.partial()) {
-    throw FrameFileError(path.string() + ": ends inside record " +
-                             std::to_string(reader.records_read()) +
-                             " (cut off: truncated or corrupt telemetry)",
-                         ErrorKind::kCorrupt);
+    throw Error(ErrorKind::kCorrupt, path.string() + ": ends inside record " +
+                                         std::to_string(reader.records_read()) +
+                                         " (cut off: truncated or corrupt telemetry)");
   }
   return batches;
 }

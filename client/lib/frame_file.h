@@ -13,14 +13,6 @@
 
 namespace flocke {
 
-// A telemetry file that cannot be written or read (kIo, kNotFound), or whose records are
-// cut off or do not parse (kCorrupt).
-class FrameFileError : public Error {
- public:
-  explicit FrameFileError(const std::string& message, ErrorKind kind = ErrorKind::kIo)
-      : Error(kind, message) {}
-};
-
 class FrameFileWriter {
  public:
   explicit FrameFileWriter(const std::filesystem::path& path, int frames_per_batch = 100);
@@ -29,7 +21,7 @@ class FrameFileWriter {
   FrameFileWriter& operator=(const FrameFileWriter&) = delete;
 
   void add(const proto::Frame& frame);
-  // Writes the pending batch and closes the file; throws FrameFileError on failure.
+  // Writes the pending batch and closes the file; throws Error on failure.
   void close();
 
  private:

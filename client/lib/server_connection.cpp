@@ -29,6 +29,7 @@ using tcp = asio::ip::tcp;
 namespace {
 
 Error unavailable(const std::string& message) { return Error(ErrorKind::kUnavailable, message); }
+Error link_lost(const std::string& message) { return Error(ErrorKind::kLinkLost, message); }
 
 std::pair<std::string, std::string> split_server(const std::string& server) {
   const auto colon = server.rfind(':');
@@ -121,7 +122,7 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
       std::lock_guard lock(mutex);
       if (!open) {
         std::promise<proto::Response> failed;
-        failed.set_exception(std::make_exception_ptr(unavailable(
+        failed.set_exception(std::make_exception_ptr(link_lost(
             "the link to " + options.server + " is closed" + (why.empty() ? "" : ": " + why))));
         return failed.get_future();
       }
@@ -176,7 +177,8 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
       const std::uint32_t length = framing::decode_header(
           std::span<const std::uint8_t, framing::kHeaderBytes>(self->header));
       if (length > self->options.max_frame_bytes) {
-        self->fail("the server sent a frame of " + std::to_string(length) + " bytes, over the cap");
+        self->fail("the server sent a frame of " + std::to_string(length) + " bytes, over the cap",
+                   ErrorKind::kProtocol);
         return;
       }
       self->body.resize(length);
@@ -194,7 +196,7 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
   void on_envelope() {
     proto::Envelope envelope;
     if (!envelope.ParseFromString(body)) {
-      fail("the server sent a frame that is not an Envelope");
+      fail("the server sent a frame that is not an Envelope", ErrorKind::kProtocol);
       return;
     }
     const std::uint64_t id = envelope.request_id();
@@ -232,8 +234,9 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
     if (!it->second.on_event || envelope.has_error()) waiters.erase(it);
   }
 
-  // The link is gone: every open request fails, every watch ends.
-  void fail(const std::string& reason) {
+  // The link is gone: every open request fails (kLinkLost, or kProtocol for a peer that
+  // does not speak the wire), every watch ends.
+  void fail(const std::string& reason, ErrorKind kind = ErrorKind::kLinkLost) {
     std::map<std::uint64_t, Waiter> orphans;
     std::optional<Error> server_said;
     {
@@ -253,7 +256,7 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
       if (!w.answered) {
         w.answer.set_exception(std::make_exception_ptr(
             server_said ? *server_said
-                        : unavailable("lost the link to " + options.server + ": " + reason)));
+                        : Error(kind, "lost the link to " + options.server + ": " + reason)));
       }
       if (w.on_event) w.on_event(ended);
     }
@@ -385,8 +388,8 @@ std::unique_ptr<ServerConnection> ServerConnection::open(const ConnectOptions& o
       return std::unique_ptr<ServerConnection>(new ServerConnection(link, reply.hello()));
     } catch (const Error& e) {
       if (link) link->shutdown();
-      const bool retry = e.kind() == ErrorKind::kUnavailable &&
-                         (options.attempts < 1 || attempt < options.attempts);
+      const bool retry =
+          may_succeed_later(e.kind()) && (options.attempts < 1 || attempt < options.attempts);
       if (!retry) throw;
       std::this_thread::sleep_for(backoff);
       backoff = std::min(options.backoff_max, backoff * 2);
@@ -400,8 +403,8 @@ std::unique_ptr<ServerConnection> ServerConnection::open(const ConnectOptions& o
 proto::Response ServerConnection::call(const proto::Request& request) {
   auto answer = send(request);
   if (answer.wait_for(link_->options.request_timeout) != std::future_status::ready) {
-    throw unavailable("no answer from " + link_->options.server + " within " +
-                      std::to_string(link_->options.request_timeout.count() / 1000) + " s");
+    throw link_lost("no answer from " + link_->options.server + " within " +
+                    std::to_string(link_->options.request_timeout.count() / 1000) + " s");
   }
   return answer.get();
 }

@@ -26,7 +26,7 @@ struct SessionBrainSpec {
 BrainConfig session_brain_config(const SessionBrainSpec& spec);
 
 // A fresh brain from the spec, or the start version's state restored into the body's
-// configuration (BrainStateError if the state does not fit it).
+// configuration (Error if the state does not fit it).
 Brain make_session_brain(const SessionBrainSpec& spec, const proto::BrainState* start_state);
 
 }  // namespace flocke::client

@@ -128,7 +128,7 @@ struct SessionStream::Sender {
           inflight.front().get();
           acknowledge_front();
         } catch (const Error& e) {
-          if (e.kind() == ErrorKind::kUnavailable || e.kind() == ErrorKind::kIo) {
+          if (may_succeed_later(e.kind()) || e.kind() == ErrorKind::kIo) {
             // The link is gone, or the server could not write (a full disk): keep the
             // batch, reconnect after a pause and resend from the front.
             if (e.kind() == ErrorKind::kIo) {
@@ -212,7 +212,7 @@ struct SessionStream::Sender {
       std::lock_guard lock(mutex);
       ++stats.autosaves;
     } catch (const Error& err) {
-      if (err.kind() == ErrorKind::kUnavailable) {
+      if (may_succeed_later(err.kind())) {
         // It may have landed: pushed again before anything else, so the next push grows
         // from it instead of losing to it (the same push again is acknowledged again).
         if (!in_doubt) in_doubt = std::move(save);
@@ -244,7 +244,7 @@ struct SessionStream::Sender {
       set_link(true);
       return true;
     } catch (const Error& e) {
-      if (e.kind() == ErrorKind::kUnavailable) return false;
+      if (may_succeed_later(e.kind())) return false;
       if (e.kind() != ErrorKind::kIo && fresh && ended_before(*fresh)) return false;
       record_error(e);
       // Refused for good (the session ended, its brain deleted, the token revoked):
@@ -354,7 +354,7 @@ struct SessionStream::Sender {
       result = done;
       wake.notify_all();
     } catch (const Error& err) {
-      if (err.kind() == ErrorKind::kUnavailable) {
+      if (may_succeed_later(err.kind())) {
         server.reset();
         return;
       }

@@ -284,7 +284,7 @@ int finish_unfinished_sessions(const RobotSessionOptions& options) {
     try {
       finished += finish_recovered(*stream, options);
     } catch (const Error& e) {
-      if (e.kind() == ErrorKind::kUnavailable) throw;
+      if (may_succeed_later(e.kind())) throw;
       // Refused for good: moved aside so it blocks no later run, and said where.
       stream.reset();
       const auto failed = options.spool_dir / "failed" / folder.filename();

@@ -17,7 +17,8 @@ itself, over the same C++ library as the `flocke` command line and flocke-robot.
     commands = brain.step(sensors)         # flocke.Sensors in, 12 float32 commands out
 
 Errors are flocke.Error subclasses by cause: NotFound, Conflict, Unauthorized,
-PermissionDenied, InvalidArgument, Unavailable, ... with the server's message.
+PermissionDenied, InvalidArgument, Unavailable (try again), LinkLost (the link went
+mid-call), InternalError, ... with the server's message.
 """
 
 from . import records  # noqa: F401  (the native module makes its Records from it)
@@ -28,9 +29,11 @@ from ._native import (  # noqa: F401
     Conflict,
     Corrupt,
     Error,
+    InternalError,
     InvalidArgument,
     IoError,
     JobProgress,
+    LinkLost,
     LiveFrames,
     NotFound,
     PermissionDenied,

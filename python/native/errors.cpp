@@ -30,12 +30,17 @@ constexpr std::array kKindClasses = {
     KindClass{ErrorKind::kSchema, "SchemaError", "Written by a newer flocke."},
     KindClass{ErrorKind::kIo, "IoError", "The file system or the store could not read or write."},
     KindClass{ErrorKind::kUnavailable, "Unavailable",
-              "The server cannot be reached, the link was lost, or it is busy for now: the "
-              "same call may succeed later."},
+              "The server cannot be reached, or it is busy for now: the same call may succeed "
+              "later, and nothing of it was done."},
     KindClass{ErrorKind::kUnauthenticated, "Unauthorized", "No token, or a token nobody holds."},
     KindClass{ErrorKind::kPermissionDenied, "PermissionDenied",
               "The caller's role or grants do not allow this."},
     KindClass{ErrorKind::kProtocol, "ProtocolError", "A peer that does not speak Flocke's wire."},
+    KindClass{ErrorKind::kLinkLost, "LinkLost",
+              "The link to the server closed or went silent during the call: it may or may not "
+              "have been done. Connect again; repeat it if that is safe."},
+    KindClass{ErrorKind::kInternal, "InternalError",
+              "A failure inside the server that is no fault of the call: it will fail again."},
 };
 
 PyObject* g_base = nullptr;

@@ -44,11 +44,13 @@ int http_status_of(ErrorKind kind) {
     case ErrorKind::kNotFound: return 404;
     case ErrorKind::kConflict: return 409;
     case ErrorKind::kTooLarge: return 413;
-    case ErrorKind::kUnavailable: return 503;
+    case ErrorKind::kUnavailable:
+    case ErrorKind::kLinkLost: return 503;
     case ErrorKind::kProtocol: return 400;
     case ErrorKind::kSchema:
     case ErrorKind::kCorrupt:
-    case ErrorKind::kIo: return 500;
+    case ErrorKind::kIo:
+    case ErrorKind::kInternal: return 500;
   }
   return 500;
 }

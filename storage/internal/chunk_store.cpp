@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "storage/storage_error.h"
+#include "proto/error.h"
 
 namespace flocke::storage {
 namespace {
@@ -18,7 +18,7 @@ ChunkHash sha256(std::span<const std::uint8_t> bytes) {
   unsigned int length = 0;
   if (EVP_Digest(bytes.data(), bytes.size(), hash.data(), &length, EVP_sha256(), nullptr) != 1 ||
       length != hash.size()) {
-    throw StorageError(StorageErrorKind::kIo, "SHA-256 failed (OpenSSL)");
+    throw Error(ErrorKind::kIo, "SHA-256 failed (OpenSSL)");
   }
   return hash;
 }
@@ -45,8 +45,7 @@ void ChunkStore::compress(std::span<const std::uint8_t> plain, std::vector<std::
   out.resize(ZSTD_compressBound(plain.size()));
   const std::size_t n =
       ZSTD_compressCCtx(cctx_, out.data(), out.size(), plain.data(), plain.size(), kZstdLevel);
-  if (ZSTD_isError(n))
-    throw StorageError(StorageErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(n));
+  if (ZSTD_isError(n)) throw Error(ErrorKind::kIo, std::string("zstd: ") + ZSTD_getErrorName(n));
   out.resize(n);
 }
 
@@ -208,30 +207,26 @@ void ChunkStore::reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& p
                              int depth_left) {
   auto q = db_.cached("SELECT base, plain_size, payload FROM chunks WHERE hash = ?");
   q->bind_blob(1, hash);
-  if (!q->step())
-    throw StorageError(StorageErrorKind::kNotFound, "chunk " + to_hex(hash) + " is missing");
+  if (!q->step()) throw Error(ErrorKind::kNotFound, "chunk " + to_hex(hash) + " is missing");
   const bool is_delta = !q->column_is_null(0);
   const auto plain_size = static_cast<std::size_t>(q->column_int(1));
   if (is_delta) {
     if (depth_left <= 0)
-      throw StorageError(StorageErrorKind::kCorrupt,
-                         "chunk " + to_hex(hash) + ": delta chain too long");
+      throw Error(ErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": delta chain too long");
     const auto base_blob = q->column_blob_view(0);
     ChunkHash base{};
     if (base_blob.size() != base.size())
-      throw StorageError(StorageErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": bad base");
+      throw Error(ErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": bad base");
     std::copy(base_blob.begin(), base_blob.end(), base.begin());
     const auto payload = q->column_blob(2);
     reconstruct(base, plain, depth_left - 1);
     if (plain.size() != plain_size)
-      throw StorageError(StorageErrorKind::kCorrupt,
-                         "chunk " + to_hex(hash) + ": base size differs");
+      throw Error(ErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": base size differs");
     delta_.resize(plain_size);
     const std::size_t n =
         ZSTD_decompressDCtx(dctx_, delta_.data(), delta_.size(), payload.data(), payload.size());
     if (ZSTD_isError(n) || n != plain_size)
-      throw StorageError(StorageErrorKind::kCorrupt,
-                         "chunk " + to_hex(hash) + ": payload does not decompress");
+      throw Error(ErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": payload does not decompress");
     xor_of(plain.data(), plain.data(), delta_.data(), plain_size);
     return;
   }
@@ -240,15 +235,13 @@ void ChunkStore::reconstruct(const ChunkHash& hash, std::vector<std::uint8_t>& p
   const std::size_t n =
       ZSTD_decompressDCtx(dctx_, plain.data(), plain.size(), payload.data(), payload.size());
   if (ZSTD_isError(n) || n != plain_size)
-    throw StorageError(StorageErrorKind::kCorrupt,
-                       "chunk " + to_hex(hash) + ": payload does not decompress");
+    throw Error(ErrorKind::kCorrupt, "chunk " + to_hex(hash) + ": payload does not decompress");
 }
 
 void ChunkStore::get(const ChunkHash& hash, std::vector<std::uint8_t>& out) {
   reconstruct(hash, read_plain_, kMaxDeltaDepth);
   if (sha256(read_plain_) != hash)
-    throw StorageError(StorageErrorKind::kCorrupt,
-                       "chunk " + to_hex(hash) + " does not match its hash");
+    throw Error(ErrorKind::kCorrupt, "chunk " + to_hex(hash) + " does not match its hash");
   out.insert(out.end(), read_plain_.begin(), read_plain_.end());
 }
 
@@ -257,9 +250,8 @@ bool ChunkStore::verify(const ChunkHash& hash) {
     std::vector<std::uint8_t> plain;
     get(hash, plain);
     return true;
-  } catch (const StorageError& e) {
-    if (e.kind() == StorageErrorKind::kCorrupt || e.kind() == StorageErrorKind::kNotFound)
-      return false;
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::kCorrupt || e.kind() == ErrorKind::kNotFound) return false;
     throw;
   }
 }

@@ -52,7 +52,7 @@ class ChunkStore {
   std::vector<ChunkHash> put_pieces(std::span<const std::uint8_t> bytes,
                                     const std::vector<ChunkHash>* previous);
 
-  // Appends the chunk's plain bytes to `out`; throws StorageError(kCorrupt) when the
+  // Appends the chunk's plain bytes to `out`; throws Error(kCorrupt) when the
   // bytes do not hash to `hash` or cannot be decompressed, kNotFound when it is missing.
   void get(const ChunkHash& hash, std::vector<std::uint8_t>& out);
 

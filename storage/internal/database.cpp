@@ -1,7 +1,7 @@
 // SQLite connection, statements and transactions.
 #include "storage/internal/database.h"
 
-#include "storage/storage_error.h"
+#include "proto/error.h"
 
 namespace flocke::storage {
 
@@ -10,11 +10,10 @@ void throw_sqlite(sqlite3* db, std::string_view what) {
   switch (db ? sqlite3_errcode(db) & 0xff : SQLITE_ERROR) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      throw StorageError(StorageErrorKind::kUnavailable,
-                         message + " (the store is busy: try again)");
+      throw Error(ErrorKind::kUnavailable, message + " (the store is busy: try again)");
     case SQLITE_CORRUPT:
-    case SQLITE_NOTADB: throw StorageError(StorageErrorKind::kCorrupt, message);
-    default: throw StorageError(StorageErrorKind::kIo, message);
+    case SQLITE_NOTADB: throw Error(ErrorKind::kCorrupt, message);
+    default: throw Error(ErrorKind::kIo, message);
   }
 }
 
@@ -102,8 +101,7 @@ Database::Database(const std::filesystem::path& path, bool create, const std::st
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
-    throw StorageError(StorageErrorKind::kIo,
-                       "cannot open store " + path.string() + ": " + message);
+    throw Error(ErrorKind::kIo, "cannot open store " + path.string() + ": " + message);
   }
   // Writers wait for each other rather than failing at once.
   sqlite3_busy_timeout(db_, 10000);
@@ -115,7 +113,7 @@ Database::Database(const std::filesystem::path& path, bool create, const std::st
     exec("PRAGMA page_size=1024");
     auto mode = prepare("PRAGMA journal_mode=WAL");
     if (!mode.step() || mode.column_text(0) != "wal") {
-      throw StorageError(StorageErrorKind::kIo, "cannot open store " + path.string() +
+      throw Error(ErrorKind::kIo, "cannot open store " + path.string() +
                                                     ": WAL mode did not take (the journal is in " +
                                                     mode.column_text(0) + " mode)");
     }
@@ -135,8 +133,7 @@ Database::ThreadUse::ThreadUse(Database& db) : db_(db) {
   const std::thread::id me = std::this_thread::get_id();
   std::thread::id idle{};
   if (!db_.user_.compare_exchange_strong(idle, me) && idle != me) {
-    throw StorageError(StorageErrorKind::kInvalidArgument,
-                       "the store " + db_.path_.string() +
+    throw Error(ErrorKind::kInvalidArgument, "the store " + db_.path_.string() +
                            " was used from two threads at once through one registry: open one "
                            "BrainRegistry per thread, or take them from a RegistryPool");
   }

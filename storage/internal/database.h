@@ -57,7 +57,7 @@ class Statement {
 class Database {
  public:
   // Opens (creating if asked) a store file in WAL mode with foreign keys on, through the
-  // named SQLite VFS ("" = the default). StorageError(kIo) if WAL mode does not take.
+  // named SQLite VFS ("" = the default). Error(kIo) if WAL mode does not take.
   Database(const std::filesystem::path& path, bool create, const std::string& vfs = "");
   ~Database();
   Database(const Database&) = delete;
@@ -89,11 +89,11 @@ class Database {
   // place of SQLite's own checkpoint at 1000 pages (registry_options.h, on_wal_commit).
   void on_wal_commit(std::function<void(int wal_pages)> hook);
   // Copies what it can of the log into the store file without waiting for any reader or
-  // writer (SQLite's PASSIVE checkpoint); StorageError(kIo) if that fails.
+  // writer (SQLite's PASSIVE checkpoint); Error(kIo) if that fails.
   void checkpoint_passive();
 
   // Marks the connection as in use by this thread while it lives (nested uses by the same
-  // thread are fine). A second thread is refused with StorageError(kInvalidArgument): a
+  // thread are fine). A second thread is refused with Error(kInvalidArgument): a
   // SQLite connection opened without a mutex must never run two calls at once.
   class ThreadUse {
    public:
@@ -138,7 +138,7 @@ class WriteTransaction {
   bool done_ = false;
 };
 
-// Throws StorageError(kIo) naming what failed and SQLite's message.
+// Throws Error(kIo) naming what failed and SQLite's message.
 [[noreturn]] void throw_sqlite(sqlite3* db, std::string_view what);
 
 }  // namespace flocke::storage

@@ -11,17 +11,17 @@
 
 namespace flocke::storage {
 
-// StorageError(kNotFound) naming the brain when there is none of that name.
+// Error(kNotFound) naming the brain when there is none of that name.
 std::int64_t brain_id_by_name(Database& db, std::string_view brain);
-// StorageError(kNotFound) naming the brain and the version when it is not one of its.
+// Error(kNotFound) naming the brain and the version when it is not one of its.
 void require_version_of(Database& db, std::int64_t brain_id, std::string_view brain,
                         std::string_view version);
-// StorageError(kInvalidArgument) naming `what` ("brain", "robot", ...) and the rule
+// Error(kInvalidArgument) naming `what` ("brain", "robot", ...) and the rule
 // unless is_valid_name(name).
 void require_name(std::string_view what, std::string_view name);
 // Refs may be paths of names ("rex-01/42"), so a robot\'s branch names its robot.
 void require_ref_name(std::string_view what, std::string_view name);
-// StorageError(kInvalidArgument) naming `what` unless `text` parses as one JSON object;
+// Error(kInvalidArgument) naming `what` unless `text` parses as one JSON object;
 // kTooLarge over `max_bytes`.
 void require_json_object(std::string_view what, std::string_view text, std::size_t max_bytes);
 

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <string_view>
 
-#include "storage/storage_error.h"
+#include "proto/error.h"
 
 namespace flocke::storage {
 namespace {
@@ -22,9 +22,7 @@ void put(std::vector<std::uint8_t>& out, T value) {
   out.insert(out.end(), p, p + sizeof(T));
 }
 
-StorageError corrupt(const std::string& what) {
-  return StorageError(StorageErrorKind::kCorrupt, "manifest " + what);
-}
+Error corrupt(const std::string& what) { return Error(ErrorKind::kCorrupt, "manifest " + what); }
 
 class Reader {
  public:
@@ -134,10 +132,10 @@ Manifest decode_manifest(std::span<const std::uint8_t> bytes) {
 TensorType tensor_type(const proto::Tensor& t) {
   const int kinds = (t.floats_size() > 0) + (t.ints_size() > 0) + (t.words_size() > 0);
   if (kinds > 1) {
-    throw StorageError(StorageErrorKind::kInvalidArgument,
-                       "tensor '" + t.name() +
-                           "' holds values of more than one type (floats, ints, words): a tensor "
-                           "holds one");
+    throw Error(ErrorKind::kInvalidArgument,
+                "tensor '" + t.name() +
+                    "' holds values of more than one type (floats, ints, words): a tensor "
+                    "holds one");
   }
   if (t.ints_size() > 0) return TensorType::kInt64;
   if (t.words_size() > 0) return TensorType::kWord;
@@ -170,7 +168,7 @@ void fill_tensor(TensorType type, std::uint64_t count, std::span<const std::uint
                  proto::Tensor& t) {
   const std::size_t width = value_width(type);
   if (count > static_cast<std::uint64_t>(INT32_MAX) || bytes.size() != count * width) {
-    throw StorageError(StorageErrorKind::kCorrupt, "tensor " + t.name() + " has the wrong size");
+    throw Error(ErrorKind::kCorrupt, "tensor " + t.name() + " has the wrong size");
   }
   const int n = static_cast<int>(count);
   if (n == 0) return;  // an empty tensor (memcpy to a null data pointer is undefined)

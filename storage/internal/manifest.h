@@ -36,12 +36,12 @@ struct Manifest {
 
 // Encodes format 2 (the only one written).
 std::vector<std::uint8_t> encode_manifest(const Manifest& manifest);
-// Decodes format 1 or 2; throws StorageError(kCorrupt) on malformed bytes.
+// Decodes format 1 or 2; throws Error(kCorrupt) on malformed bytes.
 Manifest decode_manifest(std::span<const std::uint8_t> bytes);
 
 // Bytes per value: 4 for floats, 8 for ints and words.
 std::size_t value_width(TensorType type);
-// The tensor's one value type; StorageError(kInvalidArgument) naming it when it holds
+// The tensor's one value type; Error(kInvalidArgument) naming it when it holds
 // values of more than one type (the manifest keeps one, so the rest would be lost).
 TensorType tensor_type(const proto::Tensor& tensor);
 std::uint64_t tensor_count(const proto::Tensor& tensor);

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "storage/storage_error.h"
+#include "proto/error.h"
 
 namespace flocke::storage {
 namespace {
@@ -165,10 +165,10 @@ void migrate(Database& db) {
   WriteTransaction tx(db);
   const int found = user_version(db);  // again, now under the write lock
   if (found > kSchemaVersion) {
-    throw StorageError(StorageErrorKind::kSchema,
-                       db.path().string() + " has schema version " + std::to_string(found) +
-                           ", this flocke reads up to " + std::to_string(kSchemaVersion) +
-                           ": upgrade flocke to open it");
+    throw Error(ErrorKind::kSchema, db.path().string() + " has schema version " +
+                                        std::to_string(found) + ", this flocke reads up to " +
+                                        std::to_string(kSchemaVersion) +
+                                        ": upgrade flocke to open it");
   }
   for (int v = found; v < kSchemaVersion; ++v) db.exec(kMigrations[v]);
   db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));

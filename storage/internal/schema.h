@@ -8,7 +8,7 @@ namespace flocke::storage {
 
 inline constexpr int kSchemaVersion = 5;
 
-// Brings the store to kSchemaVersion; a newer store is StorageError(kSchema).
+// Brings the store to kSchemaVersion; a newer store is Error(kSchema).
 void migrate(Database& db);
 
 }  // namespace flocke::storage

@@ -4,7 +4,7 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/unknown_field_set.h>
 
-#include "storage/storage_error.h"
+#include "proto/error.h"
 
 namespace flocke::storage {
 namespace {
@@ -60,7 +60,7 @@ std::string header_bytes(const proto::BrainState& state) {
   to->MutableUnknownFields(&header)->MergeFrom(from->GetUnknownFields(state));
   std::string bytes;
   if (!header.SerializeToString(&bytes)) {
-    throw StorageError(StorageErrorKind::kInvalidArgument, "state does not serialise");
+    throw Error(ErrorKind::kInvalidArgument, "state does not serialise");
   }
   return bytes;
 }
@@ -104,7 +104,7 @@ VersionContent load_manifest_pieces(ChunkStore& chunks, std::vector<ChunkHash> m
 proto::BrainState load_state(ChunkStore& chunks, const Manifest& manifest) {
   proto::BrainState state;
   if (!state.ParseFromString(manifest.header)) {
-    throw StorageError(StorageErrorKind::kCorrupt, "header does not parse");
+    throw Error(ErrorKind::kCorrupt, "header does not parse");
   }
   std::vector<std::uint8_t> stream;
   std::size_t at = 0;
@@ -113,9 +113,8 @@ proto::BrainState load_state(ChunkStore& chunks, const Manifest& manifest) {
     for (std::size_t i = 0; i < manifest.stream_chunks.size(); ++i) {
       try {
         chunks.get(manifest.stream_chunks[i], stream);
-      } catch (const StorageError& e) {
-        if (e.kind() != StorageErrorKind::kCorrupt && e.kind() != StorageErrorKind::kNotFound)
-          throw;
+      } catch (const Error& e) {
+        if (e.kind() != ErrorKind::kCorrupt && e.kind() != ErrorKind::kNotFound) throw;
         std::string names;
         std::size_t offset = 0;
         for (const TensorEntry& t : manifest.tensors) {
@@ -126,7 +125,7 @@ proto::BrainState load_state(ChunkStore& chunks, const Manifest& manifest) {
           }
           offset = end;
         }
-        throw StorageError(StorageErrorKind::kCorrupt, "tensor " + names + ": " + e.what());
+        throw Error(ErrorKind::kCorrupt, "tensor " + names + ": " + e.what());
       }
     }
   }
@@ -138,7 +137,7 @@ proto::BrainState load_state(ChunkStore& chunks, const Manifest& manifest) {
     try {
       if (manifest.format == 2) {
         if (bytes > stream.size() - at) {
-          throw StorageError(StorageErrorKind::kCorrupt, "the stream ends early");
+          throw Error(ErrorKind::kCorrupt, "the stream ends early");
         }
         fill_tensor(t.type, t.count, {stream.data() + at, bytes}, *tensor);
         at += bytes;
@@ -147,13 +146,13 @@ proto::BrainState load_state(ChunkStore& chunks, const Manifest& manifest) {
         for (const ChunkHash& h : t.chunks) chunks.get(h, own);
         fill_tensor(t.type, t.count, own, *tensor);
       }
-    } catch (const StorageError& e) {
-      if (e.kind() != StorageErrorKind::kCorrupt && e.kind() != StorageErrorKind::kNotFound) throw;
-      throw StorageError(StorageErrorKind::kCorrupt, "tensor " + t.name + ": " + e.what());
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::kCorrupt && e.kind() != ErrorKind::kNotFound) throw;
+      throw Error(ErrorKind::kCorrupt, "tensor " + t.name + ": " + e.what());
     }
   }
   if (manifest.format == 2 && at != stream.size()) {
-    throw StorageError(StorageErrorKind::kCorrupt, "the tensor stream has trailing bytes");
+    throw Error(ErrorKind::kCorrupt, "the tensor stream has trailing bytes");
   }
   return state;
 }

@@ -1,8 +1,8 @@
 // The pool's checkpoint thread.
 #include "storage/internal/wal_checkpointer.h"
 
+#include "proto/error.h"
 #include "storage/internal/database.h"
-#include "storage/storage_error.h"
 
 namespace flocke::storage {
 
@@ -53,7 +53,7 @@ void WalCheckpointer::run() {
       if (!db) db = std::make_unique<Database>(path_, false, sqlite_vfs_);
       const auto use = db->use();
       db->checkpoint_passive();
-    } catch (const StorageError&) {
+    } catch (const Error&) {
       ok = false;
       db.reset();  // opened again at the next one
     }

@@ -52,12 +52,12 @@ TEST_F(BrainFile, MissingOrGarbageFileIsAnErrorNamingIt) {
   try {
     read_brain_file(missing);
     FAIL() << "read a missing file";
-  } catch (const BrainFileError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("nope.pb"), std::string::npos);
   }
   const auto garbage = folder_ / "garbage.pb";
   std::ofstream(garbage) << "this is not a brain";
-  EXPECT_THROW(read_brain_file(garbage), BrainFileError);
+  EXPECT_THROW(read_brain_file(garbage), Error);
 }
 
 TEST_F(BrainFile, ABrainOfAnotherTopologyIsAnErrorNamingTheFile) {
@@ -68,7 +68,7 @@ TEST_F(BrainFile, ABrainOfAnotherTopologyIsAnErrorNamingTheFile) {
   try {
     load_brain_file(path, BrainConfig{});  // freenove-560
     FAIL() << "restored a 232-neuron brain as a 560";
-  } catch (const BrainFileError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("small.pb"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("freenove-232"), std::string::npos) << e.what();
   }
@@ -77,7 +77,7 @@ TEST_F(BrainFile, ABrainOfAnotherTopologyIsAnErrorNamingTheFile) {
 
 TEST_F(BrainFile, UnwritableFolderIsAnErrorAndTouchesNothing) {
   const auto path = folder_ / "no-such-folder" / "brain.pb";
-  EXPECT_THROW(write_brain_file(path, save_brain_state(Brain(BrainConfig{}))), BrainFileError);
+  EXPECT_THROW(write_brain_file(path, save_brain_state(Brain(BrainConfig{}))), Error);
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
@@ -106,7 +106,7 @@ TEST_F(BrainFile, AStateRestoreWouldRefuseIsNotWrittenAndTheOldFileStays) {
     try {
       write_brain_file(path, *bad);
       FAIL() << "wrote a brain with a bad " << tensor;
-    } catch (const BrainFileError& e) {
+    } catch (const Error& e) {
       EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
       EXPECT_NE(std::string(e.what()).find(tensor), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("brain.pb"), std::string::npos) << e.what();
@@ -130,7 +130,7 @@ TEST_F(BrainFile, TwoWritersOfOnePathNeverCollide) {
       for (int i = 0; i < 50; ++i) {
         try {
           write_brain_file(path, states[w]);
-        } catch (const BrainFileError&) {
+        } catch (const Error&) {
           ++failures[w];
         }
       }
@@ -152,7 +152,7 @@ TEST_F(BrainFile, AFolderThatIsNotThereIsNotFoundNamingTheFile) {
   try {
     write_brain_file(folder_ / "gone" / "brain.pb", save_brain_state(Brain(BrainConfig{})));
     FAIL() << "wrote into a folder that does not exist";
-  } catch (const BrainFileError& e) {
+  } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kNotFound);
     EXPECT_NE(std::string(e.what()).find("gone"), std::string::npos) << e.what();
   }

@@ -53,7 +53,7 @@ TEST(FrameFile, TruncatedFileIsAnErrorNamingIt) {
   try {
     read_frame_file(path);
     FAIL() << "read a truncated file";
-  } catch (const FrameFileError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("truncated.bin"), std::string::npos);
   }
   std::filesystem::remove(path);
@@ -69,7 +69,7 @@ TEST(FrameFile, ACutOffRecordHeaderIsAnErrorNotAnEnd) {
     try {
       read_frame_file(path);
       FAIL() << extra << " bytes of a header were read as the end of the file";
-    } catch (const FrameFileError& e) {
+    } catch (const Error& e) {
       EXPECT_EQ(e.kind(), ErrorKind::kCorrupt);
       EXPECT_NE(std::string(e.what()).find("cut-header.bin"), std::string::npos) << e.what();
     }
@@ -81,7 +81,7 @@ TEST(FrameFile, AMissingFileIsNotFound) {
   try {
     read_frame_file(temporary("no-such-telemetry.bin"));
     FAIL() << "read a missing file";
-  } catch (const FrameFileError& e) {
+  } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kNotFound);
   }
 }

@@ -156,7 +156,7 @@ TEST(BrainPersistence, MismatchedTopologyIsAClearError) {
   try {
     restore_brain(small, config_with(1));
     FAIL() << "restored a freenove-232 brain as freenove-560";
-  } catch (const BrainStateError& e) {
+  } catch (const Error& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find("freenove-232"), std::string::npos) << message;
     EXPECT_NE(message.find("freenove-560"), std::string::npos) << message;
@@ -164,14 +164,14 @@ TEST(BrainPersistence, MismatchedTopologyIsAClearError) {
   }
   proto::BrainState tampered = save_brain_state(Brain(config_with(1)));
   tampered.set_topology_fingerprint(tampered.topology_fingerprint() ^ 1);
-  EXPECT_THROW(restore_brain(tampered, config_with(1)), BrainStateError);
+  EXPECT_THROW(restore_brain(tampered, config_with(1)), Error);
 }
 
 TEST(BrainPersistence, MissingOrMisshapenTensorsAreClearErrors) {
   proto::BrainState state = save_brain_state(Brain(config_with(1)));
   proto::BrainState missing = state;
   missing.mutable_tensors()->RemoveLast();
-  EXPECT_THROW(restore_brain(missing, config_with(1)), BrainStateError);
+  EXPECT_THROW(restore_brain(missing, config_with(1)), Error);
   proto::BrainState misshapen = state;
   for (auto& t : *misshapen.mutable_tensors()) {
     if (t.name() == "snn.v") t.mutable_floats()->RemoveLast();
@@ -179,17 +179,17 @@ TEST(BrainPersistence, MissingOrMisshapenTensorsAreClearErrors) {
   try {
     restore_brain(misshapen, config_with(1));
     FAIL() << "restored a brain with a short snn.v";
-  } catch (const BrainStateError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("snn.v"), std::string::npos);
   }
   proto::BrainState bad_target = state;
   for (auto& t : *bad_target.mutable_tensors()) {
     if (t.name() == "topology.post") t.set_ints(0, 100000);
   }
-  EXPECT_THROW(restore_brain(bad_target, config_with(1)), BrainStateError);
+  EXPECT_THROW(restore_brain(bad_target, config_with(1)), Error);
 }
 
-// A crafted or damaged file is refused with BrainStateError, never loaded into a brain
+// A crafted or damaged file is refused with Error, never loaded into a brain
 // that would command NaN, overflow a counter or run an inverted gait.
 TEST(BrainPersistence, OutOfRangeValuesAreRefused) {
   const proto::BrainState good = save_brain_state(Brain(config_with(1)));
@@ -235,7 +235,7 @@ TEST(BrainPersistence, OutOfRangeValuesAreRefused) {
       with("readout.gait_reward_baseline", [](proto::Tensor& t) { t.set_floats(0, 1e30f); }),
   };
   for (std::size_t i = 0; i < hostile.size(); ++i) {
-    EXPECT_THROW(restore_brain(hostile[i], config_with(1)), BrainStateError) << "case " << i;
+    EXPECT_THROW(restore_brain(hostile[i], config_with(1)), Error) << "case " << i;
   }
   EXPECT_NO_THROW(restore_brain(good, config_with(1)));
 }
@@ -275,7 +275,7 @@ TEST(BrainPersistence, TensorsTheLayoutDoesNotNameOrNamesTwiceAreRefused) {
   try {
     check_brain_state(padded);
     FAIL() << "a padded state passed";
-  } catch (const BrainStateError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("3 tensors"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("'snn.vv'"), std::string::npos) << e.what();
   }
@@ -284,7 +284,7 @@ TEST(BrainPersistence, TensorsTheLayoutDoesNotNameOrNamesTwiceAreRefused) {
   try {
     restore_brain(twice, config_with(1));
     FAIL() << "a state with a tensor twice restored";
-  } catch (const BrainStateError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(good.tensors(5).name()), std::string::npos) << e.what();
   }
   proto::BrainState retired = good;
@@ -298,8 +298,7 @@ TEST(BrainPersistence, TensorsTheLayoutDoesNotNameOrNamesTwiceAreRefused) {
 
 TEST(BrainPersistence, UnknownConfiguredPresetIsABrainStateError) {
   const proto::BrainState state = save_brain_state(Brain(config_with(1)));
-  EXPECT_THROW(restore_brain(state, config_with(1, CpgKind::kSine, "freenove-999")),
-               BrainStateError);
+  EXPECT_THROW(restore_brain(state, config_with(1, CpgKind::kSine, "freenove-999")), Error);
 }
 
 TEST(BrainCounters, SessionsAndStepsAccumulateAcrossSaves) {

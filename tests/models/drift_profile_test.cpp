@@ -28,19 +28,19 @@ TEST(DriftProfile, ReadsTheMeasuredUnit) {
 }
 
 TEST(DriftProfile, BadFilesAreErrorsNamingTheFileAndTheProblem) {
-  EXPECT_THROW(load_drift_profile("/no/such/drift.json"), DriftProfileError);
+  EXPECT_THROW(load_drift_profile("/no/such/drift.json"), Error);
   const auto garbage = write("garbage.json", "{not json");
   try {
     load_drift_profile(garbage);
     FAIL();
-  } catch (const DriftProfileError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("garbage.json"), std::string::npos);
   }
   const auto wrong = write("wrong.json", R"({"yaw_drift": {"rate_deg_per_s": "fast"}})");
   try {
     load_drift_profile(wrong);
     FAIL();
-  } catch (const DriftProfileError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("rate_deg_per_s"), std::string::npos);
   }
 }

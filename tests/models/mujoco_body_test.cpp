@@ -204,7 +204,7 @@ TEST(World, MissingOrMalformedFilesAreOneLineErrorsNamingTheFile) {
   try {
     World::load("/no/such/body.xml", scene);
     FAIL();
-  } catch (const ModelError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("/no/such/body.xml"), std::string::npos);
   }
   const std::filesystem::path broken = std::filesystem::path(FLOCKE_TEST_TMP) / "broken.xml";
@@ -212,7 +212,7 @@ TEST(World, MissingOrMalformedFilesAreOneLineErrorsNamingTheFile) {
   try {
     World::load(broken, scene);
     FAIL();
-  } catch (const ModelError& e) {
+  } catch (const Error& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find("broken.xml"), std::string::npos) << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
@@ -226,7 +226,7 @@ TEST(World, BodyWithoutTheNamedJointsIsRefusedNamingTheJoint) {
   try {
     MujocoBody body(World::load(other, models() / "scenes" / "flat.xml"), freenove_description());
     FAIL();
-  } catch (const ModelError& e) {
+  } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("FL_yaw"), std::string::npos) << e.what();
   }
 }

@@ -53,8 +53,8 @@ def test_a_closed_port_is_unavailable():
         flocke.connect(f"127.0.0.1:{port}", "x" * 64)
 
 
-def test_a_peer_that_speaks_http_is_a_protocol_error_or_unavailable(server):
-    with pytest.raises((flocke.ProtocolError, flocke.Unavailable)):
+def test_a_peer_that_speaks_http_is_a_protocol_error(server):
+    with pytest.raises(flocke.ProtocolError, match="over the cap"):
         flocke.connect(f"127.0.0.1:{server.http_port}", server.admin_token)
 
 
@@ -102,3 +102,23 @@ def test_a_push_of_something_that_is_no_state_is_a_type_error_naming_it(client):
 def test_a_port_out_of_range_is_an_invalid_argument_not_another_port():
     with pytest.raises(flocke.InvalidArgument, match="1 to 65535"):
         flocke.connect("127.0.0.1:99999", "x" * 64)
+
+
+def test_every_error_kind_has_its_own_class_under_flocke_error():
+    classes = [flocke.InvalidArgument, flocke.NotFound, flocke.Conflict, flocke.Corrupt,
+               flocke.TooLarge, flocke.SchemaError, flocke.IoError, flocke.Unavailable,
+               flocke.LinkLost, flocke.Unauthorized, flocke.PermissionDenied,
+               flocke.ProtocolError, flocke.InternalError]
+    assert len({c.kind for c in classes}) == len(classes)
+    assert all(issubclass(c, flocke.Error) and c.__doc__ for c in classes)
+
+
+def test_a_server_killed_mid_call_is_a_lost_link_not_a_busy_server(tmp_path):
+    from conftest import Server
+    s = Server(tmp_path)
+    c = s.connect()
+    c.create_brain("rex")
+    s.process.kill()
+    s.process.wait()
+    with pytest.raises(flocke.LinkLost):
+        c.brains()

@@ -72,11 +72,11 @@ TEST_F(AccountsTest, RotatingATokenRevokesTheOldOne) {
 TEST_F(AccountsTest, BadInputGivesTypedErrors) {
   BrainRegistry reg(store_path());
   reg.accounts().add("ana", PrincipalKind::kUser, Role::kViewer);
-  EXPECT_THROW(reg.accounts().add("ana", PrincipalKind::kUser, Role::kViewer), StorageError);
-  EXPECT_THROW(reg.accounts().add("Ana Lopez", PrincipalKind::kUser, Role::kViewer), StorageError);
-  EXPECT_THROW(reg.accounts().rotate_token("bob"), StorageError);
-  EXPECT_THROW(reg.accounts().remove("bob"), StorageError);
-  EXPECT_THROW(role_from_name("root"), StorageError);
+  EXPECT_THROW(reg.accounts().add("ana", PrincipalKind::kUser, Role::kViewer), Error);
+  EXPECT_THROW(reg.accounts().add("Ana Lopez", PrincipalKind::kUser, Role::kViewer), Error);
+  EXPECT_THROW(reg.accounts().rotate_token("bob"), Error);
+  EXPECT_THROW(reg.accounts().remove("bob"), Error);
+  EXPECT_THROW(role_from_name("root"), Error);
 }
 
 }  // namespace
@@ -99,9 +99,9 @@ TEST_F(AccountsTest, ARobotIsGrantedBrainsOneByOneAndLosesThemWhenRevokedOrRemov
   EXPECT_EQ(reg.accounts().grants("dog-1"), std::vector<std::string>{"rex"});
   reg.accounts().revoke("dog-1", "rex");
   EXPECT_FALSE(reg.accounts().is_granted("dog-1", "rex"));
-  EXPECT_THROW(reg.accounts().revoke("dog-1", "rex"), StorageError);
-  EXPECT_THROW(reg.accounts().grant("nobody", "rex"), StorageError);
-  EXPECT_THROW(reg.accounts().grant("dog-1", "nothing"), StorageError);
+  EXPECT_THROW(reg.accounts().revoke("dog-1", "rex"), Error);
+  EXPECT_THROW(reg.accounts().grant("nobody", "rex"), Error);
+  EXPECT_THROW(reg.accounts().grant("dog-1", "nothing"), Error);
   reg.accounts().grant("dog-1", "max");
   reg.accounts().remove("dog-1");
   reg.accounts().add("dog-1", PrincipalKind::kRobot, Role::kRobot);

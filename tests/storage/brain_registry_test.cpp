@@ -34,11 +34,11 @@ class Registry : public TempStore {
   proto::BrainState state_;
 };
 
-void expect_kind(StorageErrorKind kind, const std::function<void()>& f) {
+void expect_kind(ErrorKind kind, const std::function<void()>& f) {
   try {
     f();
     ADD_FAILURE() << "expected a " << error_kind_name(kind) << " error";
-  } catch (const StorageError& e) {
+  } catch (const Error& e) {
     EXPECT_EQ(e.kind(), kind) << e.what();
   }
 }
@@ -163,8 +163,8 @@ TEST_F(Registry, PushOnAStaleHeadIsAConflictNamingBothVersions) {
   try {
     push(changed(2), base);
     ADD_FAILURE() << "a stale push was accepted";
-  } catch (const StorageError& e) {
-    EXPECT_EQ(e.kind(), StorageErrorKind::kConflict);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kConflict);
     EXPECT_NE(std::string(e.what()).find(winner), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(base), std::string::npos) << e.what();
   }
@@ -202,12 +202,12 @@ TEST_F(Registry, APushToANamedBranchNeverMovesHead) {
   EXPECT_EQ(reg().ref("rex", "head"), base);
   // Another writer's push on the branch is never overwritten: a conflict, or kept aside.
   options.parent = first.version.id;
-  EXPECT_THROW(reg().push("rex", changed(3), options), StorageError);
+  EXPECT_THROW(reg().push("rex", changed(3), options), Error);
   options.branch_on_conflict = "ab/1797419139/a1-2";
   EXPECT_EQ(reg().push("rex", changed(3), options).ref, "ab/1797419139/a1-2");
   EXPECT_EQ(reg().ref("rex", "ab/1797419139/a1"), next.version.id);
   options.branch = "head";
-  EXPECT_THROW(reg().push("rex", changed(4), options), StorageError);
+  EXPECT_THROW(reg().push("rex", changed(4), options), Error);
 }
 
 TEST_F(Registry, RefNamesArePathsOfValidNames) {
@@ -220,7 +220,7 @@ TEST_F(Registry, RefNamesArePathsOfValidNames) {
   const std::string base = push(state_, "");
   reg().move_ref("rex", "rex-01/42", "", base, "ana", "a robot's branch");
   EXPECT_EQ(reg().resolve("rex", "rex-01/42"), base);
-  EXPECT_THROW(reg().move_ref("rex", "rex-01//42", "", base, "ana", ""), StorageError);
+  EXPECT_THROW(reg().move_ref("rex", "rex-01//42", "", base, "ana", ""), Error);
 }
 
 TEST_F(Registry, RollbackMovesTheRefBackAndUndoRestoresIt) {
@@ -251,46 +251,44 @@ TEST_F(Registry, TheRefLogSaysWhoMovedWhatWhenAndWhy) {
   EXPECT_NE(log[0].why.find("regression on the wall task"), std::string::npos);
   EXPECT_GT(log[0].at_unix_ms, 0);
   EXPECT_EQ(log[2].old_version, "");  // the first push created head
-  expect_kind(StorageErrorKind::kNotFound, [&] { reg().ref_log("rex", "stable"); });
+  expect_kind(ErrorKind::kNotFound, [&] { reg().ref_log("rex", "stable"); });
 }
 
 TEST_F(Registry, MoveRefIsACompareAndSwap) {
   const std::string v1 = push(state_, "");
   const std::string v2 = push(changed(1), v1);
-  expect_kind(StorageErrorKind::kConflict,
-              [&] { reg().move_ref("rex", "head", v1, v1, "ana", ""); });
-  expect_kind(StorageErrorKind::kConflict,
-              [&] { reg().move_ref("rex", "head", "", v1, "ana", ""); });
+  expect_kind(ErrorKind::kConflict, [&] { reg().move_ref("rex", "head", v1, v1, "ana", ""); });
+  expect_kind(ErrorKind::kConflict, [&] { reg().move_ref("rex", "head", "", v1, "ana", ""); });
   reg().move_ref("rex", "head", v2, v1, "ana", "");
   EXPECT_EQ(reg().ref("rex", "head"), v1);
 }
 
 TEST_F(Registry, BadInputGivesTypedErrors) {
   const std::string v1 = push(state_, "");
-  expect_kind(StorageErrorKind::kInvalidArgument,
+  expect_kind(ErrorKind::kInvalidArgument,
               [&] { reg().create_brain("Rex!", "freenove", "freenove-560", 1); });
-  expect_kind(StorageErrorKind::kInvalidArgument,
+  expect_kind(ErrorKind::kInvalidArgument,
               [&] { reg().create_brain(std::string(65, 'a'), "freenove", "freenove-560", 1); });
-  expect_kind(StorageErrorKind::kInvalidArgument,
+  expect_kind(ErrorKind::kInvalidArgument,
               [&] { reg().create_brain("", "freenove", "freenove-560", 1); });
-  expect_kind(StorageErrorKind::kConflict,
+  expect_kind(ErrorKind::kConflict,
               [&] { reg().create_brain("rex", "freenove", "freenove-560", 1); });
-  expect_kind(StorageErrorKind::kNotFound, [&] { reg().brain("fido"); });
-  expect_kind(StorageErrorKind::kNotFound, [&] { reg().checkout(std::string(64, 'a')); });
-  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().checkout("head"); });
-  expect_kind(StorageErrorKind::kNotFound, [&] { reg().resolve("rex", "nightly"); });
-  expect_kind(StorageErrorKind::kNotFound, [&] { reg().resolve("rex", "head~5"); });
-  expect_kind(StorageErrorKind::kInvalidArgument, [&] { reg().resolve("rex", "head~x"); });
-  expect_kind(StorageErrorKind::kNotFound,
+  expect_kind(ErrorKind::kNotFound, [&] { reg().brain("fido"); });
+  expect_kind(ErrorKind::kNotFound, [&] { reg().checkout(std::string(64, 'a')); });
+  expect_kind(ErrorKind::kInvalidArgument, [&] { reg().checkout("head"); });
+  expect_kind(ErrorKind::kNotFound, [&] { reg().resolve("rex", "nightly"); });
+  expect_kind(ErrorKind::kNotFound, [&] { reg().resolve("rex", "head~5"); });
+  expect_kind(ErrorKind::kInvalidArgument, [&] { reg().resolve("rex", "head~x"); });
+  expect_kind(ErrorKind::kNotFound,
               [&] { reg().move_ref("rex", "stable", "", std::string(64, 'b'), "ana", ""); });
-  expect_kind(StorageErrorKind::kInvalidArgument,
+  expect_kind(ErrorKind::kInvalidArgument,
               [&] { reg().move_ref("rex", "no spaces", "", v1, "ana", ""); });
   // A state of another topology, and an empty one.
   const proto::BrainState small = fresh_state("freenove-232");
-  expect_kind(StorageErrorKind::kInvalidArgument, [&] { push(small, v1); });
+  expect_kind(ErrorKind::kInvalidArgument, [&] { push(small, v1); });
   proto::BrainState empty = state_;
   empty.clear_tensors();
-  expect_kind(StorageErrorKind::kInvalidArgument, [&] { push(empty, v1); });
+  expect_kind(ErrorKind::kInvalidArgument, [&] { push(empty, v1); });
   EXPECT_EQ(reg().ref("rex", "head"), v1) << "a refused push moved head";
 }
 
@@ -303,7 +301,7 @@ TEST_F(Registry, OversizedContentIsRefused) {
   auto* t = big.add_tensors();
   t->set_name("huge");
   t->mutable_floats()->Resize((1 << 20) / sizeof(float) + 1, 0.5f);
-  expect_kind(StorageErrorKind::kTooLarge, [&] { push(big, ""); });
+  expect_kind(ErrorKind::kTooLarge, [&] { push(big, ""); });
   EXPECT_EQ(reg().versions("rex").size(), 0u);
   push(state_, "");  // under the limit
 }
@@ -317,8 +315,8 @@ TEST_F(Registry, AStoreFromANewerFlockeIsRefusedWithAClearError) {
   try {
     BrainRegistry newer(store_path());
     ADD_FAILURE() << "opened a schema-99 store";
-  } catch (const StorageError& e) {
-    EXPECT_EQ(e.kind(), StorageErrorKind::kSchema);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kSchema);
     EXPECT_NE(std::string(e.what()).find("99"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("upgrade"), std::string::npos) << e.what();
   }
@@ -358,8 +356,8 @@ TEST_F(Registry, ADeletedBrainIsGoneByNameItsNameIsFreeAndItsVersionsStay) {
   reg().accounts().add("dog-1", PrincipalKind::kRobot, Role::kRobot);
   reg().accounts().grant("dog-1", "rex");
   reg().delete_brain("rex");
-  expect_kind(StorageErrorKind::kNotFound, [&] { reg().brain("rex"); });
-  expect_kind(StorageErrorKind::kNotFound, [&] { reg().delete_brain("rex"); });
+  expect_kind(ErrorKind::kNotFound, [&] { reg().brain("rex"); });
+  expect_kind(ErrorKind::kNotFound, [&] { reg().delete_brain("rex"); });
   EXPECT_TRUE(reg().brains().empty());
   EXPECT_TRUE(reg().accounts().grants("dog-1").empty());
   EXPECT_EQ(reg().checkout(v1).SerializeAsString(), state_.SerializeAsString());
@@ -371,10 +369,10 @@ TEST_F(Registry, ADeletedBrainIsGoneByNameItsNameIsFreeAndItsVersionsStay) {
 TEST_F(Registry, ABrainWithALiveSessionOrAQueuedJobIsNotDeleted) {
   const std::string v1 = push(state_, "");
   const auto session = reg().sessions().start("rex", "dog-1", SessionKind::kSim, v1);
-  expect_kind(StorageErrorKind::kConflict, [&] { reg().delete_brain("rex"); });
+  expect_kind(ErrorKind::kConflict, [&] { reg().delete_brain("rex"); });
   reg().sessions().end(session, SessionStatus::kEnded, "", "{}");
   const auto job = reg().jobs().submit("rex", "{}", "");
-  expect_kind(StorageErrorKind::kConflict, [&] { reg().delete_brain("rex"); });
+  expect_kind(ErrorKind::kConflict, [&] { reg().delete_brain("rex"); });
   reg().jobs().cancel(job);
   reg().delete_brain("rex");
 }

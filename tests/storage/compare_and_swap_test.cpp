@@ -44,8 +44,8 @@ Outcome push_on(const std::filesystem::path& path, const std::string& parent,
     *id = reg.push("rex", state, PushOptions{parent, testing::robot(who), "race", {}, {}, {}})
               .version.id;
     return kWon;
-  } catch (const StorageError& e) {
-    return e.kind() == StorageErrorKind::kConflict ? kLost : kFailed;
+  } catch (const Error& e) {
+    return e.kind() == ErrorKind::kConflict ? kLost : kFailed;
   }
 }
 

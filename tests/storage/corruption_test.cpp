@@ -59,8 +59,8 @@ TEST_F(Corruption, AFlippedByteFailsTheVersionWithAClearErrorAndVerifyReportsIt)
     try {
       reg.checkout(id);
       ADD_FAILURE() << "a corrupt version loaded (byte " << where << " from the end)";
-    } catch (const StorageError& e) {
-      EXPECT_EQ(e.kind(), StorageErrorKind::kCorrupt);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kCorrupt);
       EXPECT_NE(std::string(e.what()).find(id), std::string::npos) << e.what();
     }
     const VerifyReport report = reg.verify();
@@ -81,7 +81,7 @@ TEST_F(Corruption, OtherVersionsStillLoad) {
   const std::string small =
       reg.push("tiny", b, PushOptions{"", testing::robot(), "", {}, {}, {}}).version.id;
   flip_a_byte(store_path(), 50);  // the largest whole chunk is the 560's
-  EXPECT_THROW(reg.checkout(big), StorageError);
+  EXPECT_THROW(reg.checkout(big), Error);
   EXPECT_EQ(reg.checkout(small).SerializeAsString(), b.SerializeAsString());
 }
 

@@ -51,8 +51,8 @@ TEST_F(Jobs, ADeadWorkersLeaseExpiresAndTheJobRunsAgain) {
   EXPECT_EQ(again->attempts, 2);
   EXPECT_DOUBLE_EQ(again->progress, 0.4);
   // The old worker cannot report any more.
-  EXPECT_THROW(q().heartbeat(id, "worker-1", 0.5, kLease), StorageError);
-  EXPECT_THROW(q().succeed(id, "worker-1", base_), StorageError);
+  EXPECT_THROW(q().heartbeat(id, "worker-1", 0.5, kLease), Error);
+  EXPECT_THROW(q().succeed(id, "worker-1", base_), Error);
   q().succeed(id, "worker-2", base_);
   const JobInfo done = q().info(id);
   EXPECT_EQ(done.status, JobStatus::kSucceeded);
@@ -70,19 +70,19 @@ TEST_F(Jobs, FailureAndCancellationAreRecorded) {
   q().cancel(b);
   EXPECT_EQ(q().info(b).status, JobStatus::kCancelled);
   EXPECT_FALSE(q().claim("worker-1", kLease));
-  EXPECT_THROW(q().cancel(b), StorageError);
+  EXPECT_THROW(q().cancel(b), Error);
   EXPECT_EQ(q().list().size(), 2u);
 }
 
 TEST_F(Jobs, BadInputGivesTypedErrors) {
-  EXPECT_THROW(q().submit("fido", "{}", ""), StorageError);
-  EXPECT_THROW(q().submit("rex", "steps=5", ""), StorageError);
-  EXPECT_THROW(q().submit("rex", "{}", std::string(64, 'e')), StorageError);
-  EXPECT_THROW(q().claim("bad worker", kLease), StorageError);
-  EXPECT_THROW(q().info(42), StorageError);
+  EXPECT_THROW(q().submit("fido", "{}", ""), Error);
+  EXPECT_THROW(q().submit("rex", "steps=5", ""), Error);
+  EXPECT_THROW(q().submit("rex", "{}", std::string(64, 'e')), Error);
+  EXPECT_THROW(q().claim("bad worker", kLease), Error);
+  EXPECT_THROW(q().info(42), Error);
   const auto id = q().submit("rex", "{}", "");
   q().claim("worker-1", kLease);
-  EXPECT_THROW(q().succeed(id, "worker-1", std::string(64, 'f')), StorageError);
+  EXPECT_THROW(q().succeed(id, "worker-1", std::string(64, 'f')), Error);
 }
 
 // A spec is parsed as JSON, not checked for braces; a progress that is not a number and a
@@ -92,16 +92,16 @@ TEST_F(Jobs, MalformedSpecsProgressAndLeasesAreRefused) {
     try {
       q().submit("rex", bad, "");
       ADD_FAILURE() << "accepted the spec " << bad;
-    } catch (const StorageError& e) {
-      EXPECT_EQ(e.kind(), StorageErrorKind::kInvalidArgument) << e.what();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument) << e.what();
     }
   }
   EXPECT_TRUE(q().list().empty());
   const auto id = q().submit("rex", R"({"scene": "wall", "steps": 20000})", base_);
-  EXPECT_THROW(q().claim("worker-1", std::chrono::milliseconds(0)), StorageError);
-  EXPECT_THROW(q().claim("worker-1", std::chrono::milliseconds::max()), StorageError);
+  EXPECT_THROW(q().claim("worker-1", std::chrono::milliseconds(0)), Error);
+  EXPECT_THROW(q().claim("worker-1", std::chrono::milliseconds::max()), Error);
   ASSERT_TRUE(q().claim("worker-1", kLease));
-  EXPECT_THROW(q().heartbeat(id, "worker-1", std::nan(""), kLease), StorageError);
+  EXPECT_THROW(q().heartbeat(id, "worker-1", std::nan(""), kLease), Error);
   EXPECT_EQ(q().info(id).progress, 0.0);
   q().heartbeat(id, "worker-1", 0.5, kLease);
   EXPECT_EQ(q().info(id).progress, 0.5);
@@ -117,14 +117,14 @@ TEST_F(Jobs, AReleasedJobIsClaimedAgainAtOnceAndItsOldHolderLosesIt) {
   const auto id = q().submit("rex", "{}", base_);
   ASSERT_TRUE(q().claim("worker-1", kLease));
   q().heartbeat(id, "worker-1", 0.5, kLease);
-  EXPECT_THROW(q().release(id, "worker-2"), StorageError);
+  EXPECT_THROW(q().release(id, "worker-2"), Error);
   q().release(id, "worker-1");
   EXPECT_EQ(q().info(id).status, JobStatus::kQueued);
   EXPECT_EQ(q().info(id).progress, 0.0);
   const auto again = q().claim("worker-2", kLease);  // no wait for the lease
   ASSERT_TRUE(again);
   EXPECT_EQ(again->id, id);
-  EXPECT_THROW(q().heartbeat(id, "worker-1", 0.6, kLease), StorageError);
+  EXPECT_THROW(q().heartbeat(id, "worker-1", 0.6, kLease), Error);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "storage/storage_error.h"
+#include "proto/error.h"
 
 namespace flocke::storage {
 namespace {
@@ -49,10 +49,10 @@ TEST(Manifest, RoundTrips) {
 TEST(Manifest, AChunkListThatDoesNotFitTheTensorsIsCorrupt) {
   Manifest m = sample();
   m.stream_chunks.pop_back();
-  EXPECT_THROW(decode_manifest(encode_manifest(m)), StorageError);
+  EXPECT_THROW(decode_manifest(encode_manifest(m)), Error);
   m = sample();
   m.stream_chunks.push_back(m.stream_chunks.back());
-  EXPECT_THROW(decode_manifest(encode_manifest(m)), StorageError);
+  EXPECT_THROW(decode_manifest(encode_manifest(m)), Error);
 }
 
 // Truncations, flipped bytes and random garbage: decoded or refused as corrupt.
@@ -75,8 +75,8 @@ TEST(Manifest, DamagedBytesAreRefusedAsCorrupt) {
       }
       try {
         decode_manifest(bad);
-      } catch (const StorageError& e) {
-        EXPECT_EQ(e.kind(), StorageErrorKind::kCorrupt) << e.what();
+      } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::kCorrupt) << e.what();
         ++refused;
       }
     }
@@ -88,8 +88,8 @@ TEST(Manifest, ATensorOfTheWrongSizeIsCorrupt) {
   proto::Tensor t;
   t.set_name("snn.v");
   const std::vector<std::uint8_t> bytes(40, 0);
-  EXPECT_THROW(fill_tensor(TensorType::kFloat, 11, bytes, t), StorageError);
-  EXPECT_THROW(fill_tensor(TensorType::kInt64, UINT64_MAX / 2, bytes, t), StorageError);
+  EXPECT_THROW(fill_tensor(TensorType::kFloat, 11, bytes, t), Error);
+  EXPECT_THROW(fill_tensor(TensorType::kInt64, UINT64_MAX / 2, bytes, t), Error);
   fill_tensor(TensorType::kFloat, 10, bytes, t);
   EXPECT_EQ(t.floats_size(), 10);
 }

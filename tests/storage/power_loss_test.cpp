@@ -178,7 +178,7 @@ TEST_F(PowerLoss, EveryAcknowledgedWriteSurvivesAPowerCutAtARandomPoint) {
       try {
         BrainRegistry reg(path, through_vfs);
         robot_round(reg, ack, in_flight, rng_, telemetry_);
-      } catch (const StorageError& e) {
+      } catch (const Error& e) {
         ASSERT_TRUE(vfs.crashed()) << "a failure that was not the power cut: " << e.what();
         threw = true;
       }
@@ -222,8 +222,8 @@ TEST_F(PowerLoss, AStoreWhereWalModeDoesNotTakeIsRefused) {
   try {
     BrainRegistry reg(store_path(), options);
     FAIL() << "opened a store without WAL";
-  } catch (const StorageError& e) {
-    EXPECT_EQ(e.kind(), StorageErrorKind::kIo);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kIo);
     EXPECT_NE(std::string(e.what()).find("WAL"), std::string::npos) << e.what();
   }
 }

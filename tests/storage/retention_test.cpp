@@ -77,7 +77,7 @@ TEST_F(Retention, AnAbandonedBranchIsRemovedAndEverythingElseStillVerifies) {
   EXPECT_GT(report.chunks_removed, 0);
   EXPECT_GT(report.bytes_freed, 0);
   EXPECT_LT(reg_->size().chunk_payload_bytes, before.chunk_payload_bytes);
-  for (const auto& id : branch) EXPECT_THROW(reg_->checkout(id), StorageError);
+  for (const auto& id : branch) EXPECT_THROW(reg_->checkout(id), Error);
   for (const auto& id : main_line)
     EXPECT_EQ(reg_->checkout(id).tensors_size(), state_.tensors_size());
   EXPECT_TRUE(reg_->verify().ok());
@@ -103,7 +103,7 @@ TEST_F(Retention, SessionsLiveOrEndedAndJobsKeepTheirVersions) {
   EXPECT_NO_THROW(reg_->checkout(ended_version));
   EXPECT_NO_THROW(reg_->checkout(session_version));
   EXPECT_NO_THROW(reg_->checkout(job_version));
-  EXPECT_THROW(reg_->checkout(orphan), StorageError);
+  EXPECT_THROW(reg_->checkout(orphan), Error);
 }
 
 // A rollback leaves the newer version reachable only through the ref log; retention keeps
@@ -126,8 +126,8 @@ TEST_F(Retention, UndoToAVersionRetentionRemovedIsAnErrorNamingIt) {
   try {
     reg_->undo("rex", "head", "ana");
     FAIL() << "undid a move to a removed version";
-  } catch (const StorageError& e) {
-    EXPECT_EQ(e.kind(), StorageErrorKind::kNotFound);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kNotFound);
     EXPECT_NE(std::string(e.what()).find(ids[2]), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("retention"), std::string::npos) << e.what();
   }

@@ -71,8 +71,8 @@ TEST_F(Sessions, ABatchThatOverlapsStoredFramesWithOtherContentIsAConflictNaming
   try {
     log().append(id, changed);
     ADD_FAILURE() << "a changed frame was stored";
-  } catch (const StorageError& e) {
-    EXPECT_EQ(e.kind(), StorageErrorKind::kConflict) << e.what();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kConflict) << e.what();
     EXPECT_NE(std::string(e.what()).find("frame 3 differs"), std::string::npos) << e.what();
   }
   // A change past the stored frames is refused too, and nothing of the batch is stored.
@@ -80,7 +80,7 @@ TEST_F(Sessions, ABatchThatOverlapsStoredFramesWithOtherContentIsAConflictNaming
   longer.set_first_sequence(40);
   for (int i = 40; i < 60; ++i) *longer.add_frames() = batches_[i / 50].frames(i % 50);
   longer.mutable_frames(5)->set_reward(-1.0f);  // frame 45
-  EXPECT_THROW(log().append(id, longer), StorageError);
+  EXPECT_THROW(log().append(id, longer), Error);
   EXPECT_EQ(log().frames(id).size(), 50u);
 }
 
@@ -192,32 +192,32 @@ TEST_F(Sessions, CsvShowsTheSpikeBitsAsHex) {
 
 TEST_F(Sessions, BadInputGivesTypedErrors) {
   const auto id = log().start("rex", "dog-1", SessionKind::kSim, start_);
-  EXPECT_THROW(log().start("fido", "dog-1", SessionKind::kSim, start_), StorageError);
-  EXPECT_THROW(log().start("rex", "Dog 1", SessionKind::kSim, start_), StorageError);
-  EXPECT_THROW(log().start("rex", "dog-1", SessionKind::kSim, std::string(64, 'c')), StorageError);
-  EXPECT_THROW(log().append(id, proto::FrameBatch{}), StorageError);  // empty
+  EXPECT_THROW(log().start("fido", "dog-1", SessionKind::kSim, start_), Error);
+  EXPECT_THROW(log().start("rex", "Dog 1", SessionKind::kSim, start_), Error);
+  EXPECT_THROW(log().start("rex", "dog-1", SessionKind::kSim, std::string(64, 'c')), Error);
+  EXPECT_THROW(log().append(id, proto::FrameBatch{}), Error);  // empty
   proto::FrameBatch gap = batches_[0];
   gap.mutable_frames(10)->set_sequence(99);
-  EXPECT_THROW(log().append(id, gap), StorageError);
-  EXPECT_THROW(log().append(id + 100, batches_[0]), StorageError);
-  EXPECT_THROW(log().end(id, SessionStatus::kEnded, "", "not json"), StorageError);
+  EXPECT_THROW(log().append(id, gap), Error);
+  EXPECT_THROW(log().append(id + 100, batches_[0]), Error);
+  EXPECT_THROW(log().end(id, SessionStatus::kEnded, "", "not json"), Error);
   log().end(id, SessionStatus::kAborted, "", "{}");
   try {
     log().append(id, batches_[0]);
     ADD_FAILURE() << "an aborted session took frames";
-  } catch (const StorageError& e) {
-    EXPECT_EQ(e.kind(), StorageErrorKind::kInvalidArgument);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
     EXPECT_NE(std::string(e.what()).find("aborted"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(log().end(id, SessionStatus::kEnded, "", "{}"), StorageError);
+  EXPECT_THROW(log().end(id, SessionStatus::kEnded, "", "{}"), Error);
 }
 
 void expect_invalid(const std::function<void()>& f, const std::string& what) {
   try {
     f();
     ADD_FAILURE() << "accepted " << what;
-  } catch (const StorageError& e) {
-    EXPECT_EQ(e.kind(), StorageErrorKind::kInvalidArgument) << what << ": " << e.what();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument) << what << ": " << e.what();
   }
 }
 
@@ -323,7 +323,7 @@ TEST_F(Sessions, AnInterruptedSessionKeepsItsFramesTakesNoneUntilResumedThenGoes
   try {
     log().append(id, batches_[1]);
     FAIL() << "an interrupted session took frames";
-  } catch (const StorageError& e) {
+  } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
     EXPECT_NE(std::string(e.what()).find("resume"), std::string::npos) << e.what();
   }
@@ -331,7 +331,7 @@ TEST_F(Sessions, AnInterruptedSessionKeepsItsFramesTakesNoneUntilResumedThenGoes
   EXPECT_EQ(log().info(id).status, SessionStatus::kLive);
   EXPECT_TRUE(log().append(id, batches_[1]));
   log().end(id, SessionStatus::kEnded, "", "{}");
-  EXPECT_THROW(log().resume(id), StorageError);
+  EXPECT_THROW(log().resume(id), Error);
   EXPECT_EQ(log().interrupt_live(), 0);
 }
 

@@ -45,8 +45,8 @@ TEST_F(Threads, ARegistryUsedFromTwoThreadsAtOnceRefusesTheSecond) {
   try {
     reg.brains();
     ADD_FAILURE() << "a second thread was let into a registry in use";
-  } catch (const StorageError& e) {
-    EXPECT_EQ(e.kind(), StorageErrorKind::kInvalidArgument);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInvalidArgument);
     EXPECT_NE(std::string(e.what()).find("two threads"), std::string::npos) << e.what();
   }
   {
