@@ -5,7 +5,7 @@ add_library(flocke_core STATIC
   inferior_olive.cpp mogli_cpg.cpp motor_decoder.cpp neuromodulators.cpp obstacle_reflex.cpp
   posture_reflexes.cpp random.cpp reward.cpp reward_modulated_stdp.cpp run_and_tumble.cpp
   sensor_encoder.cpp sensor_guard.cpp spiking_network.cpp spinal_cpg.cpp steering.cpp synthetic_body.cpp
-  task_error.cpp telemetry_frame.cpp topology.cpp)
+  step_figures.cpp task_error.cpp telemetry_frame.cpp topology.cpp)
 flocke_link_folder(core)
 target_include_directories(flocke_core PUBLIC ${FLOCKE_INCLUDE_DIR})
 target_link_libraries(flocke_core PUBLIC Eigen3::Eigen flocke_proto)

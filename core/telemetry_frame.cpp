@@ -98,6 +98,21 @@ MotorCommand command_from_frame(const proto::Frame& f) {
   return c;
 }
 
+void fill_step_frame(std::uint64_t sequence, double time_s, const Sensors& sensors,
+                     const MotorCommand& command, const Brain& brain, const StepExtras& extras,
+                     proto::Frame& frame) {
+  fill_frame(sequence, time_s, sensors, command, brain.report(), frame);
+  frame.set_episode_reset(extras.episode_reset);
+  if (extras.has_position) {
+    frame.set_x_m(extras.x_m);
+    frame.set_y_m(extras.y_m);
+  }
+  if (extras.with_spikes)
+    fill_spike_bits(brain.network().step_spike_count(), *frame.mutable_spikes());
+  else
+    frame.clear_spikes();
+}
+
 void fill_spike_bits(const Eigen::ArrayXf& step_spike_count, std::string& bits) {
   const auto neurons = static_cast<std::size_t>(step_spike_count.size());
   bits.resize((neurons + 7) / 8);

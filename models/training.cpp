@@ -383,19 +383,10 @@ void SceneRunner::actuate(const MotorCommand& command) {
 }
 
 bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepReport& report) {
-  da_sum_ += report.dopamine;
-  correction_sum_ += report.mean_abs_correction;
-  if (2 * step >= config_.steps) {
-    actor_part_sum_ += report.mean_abs_actor_part;
-    command_sum_ += report.mean_abs_command;
-  }
-  summary_.peak_firing_rate = std::max(summary_.peak_firing_rate, report.firing_fraction);
-  summary_.distance_m += sensors.forward_progress_m;
+  const bool fallen = body_.fallen();
+  figures_.add(sensors, report, fallen);
   if (tasks_->ball) tasks_->ball->observe_contacts(summary_);
 
-  const bool fallen = body_.fallen();
-  if (fallen && !was_fallen_) ++summary_.falls;
-  was_fallen_ = fallen;
   streak_ = fallen ? 0 : streak_ + 1;
   summary_.upright_streak = std::max(summary_.upright_streak, streak_);
   fallen_steps_ = fallen ? fallen_steps_ + 1 : 0;
@@ -429,7 +420,7 @@ bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepRepor
   if (reset) {
     ++summary_.resets;
     fallen_steps_ = stuck_steps_ = 0;
-    was_fallen_ = false;
+    figures_.body_reset();
   }
   summary_.steps = step + 1;
   return reset;
@@ -438,9 +429,12 @@ bool SceneRunner::settle(long step, const Sensors& sensors, const BrainStepRepor
 TrainingSummary SceneRunner::summary() const {
   TrainingSummary s = summary_;
   const double steps = static_cast<double>(s.steps);
-  s.mean_da = s.steps > 0 ? da_sum_ / steps : 0.0;
-  s.mean_correction = s.steps > 0 ? correction_sum_ / steps : 0.0;
-  s.actor_share = command_sum_ > 0.0 ? actor_part_sum_ / command_sum_ : 0.0;
+  s.mean_da = figures_.mean_dopamine();
+  s.mean_correction = figures_.mean_correction();
+  s.actor_share = figures_.actor_share();
+  s.peak_firing_rate = figures_.peak_firing_fraction();
+  s.distance_m = figures_.distance_m();
+  s.falls = figures_.falls();
   const double physics_s = std::chrono::duration<double>(physics_time_).count();
   s.physics_steps_per_second = physics_s > 0.0 ? steps / physics_s : 0.0;
   const auto& wall = tasks_->wall;

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "core/brain.h"
+#include "core/step_figures.h"
 #include "models/drift_profile.h"
 #include "models/gait_analysis.h"
 #include "models/mujoco_body.h"
@@ -91,8 +92,8 @@ struct TrainingSummary {
   double mean_da = 0.0;
   float peak_firing_rate = 0.0f;
   double mean_correction = 0.0;
-  // The actor's share of the motor command over the second half of the run (at the
-  // competence it has earned by then): sum of mean |(1 - w) actor| over sum of mean |u|.
+  // The actor's share of the motor command over the whole run, as a robot session's
+  // (core/step_figures.h): sum of mean |(1 - w) actor| over sum of mean |u|.
   double actor_share = 0.0;
   int targets_reached = 0;               // light waypoints
   std::vector<long> lamp_reached_steps;  // the step each was reached at
@@ -152,11 +153,9 @@ class SceneRunner {
   std::unique_ptr<Tasks> tasks_;
   TrainingSummary summary_;
   MotorCommand stand_{};
-  bool was_fallen_ = false;
+  StepFigures figures_;  // the figures every run adds up (core/step_figures.h)
   int fallen_steps_ = 0, stuck_steps_ = 0, pause_steps_ = 0;
   long streak_ = 0;
-  double da_sum_ = 0.0, correction_sum_ = 0.0;
-  double actor_part_sum_ = 0.0, command_sum_ = 0.0;  // second half of the run
   Clock::duration physics_time_{};  // reading sensors, applying commands and stepping MuJoCo
 };
 

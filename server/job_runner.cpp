@@ -191,11 +191,13 @@ void JobRunner::run_job(const storage::JobInfo& job, const std::string& worker) 
         watched = context_.hub.session_watchers(session) > 0;  // once a batch
       }
       proto::Frame* frame = batch.add_frames();
-      fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(), *frame);
-      frame->set_episode_reset(episode_reset);
-      frame->set_x_m(m.x());
-      frame->set_y_m(m.y());
-      if (watched) fill_spike_bits(b.network().step_spike_count(), *frame->mutable_spikes());
+      StepExtras extras;
+      extras.episode_reset = episode_reset;
+      extras.has_position = true;
+      extras.x_m = m.x();
+      extras.y_m = m.y();
+      extras.with_spikes = watched;
+      fill_step_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b, extras, *frame);
       if (batch.frames_size() >= context_.config.job_frames_per_batch) flush();
     };
     brain->begin_session();

@@ -296,11 +296,13 @@ int main(int argc, char** argv) {
       config.observer = [&](long step, const flocke::Sensors& s,
                             const flocke::MotorCommand& command, const flocke::Brain& b,
                             const flocke::MujocoBody& m, bool episode_reset) {
-        flocke::fill_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b.report(),
-                           frame);
-        frame.set_episode_reset(episode_reset);
-        frame.set_x_m(m.x());
-        frame.set_y_m(m.y());
+        flocke::StepExtras extras;
+        extras.episode_reset = episode_reset;
+        extras.has_position = true;
+        extras.x_m = m.x();
+        extras.y_m = m.y();
+        flocke::fill_step_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b,
+                                extras, frame);
         telemetry->add(frame);
       };
     }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <thread>
 
+#include "core/step_figures.h"
 #include "core/telemetry_frame.h"
 #include "proto/error.h"
 
@@ -93,8 +94,7 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
   Sensors sensors;
   MotorCommand command;
   proto::Frame frame;
-  double da_sum = 0.0, actor_sum = 0.0, command_sum = 0.0;
-  bool was_fallen = false;
+  StepFigures figures;
   const auto start = Clock::now();
   auto scheduled = start;
   long step = 0;
@@ -117,18 +117,12 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
     const bool reset = backend.settle(step, sensors, report);
     if (reset) brain.reset_episode();
     const auto t3 = Clock::now();
-    fill_frame(static_cast<std::uint64_t>(step), micros(t0 - start) / 1e6, sensors, command, report,
-               frame);
-    frame.set_episode_reset(reset);
-    if (hooks.spikes_wanted && hooks.spikes_wanted())
-      fill_spike_bits(brain.network().step_spike_count(), *frame.mutable_spikes());
-    else
-      frame.clear_spikes();
-    float x = 0.0f, y = 0.0f;
-    if (backend.position(x, y)) {
-      frame.set_x_m(x);
-      frame.set_y_m(y);
-    }
+    StepExtras extras;
+    extras.episode_reset = reset;
+    extras.has_position = backend.position(extras.x_m, extras.y_m);
+    extras.with_spikes = hooks.spikes_wanted && hooks.spikes_wanted();
+    fill_step_frame(static_cast<std::uint64_t>(step), micros(t0 - start) / 1e6, sensors, command,
+                    brain, extras, frame);
     const auto t4 = Clock::now();
     const double compute = micros(t2 - t1) + micros(t4 - t3);
     frame.set_compute_us(static_cast<float>(compute));
@@ -138,21 +132,12 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
 
     // The session's figures.
     if (f.steps_to_competence < 0 && report.competence >= 0.99f) f.steps_to_competence = step + 1;
-    f.peak_firing_rate = std::max(f.peak_firing_rate, report.firing_fraction);
-    da_sum += report.dopamine;
-    actor_sum += report.mean_abs_actor_part;
-    command_sum += report.mean_abs_command;
     f.missing_readings += report.missing_readings;
-    const bool fallen = sensors.fallen;
-    const bool fell = fallen && !was_fallen;
-    was_fallen = fallen && !reset;
-    const double progress =
-        std::isfinite(sensors.forward_progress_m) ? sensors.forward_progress_m : 0.0;
-    f.distance_m += progress;
-    f.falls += fell ? 1 : 0;
+    figures.add(sensors, report, sensors.fallen);
+    if (reset) figures.body_reset();
     if (step < options.first_window_steps) {
-      f.distance_first_window_m += progress;
-      f.falls_first_window += fell ? 1 : 0;
+      f.distance_first_window_m += figures.last_progress_m();
+      f.falls_first_window += figures.fell_last_step() ? 1 : 0;
     }
     f.episode_resets += reset ? 1 : 0;
 
@@ -176,8 +161,11 @@ SessionFigures run_control_loop(Brain& brain, RobotBackend& backend, const LoopO
                                 : LoopEnd::kStopped;
   f.final_competence = brain.gate().competence();
   f.final_cpg_weight = brain.gate().cpg_weight();
-  f.mean_da = step > 0 ? da_sum / static_cast<double>(step) : 0.0;
-  f.actor_share = command_sum > 0.0 ? actor_sum / command_sum : 0.0;
+  f.mean_da = figures.mean_dopamine();
+  f.actor_share = figures.actor_share();
+  f.peak_firing_rate = figures.peak_firing_fraction();
+  f.distance_m = figures.distance_m();
+  f.falls = figures.falls();
   f.compute = timing_of(compute_us.samples());
   f.io = timing_of(io_us.samples());
   f.start_jitter = timing_of(jitter_us.samples());

@@ -39,7 +39,9 @@ int main(int argc, char** argv) {
   app.add_option("--listen", listen,
                  std::string("address of the wire, HOST:PORT [") + flocke::wire::kDefaultServer + "]");
   app.add_option("--http", http,
-                 "address of /healthz and /metrics, HOST:PORT or off [127.0.0.1:7434]");
+                 "address of the dashboard, its API, /healthz and /metrics, HOST:PORT or off [" +
+                     std::string(flocke::wire::kDefaultHost) + ":" +
+                     std::to_string(flocke::server::kDefaultHttpPort) + "]");
   app.add_option("--tls-cert", tls_cert, "PEM certificate chain: the wire is TLS only");
   app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert");
   app.add_option("--workers", workers, "threads running training jobs [1]")

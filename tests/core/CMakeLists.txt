@@ -1,7 +1,7 @@
 # Unit tests of the brain (core/). Label: core.
 add_executable(flocke-core-tests
   ablation_test.cpp avoidance_microzone_test.cpp body_conventions_test.cpp brain_diff_test.cpp
-  brain_test.cpp telemetry_frame_test.cpp cerebellum_test.cpp competence_gate_test.cpp config_check_test.cpp freenove_cpg_test.cpp
+  brain_test.cpp step_figures_test.cpp telemetry_frame_test.cpp cerebellum_test.cpp competence_gate_test.cpp config_check_test.cpp freenove_cpg_test.cpp
   freenove_ik_test.cpp inferior_olive_test.cpp mogli_cpg_test.cpp motor_decoder_test.cpp
   neuromodulators_test.cpp obstacle_reflex_test.cpp posture_reflexes_test.cpp random_test.cpp
   reward_modulated_stdp_test.cpp reward_test.cpp run_and_tumble_test.cpp sensor_encoder_test.cpp

@@ -42,5 +42,31 @@ TEST(SpikeBits, AStepWithoutSpikesIsAllZeroBytesOfTheSameSize) {
   EXPECT_EQ(bits, std::string(172, '\0'));
 }
 
+// The extras every writer of frames adds: the reset, the position where a simulator knows
+// it, and the spike bits only while somebody watches (cleared, not stale, after).
+TEST(StepFrame, CarriesTheExtrasItIsGivenAndClearsTheSpikesWhenNobodyWatches) {
+  Brain brain(BrainConfig{});
+  SyntheticBody body(2);
+  MotorCommand command;
+  brain.step(body.sensors(), command);
+  proto::Frame frame;
+  StepExtras extras;
+  extras.episode_reset = true;
+  extras.has_position = true;
+  extras.x_m = 1.5f;
+  extras.y_m = -2.0f;
+  extras.with_spikes = true;
+  fill_step_frame(7, 0.035, body.sensors(), command, brain, extras, frame);
+  EXPECT_EQ(frame.sequence(), 7u);
+  EXPECT_TRUE(frame.episode_reset());
+  EXPECT_EQ(frame.x_m(), 1.5f);
+  EXPECT_EQ(frame.y_m(), -2.0f);
+  EXPECT_EQ(frame.spikes().size(), (brain.network().step_spike_count().size() + 7) / 8);
+  EXPECT_EQ(frame.competence(), brain.report().competence);
+  fill_step_frame(8, 0.04, body.sensors(), command, brain, StepExtras{}, frame);
+  EXPECT_TRUE(frame.spikes().empty());
+  EXPECT_FALSE(frame.episode_reset());
+}
+
 }  // namespace
 }  // namespace flocke
