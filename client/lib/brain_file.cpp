@@ -41,7 +41,7 @@ void write_brain_file(const std::filesystem::path& path, const proto::BrainState
   try {
     check_brain_state(state);
   } catch (const Error& e) {
-    throw Error(ErrorKind::kInvalidArgument, path.string() + ": not written: " + e.what());
+    throw Error(e.kind(), path.string() + ": not written: " + e.what());
   }
   std::string bytes;
   if (!state.SerializeToString(&bytes))

@@ -85,9 +85,11 @@ class StandardEnv final : public Env {
     const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
     if (fd < 0) {
       const int error = errno;
-      if (error == ENOENT)
-        throw Error(ErrorKind::kNotFound, "cannot write " + path.string() + ": no folder " +
-                                              path.parent_path().string());
+      std::error_code ec;
+      const auto folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+      if (error == ENOENT && !std::filesystem::is_directory(folder, ec))
+        throw Error(ErrorKind::kNotFound,
+                    "cannot write " + path.string() + ": no folder " + folder.string());
       throw io_error("write", path, error);
     }
     try {

@@ -122,3 +122,18 @@ def test_a_server_killed_mid_call_is_a_lost_link_not_a_busy_server(tmp_path):
     s.process.wait()
     with pytest.raises(flocke.LinkLost):
         c.brains()
+
+
+def test_a_state_of_a_newer_format_is_a_schema_error_and_is_not_written(tmp_path):
+    current = flocke.Brain(seed=1).state().to_bytes()
+    newer = flocke.State.from_bytes(current + b"\x08\x02")  # format_version = 2
+    with pytest.raises(flocke.SchemaError, match="format 2"):
+        newer.check()
+    with pytest.raises(flocke.SchemaError):
+        newer.write(tmp_path / "newer.brain")
+    assert not (tmp_path / "newer.brain").exists()
+
+
+def test_a_file_system_that_refuses_the_write_is_an_io_error_naming_the_file():
+    with pytest.raises(flocke.IoError, match="/sys/flocke.brain"):
+        flocke.Brain(seed=1).state().write("/sys/flocke.brain")
