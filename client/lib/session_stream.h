@@ -122,9 +122,8 @@ class SessionStream {
   bool watched() const { return server_says_->watched.load(std::memory_order_relaxed); }
   SessionStats stats() const;
 
-  struct Sender;
-
  private:
+  struct Sender;  // the sender thread, the link and the spool (session_stream.cpp)
   SessionStream(const SessionOptions& options, SessionSpool spool);
   SessionEnd wait_for_end(std::chrono::milliseconds deadline);
   // The frames of a batch not yet full, to the sender.
