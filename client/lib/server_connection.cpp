@@ -122,8 +122,11 @@ struct ServerConnection::Link : std::enable_shared_from_this<Link> {
       std::lock_guard lock(mutex);
       if (!open) {
         std::promise<proto::Response> failed;
-        failed.set_exception(std::make_exception_ptr(link_lost(
-            "the link to " + options.server + " is closed" + (why.empty() ? "" : ": " + why))));
+        // What the server said of the whole link (a connection cap), if it said anything.
+        failed.set_exception(std::make_exception_ptr(
+            link_error ? *link_error
+                       : link_lost("the link to " + options.server + " is closed" +
+                                   (why.empty() ? "" : ": " + why))));
         return failed.get_future();
       }
       Waiter& w = waiters[id];

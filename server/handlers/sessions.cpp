@@ -1,6 +1,7 @@
 // The sessions noun: start, end, resume, list, show, export, read frames, stop, watch.
 #include "server/handlers/handlers.h"
 
+#include <optional>
 #include <sstream>
 
 #include "proto/wire_defaults.h"
@@ -15,6 +16,8 @@ namespace {
 
 using wire::kDefaultReadFrames;  // ReadFrames' caps (proto/wire_defaults.h)
 using wire::kMaxReadFrames;
+// From this many frames a page is read as a scan.
+constexpr std::uint64_t kBulkReadFrames = 2000;
 // The Envelope, Response and FrameBatch around the frames, generously.
 constexpr std::size_t kReadFramesOverheadBytes = 1024;
 
@@ -27,6 +30,10 @@ proto::FrameBatch read_frame_page(storage::BrainRegistry& reg, const proto::Read
   const std::uint64_t from = r.from_sequence();
   const std::uint64_t last_possible = storage::kMaxFrameSequence;
   proto::FrameBatch out;
+  // A page of thousands of frames is a scan (a bulk reader paging through a session): read
+  // through the memory map rather than a pread per 1 kB page (SessionLog::BulkRead).
+  std::optional<storage::SessionLog::BulkRead> mapped;
+  if (limit >= kBulkReadFrames) mapped.emplace(reg.sessions());
   // Sequences are dense in a normal session, so [from, from + limit) holds the page; past a
   // gap the window doubles, so the work grows with the gap, not with the rest of the session.
   for (std::uint64_t width = limit; from <= last_possible; width *= 2) {
