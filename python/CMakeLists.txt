@@ -6,6 +6,9 @@ if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3)
 endif()
 set(PYBIND11_FINDPYTHON ON)
+# No link-time optimisation of the module (pybind11 adds it unless this is set): the C++
+# it binds is the same static libraries as the programs', and the link stays quick.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 find_package(pybind11 2.10 REQUIRED CONFIG)
 
 pybind11_add_module(flocke_python MODULE native/module.cpp native/errors.cpp

@@ -62,7 +62,8 @@ void bind_errors(py::module_& m) {
       PyExc_RuntimeError, nullptr);
   m.attr("Error") = py::handle(g_base);
   for (std::size_t i = 0; i < kKindClasses.size(); ++i) {
-    const std::string qualified = std::string("flocke.") + kKindClasses[i].name;
+    std::string qualified = "flocke.";  // appended, not operator+: GCC 12's -Wrestrict misfires
+    qualified += kKindClasses[i].name;
     g_classes[i] = PyErr_NewExceptionWithDoc(qualified.c_str(), kKindClasses[i].doc, g_base, nullptr);
     py::handle(g_classes[i]).attr("kind") = py::str(std::string(error_kind_name(kKindClasses[i].kind)));
     m.attr(kKindClasses[i].name) = py::handle(g_classes[i]);
