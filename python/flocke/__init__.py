@@ -49,7 +49,7 @@ from ._native import (  # noqa: F401
     connect,
     frame_dtype,
 )
-from .frames import frames_equal, to_pandas  # noqa: F401
+from .frames import to_pandas  # noqa: F401
 from .records import Record  # noqa: F401
 
 

@@ -1,7 +1,5 @@
 """Frames as pandas DataFrames, with the columns of `flocke session export`'s CSV."""
 
-import numpy as np
-
 
 def to_pandas(frames):
     """A DataFrame of frame records (Client.frames()): one column per field, the 12-wide
@@ -18,9 +16,3 @@ def to_pandas(frames):
                 columns[f"{name}_{k}"] = values[:, k]
     return pd.DataFrame(columns, copy=False)
 
-
-def frames_equal(a, b):
-    """True when two frame arrays hold the same values (NaN equal to NaN)."""
-    if a.dtype != b.dtype or a.shape != b.shape:
-        return False
-    return all(np.array_equal(a[n], b[n], equal_nan=a[n].dtype.kind == "f") for n in a.dtype.names)

@@ -18,8 +18,8 @@ namespace py = pybind11;
 
 // A joint array of `owner` as a numpy view, so `sensors.joint_angle_rad[3] = 0.1` writes it.
 py::array joint_view(JointArray& joints, py::handle owner) {
-  return py::array_t<float>({static_cast<py::ssize_t>(kMotorCount)}, {sizeof(float)},
-                            joints.data(), owner);
+  return py::array_t<float>({static_cast<py::ssize_t>(kMotorCount)}, {sizeof(float)}, joints.data(),
+                            owner);
 }
 
 void set_joints(JointArray& joints, const py::array_t<float, py::array::forcecast>& values,
@@ -57,11 +57,19 @@ height and velocities (NaN where unknown) and dt_s. A reading that is not a fini
 treated as missing by the brain.)")
       .def(py::init<>())
       .def_property(
-          "joint_angle_rad", [](py::object self) { return joint_view(self.cast<Sensors&>().joint_angle_rad, self); },
-          [](Sensors& s, py::array_t<float, py::array::forcecast> v) { set_joints(s.joint_angle_rad, v, "joint_angle_rad"); })
+          "joint_angle_rad",
+          [](py::object self) { return joint_view(self.cast<Sensors&>().joint_angle_rad, self); },
+          [](Sensors& s, py::array_t<float, py::array::forcecast> v) {
+            set_joints(s.joint_angle_rad, v, "joint_angle_rad");
+          })
       .def_property(
-          "joint_velocity_rad_s", [](py::object self) { return joint_view(self.cast<Sensors&>().joint_velocity_rad_s, self); },
-          [](Sensors& s, py::array_t<float, py::array::forcecast> v) { set_joints(s.joint_velocity_rad_s, v, "joint_velocity_rad_s"); })
+          "joint_velocity_rad_s",
+          [](py::object self) {
+            return joint_view(self.cast<Sensors&>().joint_velocity_rad_s, self);
+          },
+          [](Sensors& s, py::array_t<float, py::array::forcecast> v) {
+            set_joints(s.joint_velocity_rad_s, v, "joint_velocity_rad_s");
+          })
       .def_readwrite("pitch_rad", &Sensors::pitch_rad)
       .def_readwrite("roll_rad", &Sensors::roll_rad)
       .def_readwrite("yaw_rad", &Sensors::yaw_rad)
@@ -108,40 +116,58 @@ step(sensors) runs one control step and returns the 12 motor commands in [-1, 1]
            }),
            py::arg("body") = "freenove", py::arg("seed") = 1, py::arg("preset") = "",
            py::arg("cpg") = "sine")
-      .def_static("from_state", [](const proto::BrainState& state, const std::string& body) {
-             auto b = std::make_unique<PyBrain>(
-                 client::make_session_brain(spec_of(body, "", 1, "sine"), &state));
-             b->brain.begin_session();
-             return b;
-           }, py::arg("state"), py::arg("body") = "freenove",
-           "A saved state (a pulled version, a brain file) restored into the body's configuration.")
-      .def("step", [](PyBrain& b, const Sensors& sensors) {
-             b.brain.step(sensors, b.command);
-             py::array_t<float> out(kMotorCount);
-             std::memcpy(out.mutable_data(), b.command.u.data(), sizeof(float) * kMotorCount);
-             return out;
-           }, py::arg("sensors"), "One control step; the 12 commands as a new float32 array.")
+      .def_static(
+          "from_state",
+          [](const proto::BrainState& state, const std::string& body) {
+            auto b = std::make_unique<PyBrain>(
+                client::make_session_brain(spec_of(body, "", 1, "sine"), &state));
+            b->brain.begin_session();
+            return b;
+          },
+          py::arg("state"), py::arg("body") = "freenove",
+          "A saved state (a pulled version, a brain file) restored into the body's configuration.")
+      .def(
+          "step",
+          [](PyBrain& b, const Sensors& sensors) {
+            b.brain.step(sensors, b.command);
+            py::array_t<float> out(kMotorCount);
+            std::memcpy(out.mutable_data(), b.command.u.data(), sizeof(float) * kMotorCount);
+            return out;
+          },
+          py::arg("sensors"), "One control step; the 12 commands as a new float32 array.")
       .def_property_readonly("report", [](const PyBrain& b) { return b.brain.report(); })
       .def_property_readonly("preset", [](const PyBrain& b) { return b.brain.config().preset; })
       .def_property_readonly("seed", [](const PyBrain& b) { return b.brain.config().seed; })
-      .def_property_readonly("total_steps", [](const PyBrain& b) { return b.brain.counters().total_steps; })
-      .def("state", [](const PyBrain& b) { return std::make_shared<proto::BrainState>(save_brain_state(b.brain)); },
-           "The brain's state now, to push or write (a session counted as ended is not implied).")
-      .def("end_session", [](PyBrain& b) { b.brain.end_session(); },
-           "Counts the session as one the brain lived through (before state(), to push it as a "
-           "session's end).")
-      .def("reset_episode", [](PyBrain& b) { b.brain.reset_episode(); },
-           "After the body was reset (a fall, a wall): episode state cleared, learning kept.");
+      .def_property_readonly("total_steps",
+                             [](const PyBrain& b) { return b.brain.counters().total_steps; })
+      .def(
+          "state",
+          [](const PyBrain& b) {
+            return std::make_shared<proto::BrainState>(save_brain_state(b.brain));
+          },
+          "The brain's state now, to push or write (a session counted as ended is not implied).")
+      .def(
+          "end_session", [](PyBrain& b) { b.brain.end_session(); },
+          "Counts the session as one the brain lived through (before state(), to push it as a "
+          "session's end).")
+      .def(
+          "reset_episode", [](PyBrain& b) { b.brain.reset_episode(); },
+          "After the body was reset (a fall, a wall): episode state cleared, learning kept.");
 
   py::class_<SyntheticBody>(m, "SyntheticBody", R"(The kinematic stand-in body of flocke-demo and
 flocke-command-trace: deterministic for a seed.)")
       .def(py::init<std::uint64_t>(), py::arg("seed") = 1)
-      .def("sensors", [](const SyntheticBody& b) { return b.sensors(); }, "A copy of its Sensors now.")
-      .def("apply", [](SyntheticBody& b, py::array_t<float, py::array::forcecast> u) {
-             MotorCommand c;
-             set_joints(c.u, u, "apply");
-             b.apply(c);
-           }, py::arg("command"), "Advances one control period under 12 commands.")
+      .def(
+          "sensors", [](const SyntheticBody& b) { return b.sensors(); },
+          "A copy of its Sensors now.")
+      .def(
+          "apply",
+          [](SyntheticBody& b, py::array_t<float, py::array::forcecast> u) {
+            MotorCommand c;
+            set_joints(c.u, u, "apply");
+            b.apply(c);
+          },
+          py::arg("command"), "Advances one control period under 12 commands.")
       .def_property_readonly("distance_m", &SyntheticBody::distance_m);
 }
 

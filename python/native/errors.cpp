@@ -2,6 +2,7 @@
 #include "bindings.h"
 
 #include <array>
+#include <cstdio>
 
 #include "proto/error.h"
 
@@ -62,10 +63,12 @@ void bind_errors(py::module_& m) {
       PyExc_RuntimeError, nullptr);
   m.attr("Error") = py::handle(g_base);
   for (std::size_t i = 0; i < kKindClasses.size(); ++i) {
-    std::string qualified = "flocke.";  // appended, not operator+: GCC 12's -Wrestrict misfires
-    qualified += kKindClasses[i].name;
-    g_classes[i] = PyErr_NewExceptionWithDoc(qualified.c_str(), kKindClasses[i].doc, g_base, nullptr);
-    py::handle(g_classes[i]).attr("kind") = py::str(std::string(error_kind_name(kKindClasses[i].kind)));
+    // Not std::string's operator+, where GCC 12's -Wrestrict misfires.
+    char qualified[64];
+    std::snprintf(qualified, sizeof qualified, "flocke.%s", kKindClasses[i].name);
+    g_classes[i] = PyErr_NewExceptionWithDoc(qualified, kKindClasses[i].doc, g_base, nullptr);
+    py::handle(g_classes[i]).attr("kind") =
+        py::str(std::string(error_kind_name(kKindClasses[i].kind)));
     m.attr(kKindClasses[i].name) = py::handle(g_classes[i]);
   }
   py::register_exception_translator([](std::exception_ptr p) {

@@ -2,6 +2,7 @@
 #include "frame_table.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -56,8 +57,13 @@ py::dtype FrameTable::dtype() {
   py::list names, formats, offsets;
   for (const Column& c : l.columns) {
     names.append(c.field->name());
-    formats.append(c.width == 1 ? std::string(c.numpy_format)
-                                : "(" + std::to_string(c.width) + ",)" + c.numpy_format);
+    // "(12,)<f4" for an array; not std::string's operator+, where GCC 12's -Wrestrict misfires.
+    char format[32];
+    if (c.width == 1)
+      std::snprintf(format, sizeof format, "%s", c.numpy_format);
+    else
+      std::snprintf(format, sizeof format, "(%d,)%s", c.width, c.numpy_format);
+    formats.append(py::str(format));
     offsets.append(c.offset);
   }
   py::dict spec;
@@ -79,7 +85,8 @@ void FrameTable::reserve(std::size_t frames) {
 
 void FrameTable::add(const proto::Frame& frame) {
   const Layout& l = layout();
-  if (used_bytes_ + l.record_bytes > capacity_bytes_) reserve(std::max<std::size_t>(64, 2 * size()));
+  if (used_bytes_ + l.record_bytes > capacity_bytes_)
+    reserve(std::max<std::size_t>(64, 2 * size()));
   std::byte* record = bytes_.get() + used_bytes_;
   used_bytes_ += l.record_bytes;
   const auto& r = *proto::Frame::GetReflection();

@@ -15,44 +15,36 @@ py::object record_class() {
   return cls;
 }
 
-py::object value_of(const Message& m, const Reflection& r, const FieldDescriptor* f, int index);
+constexpr int kSingular = -1;
 
-py::object scalar_of(const Message& m, const Reflection& r, const FieldDescriptor* f) {
+// Field `f` of `m`: its value, or with an index its index-th value (a repeated field).
+py::object value_of(const Message& m, const Reflection& r, const FieldDescriptor* f,
+                    int i = kSingular) {
+  const bool one = i == kSingular;
   switch (f->cpp_type()) {
-    case FieldDescriptor::CPPTYPE_INT32: return py::int_(r.GetInt32(m, f));
-    case FieldDescriptor::CPPTYPE_INT64: return py::int_(r.GetInt64(m, f));
-    case FieldDescriptor::CPPTYPE_UINT32: return py::int_(r.GetUInt32(m, f));
-    case FieldDescriptor::CPPTYPE_UINT64: return py::int_(r.GetUInt64(m, f));
-    case FieldDescriptor::CPPTYPE_DOUBLE: return py::float_(r.GetDouble(m, f));
-    case FieldDescriptor::CPPTYPE_FLOAT: return py::float_(r.GetFloat(m, f));
-    case FieldDescriptor::CPPTYPE_BOOL: return py::bool_(r.GetBool(m, f));
-    case FieldDescriptor::CPPTYPE_ENUM: return py::str(r.GetEnum(m, f)->name());
+    case FieldDescriptor::CPPTYPE_INT32:
+      return py::int_(one ? r.GetInt32(m, f) : r.GetRepeatedInt32(m, f, i));
+    case FieldDescriptor::CPPTYPE_INT64:
+      return py::int_(one ? r.GetInt64(m, f) : r.GetRepeatedInt64(m, f, i));
+    case FieldDescriptor::CPPTYPE_UINT32:
+      return py::int_(one ? r.GetUInt32(m, f) : r.GetRepeatedUInt32(m, f, i));
+    case FieldDescriptor::CPPTYPE_UINT64:
+      return py::int_(one ? r.GetUInt64(m, f) : r.GetRepeatedUInt64(m, f, i));
+    case FieldDescriptor::CPPTYPE_DOUBLE:
+      return py::float_(one ? r.GetDouble(m, f) : r.GetRepeatedDouble(m, f, i));
+    case FieldDescriptor::CPPTYPE_FLOAT:
+      return py::float_(one ? r.GetFloat(m, f) : r.GetRepeatedFloat(m, f, i));
+    case FieldDescriptor::CPPTYPE_BOOL:
+      return py::bool_(one ? r.GetBool(m, f) : r.GetRepeatedBool(m, f, i));
+    case FieldDescriptor::CPPTYPE_ENUM:
+      return py::str((one ? r.GetEnum(m, f) : r.GetRepeatedEnum(m, f, i))->name());
     case FieldDescriptor::CPPTYPE_STRING: {
-      const std::string s = r.GetString(m, f);
+      const std::string s = one ? r.GetString(m, f) : r.GetRepeatedString(m, f, i);
       if (f->type() == FieldDescriptor::TYPE_BYTES) return py::bytes(s);
       return py::str(s);
     }
-    case FieldDescriptor::CPPTYPE_MESSAGE: return to_record(r.GetMessage(m, f));
-  }
-  return py::none();
-}
-
-py::object value_of(const Message& m, const Reflection& r, const FieldDescriptor* f, int i) {
-  switch (f->cpp_type()) {
-    case FieldDescriptor::CPPTYPE_INT32: return py::int_(r.GetRepeatedInt32(m, f, i));
-    case FieldDescriptor::CPPTYPE_INT64: return py::int_(r.GetRepeatedInt64(m, f, i));
-    case FieldDescriptor::CPPTYPE_UINT32: return py::int_(r.GetRepeatedUInt32(m, f, i));
-    case FieldDescriptor::CPPTYPE_UINT64: return py::int_(r.GetRepeatedUInt64(m, f, i));
-    case FieldDescriptor::CPPTYPE_DOUBLE: return py::float_(r.GetRepeatedDouble(m, f, i));
-    case FieldDescriptor::CPPTYPE_FLOAT: return py::float_(r.GetRepeatedFloat(m, f, i));
-    case FieldDescriptor::CPPTYPE_BOOL: return py::bool_(r.GetRepeatedBool(m, f, i));
-    case FieldDescriptor::CPPTYPE_ENUM: return py::str(r.GetRepeatedEnum(m, f, i)->name());
-    case FieldDescriptor::CPPTYPE_STRING: {
-      const std::string s = r.GetRepeatedString(m, f, i);
-      if (f->type() == FieldDescriptor::TYPE_BYTES) return py::bytes(s);
-      return py::str(s);
-    }
-    case FieldDescriptor::CPPTYPE_MESSAGE: return to_record(r.GetRepeatedMessage(m, f, i));
+    case FieldDescriptor::CPPTYPE_MESSAGE:
+      return to_record(one ? r.GetMessage(m, f) : r.GetRepeatedMessage(m, f, i));
   }
   return py::none();
 }
@@ -71,7 +63,7 @@ py::object to_record(const Message& message) {
         const Message& entry = r.GetRepeatedMessage(message, f, k);
         const Reflection& er = *entry.GetReflection();
         const auto* ed = entry.GetDescriptor();
-        map[scalar_of(entry, er, ed->field(0))] = scalar_of(entry, er, ed->field(1));
+        map[value_of(entry, er, ed->field(0))] = value_of(entry, er, ed->field(1));
       }
       fields[py::str(f->name())] = map;
     } else if (f->is_repeated()) {
@@ -81,7 +73,7 @@ py::object to_record(const Message& message) {
     } else if (f->real_containing_oneof() && !r.HasField(message, f)) {
       continue;  // an unset member of a oneof is absent, not a default
     } else {
-      fields[py::str(f->name())] = scalar_of(message, r, f);
+      fields[py::str(f->name())] = value_of(message, r, f);
     }
   }
   return record_class()(fields);
