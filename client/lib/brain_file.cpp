@@ -1,8 +1,6 @@
 // Brain file reading and atomic, durable writing.
 #include "client/lib/brain_file.h"
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "client/lib/env.h"
@@ -10,17 +8,17 @@
 
 namespace flocke {
 
-proto::BrainState read_brain_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const bool missing = !std::filesystem::exists(path);
-    throw Error(missing ? ErrorKind::kNotFound : ErrorKind::kIo,
+proto::BrainState read_brain_file(const std::filesystem::path& path, client::Env& env) {
+  std::string bytes;
+  try {
+    bytes = env.read_file(path);
+  } catch (const Error& e) {
+    const bool missing = e.kind() == ErrorKind::kNotFound;
+    throw Error(e.kind(),
                 path.string() + (missing ? ": no such brain file" : ": cannot open brain file"));
   }
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
   proto::BrainState state;
-  if (!state.ParseFromString(bytes.str()) || state.format_version() == 0) {
+  if (!state.ParseFromString(bytes) || state.format_version() == 0) {
     throw Error(ErrorKind::kCorrupt, path.string() + ": not a brain file (no valid BrainState)");
   }
   return state;
@@ -37,7 +35,8 @@ void require_brain_file_folder(const std::filesystem::path& path) {
 
 // Through the client's Env: a temporary file of its own, fsync, rename, fsync of the folder,
 // so a reader or a crash sees the old brain or the new one, never half.
-void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state) {
+void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state,
+                      client::Env& env) {
   try {
     check_brain_state(state);
   } catch (const Error& e) {
@@ -47,7 +46,7 @@ void write_brain_file(const std::filesystem::path& path, const proto::BrainState
   if (!state.SerializeToString(&bytes))
     throw Error(ErrorKind::kIo, path.string() + ": cannot serialise brain state");
   try {
-    client::Env::standard().write_file_durably(path, bytes);
+    env.write_file_durably(path, bytes);
   } catch (const Error& e) {
     throw Error(e.kind(), std::string("brain file: ") + e.what());
   }

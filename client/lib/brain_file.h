@@ -6,16 +6,20 @@
 #include <filesystem>
 #include <string>
 
+#include "client/lib/env.h"
 #include "core/brain.h"
 #include "proto/brain_state.pb.h"
 #include "proto/error.h"
 
 namespace flocke {
 
-proto::BrainState read_brain_file(const std::filesystem::path& path);
+// Read through `env` (the spool's, for its end.brain).
+proto::BrainState read_brain_file(const std::filesystem::path& path,
+                                  client::Env& env = client::Env::standard());
 // Refuses (kInvalidArgument, naming the tensor) a state that restore would refuse, and
 // leaves the file that was there; two writers of one path never collide.
-void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state);
+void write_brain_file(const std::filesystem::path& path, const proto::BrainState& state,
+                      client::Env& env = client::Env::standard());
 // Reads a brain file and restores it into `config`; a file of another topology, or with
 // state a brain refuses, is a Error naming the file.
 Brain load_brain_file(const std::filesystem::path& path, const BrainConfig& config);

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <sstream>
 
-#include "core/brain_state.h"
+#include "client/lib/brain_file.h"
 #include "proto/error.h"
 #include "proto/framing.h"
 
@@ -18,8 +18,8 @@ std::filesystem::path session_folder(const std::filesystem::path& spool_dir, std
 }
 
 std::string meta_text(const SessionSpool::Meta& m) {
-  return m.brain + "\n" + std::to_string(m.session_id) + "\n" + m.start_version + "\n" +
-         m.robot + "\n" + m.push_branch + "\n" + m.server + "\n";
+  return m.brain + "\n" + std::to_string(m.session_id) + "\n" + m.start_version + "\n" + m.robot +
+         "\n" + m.push_branch + "\n" + m.server + "\n";
 }
 
 SessionSpool::Meta parse_meta(const std::string& text, const std::filesystem::path& dir) {
@@ -79,12 +79,14 @@ SessionSpool SessionSpool::create(const std::filesystem::path& spool_dir, const 
 }
 
 SessionSpool SessionSpool::open(const std::filesystem::path& session_dir, Env& env) {
-  SessionSpool spool(env, session_dir, parse_meta(env.read_file(session_dir / "meta"), session_dir));
+  SessionSpool spool(env, session_dir,
+                     parse_meta(env.read_file(session_dir / "meta"), session_dir));
   spool.lock();
   return spool;
 }
 
-std::vector<std::filesystem::path> SessionSpool::unfinished(const std::filesystem::path& spool_dir) {
+std::vector<std::filesystem::path> SessionSpool::unfinished(
+    const std::filesystem::path& spool_dir) {
   std::vector<std::pair<std::int64_t, std::filesystem::path>> found;
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(spool_dir, ec)) {
@@ -93,7 +95,8 @@ std::vector<std::filesystem::path> SessionSpool::unfinished(const std::filesyste
     constexpr std::string_view kPrefix = "session-";
     if (!entry.is_directory() || !name.starts_with(kPrefix) || !path_exists(entry.path() / "meta"))
       continue;
-    const auto parsed = std::from_chars(name.data() + kPrefix.size(), name.data() + name.size(), id);
+    const auto parsed =
+        std::from_chars(name.data() + kPrefix.size(), name.data() + name.size(), id);
     if (parsed.ec != std::errc() || parsed.ptr != name.data() + name.size()) continue;  // .other-
     found.emplace_back(id, entry.path());
   }
@@ -129,8 +132,9 @@ SessionSpool::Log SessionSpool::read_log() const {
       break;  // a record the cut filled with garbage or zeros ends the log as well
     }
     if (batch.frames_size() == 0) continue;  // a zero header: nothing
-    log.next_sequence = std::max(
-        log.next_sequence, batch.first_sequence() + static_cast<std::uint64_t>(batch.frames_size()));
+    log.next_sequence =
+        std::max(log.next_sequence,
+                 batch.first_sequence() + static_cast<std::uint64_t>(batch.frames_size()));
     log.batches.push_back(std::move(batch));
   }
   return log;
@@ -166,8 +170,8 @@ void SessionSpool::set_pushed(const std::string& version) {
 }
 
 void SessionSpool::write_end(const End& end) {
-  check_brain_state(end.state);  // nothing recover() could not push
-  env_->write_file_durably(folder_ / "end.brain", end.state.SerializeAsString());
+  write_brain_file(folder_ / "end.brain", end.state,
+                   *env_);  // refuses what recover() could not push
   env_->write_file_durably(folder_ / "end.meta",
                            std::string(end.aborted ? "1" : "0") + "\n" + end.summary_json + "\n");
 }
@@ -180,9 +184,7 @@ std::optional<SessionSpool::End> SessionSpool::read_end() const {
   std::getline(meta, aborted);
   std::getline(meta, end.summary_json);
   end.aborted = aborted == "1";
-  if (!end.state.ParseFromString(env_->read_file(folder_ / "end.brain")) ||
-      end.state.format_version() == 0)
-    throw Error(ErrorKind::kCorrupt, folder_.string() + "/end.brain is not a brain");
+  end.state = read_brain_file(folder_ / "end.brain", *env_);
   return end;
 }
 
