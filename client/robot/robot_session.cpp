@@ -21,10 +21,10 @@
 #include <sstream>
 
 #include "client/lib/brain_file.h"
+#include "client/lib/env.h"
 #include "client/lib/frame_file.h"
 #include "client/lib/registry.h"
 #include "client/lib/session_stream.h"
-#include "client/lib/env.h"
 #include "core/brain_state.h"
 
 namespace flocke::robot {
@@ -46,6 +46,9 @@ void say(const std::function<void(const std::string&)>& log, const std::string& 
 }
 
 std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+// The offline folders' files, through the client's one environment.
+client::Env& env() { return client::Env::standard(); }
 
 // The brain's body on the server, checked against the one asked for.
 std::string brain_body(client::Registry& registry, const std::string& brain,
@@ -362,7 +365,7 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   meta["preset"] = brain.config().preset;
   meta["cpg"] = std::string(cpg_kind_name(brain.config().cpg));
   meta["kind"] = std::string(backend.kind());
-  client::Env::standard().write_file_durably(result.session_dir / "meta.json", meta.dump(2) + "\n");
+  env().write_file_durably(result.session_dir / "meta.json", meta.dump(2) + "\n");
   // The start itself, so sync finds the version it was by content, whatever happened since.
   if (start) write_brain_file(result.session_dir / "start.pb", *start);
 
@@ -391,7 +394,7 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   if (result.figures.end != LoopEnd::kStoppedAtOnce) backend.stand();
   brain.end_session();
   result.after = brain.counters();
-  client::Env::standard().sync_file(result.session_dir / "frames.log");
+  env().sync_file(result.session_dir / "frames.log");
 
   RobotSessionOptions described;
   described.fresh = fresh;
@@ -404,7 +407,7 @@ OfflineResult run_offline_session(RobotBackend& backend, const OfflineOptions& o
   const auto& summary = result.summary;
   const proto::BrainState end = save_brain_state(brain);
   // end.pb last of the session's files: a session with it is whole.
-  client::Env::standard().write_file_durably(result.session_dir / "summary.json", summary.dump() + "\n");
+  env().write_file_durably(result.session_dir / "summary.json", summary.dump() + "\n");
   write_brain_file(result.session_dir / "end.pb", end);
   write_brain_file(brain_path, end);  // the next offline session starts from here
   say(options.log,
@@ -427,7 +430,7 @@ std::string pull_for_offline(const client::ConnectOptions& connect, const std::s
   std::filesystem::create_directories(dir);
   write_brain_file(dir / "origin.pb", pulled.state());
   write_brain_file(dir / "brain.pb", pulled.state());
-  client::Env::standard().write_file_durably(dir / "origin",
+  env().write_file_durably(dir / "origin",
                            brain + "\n" + pulled.version().id() + "\n" + body + "\n");
   return pulled.version().id();
 }
@@ -448,7 +451,7 @@ std::string start_version_of(const std::filesystem::path& dir,
   for (std::size_t i = index; i-- > 0;) {
     if (std::filesystem::exists(sessions[i] / "synced") &&
         same_state(start, sessions[i] / "end.pb"))
-      return first_line(client::Env::standard().read_file(sessions[i] / "synced"));
+      return first_line(env().read_file(sessions[i] / "synced"));
   }
   if (!origin_version.empty() && same_state(start, dir / "origin.pb")) return origin_version;
   return "";
@@ -456,9 +459,10 @@ std::string start_version_of(const std::filesystem::path& dir,
 
 // Only one sync of a folder at a time: its lock, or Error(kConflict).
 std::unique_ptr<client::FileLock> lock_folder_for_sync(const std::filesystem::path& dir) {
-  auto lock = client::Env::standard().try_lock(dir / "sync.lock");
+  auto lock = env().try_lock(dir / "sync.lock");
   if (!lock)
-    throw Error(ErrorKind::kConflict, "another flocke-robot sync of " + dir.string() + " is running");
+    throw Error(ErrorKind::kConflict,
+                "another flocke-robot sync of " + dir.string() + " is running");
   return lock;
 }
 
@@ -475,7 +479,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
 
   std::string origin_version;
   if (std::filesystem::exists(dir / "origin")) {
-    std::istringstream origin(client::Env::standard().read_file(dir / "origin"));
+    std::istringstream origin(env().read_file(dir / "origin"));
     std::string origin_brain;
     std::getline(origin, origin_brain);
     std::getline(origin, origin_version);
@@ -498,14 +502,14 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
     // A sync killed mid-upload: if the server has the whole session, it is recorded as
     // uploaded; else that partial session ends as aborted and the upload starts again.
     if (std::filesystem::exists(folder / "uploading")) {
-      const std::string text = first_line(client::Env::standard().read_file(folder / "uploading"));
+      const std::string text = first_line(env().read_file(folder / "uploading"));
       std::int64_t earlier = 0;
       if (std::from_chars(text.data(), text.data() + text.size(), earlier).ec == std::errc() &&
           earlier > 0) {
         try {
           const proto::Session s = registry.session(earlier);
           if (s.status() == "ended" && !s.end_version().empty()) {
-            client::Env::standard().write_file_durably(folder / "synced", s.end_version() + "\n");
+            env().write_file_durably(folder / "synced", s.end_version() + "\n");
             std::filesystem::remove(folder / "uploading");
             ++report.already;
             continue;
@@ -516,7 +520,7 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
         }
       }
     }
-    const auto meta = nlohmann::json::parse(client::Env::standard().read_file(folder / "meta.json"));
+    const auto meta = nlohmann::json::parse(env().read_file(folder / "meta.json"));
     const bool fresh = meta.value("start", "") == "fresh";
     const std::string start =
         fresh ? std::string() : start_version_of(dir, sessions, i, origin_version);
@@ -532,16 +536,16 @@ SyncReport sync_offline(const client::ConnectOptions& connect, const std::string
     so.kind = meta.value("kind", "sim");
     so.spool_dir = dir / "spool";
     so.fresh = fresh;
-    auto stream = client::SessionStream::start(so, nullptr, start);
-    client::Env::standard().write_file_durably(folder / "uploading", std::to_string(stream->id()) + "\n");
+    auto stream = client::SessionStream::start(so, nullptr, start, registry);  // the sync's link
+    env().write_file_durably(folder / "uploading", std::to_string(stream->id()) + "\n");
     for (const auto& batch : read_frame_file(folder / "frames.log"))
       for (const auto& frame : batch.frames()) stream->add(frame);
-    auto summary = nlohmann::ordered_json::parse(client::Env::standard().read_file(folder / "summary.json"));
+    auto summary = nlohmann::ordered_json::parse(env().read_file(folder / "summary.json"));
     summary["start"] = fresh ? std::string("fresh") : start;
     summary["offline"] = folder.filename().string();
     const auto end = stream->finish(read_brain_file(folder / "end.pb"), summary.dump(),
                                     std::chrono::minutes(30));
-    client::Env::standard().write_file_durably(folder / "synced", end.version + "\n");
+    env().write_file_durably(folder / "synced", end.version + "\n");
     std::filesystem::remove(folder / "uploading");
     ++report.uploaded;
     report.session_ids.push_back(stream->id());
