@@ -19,7 +19,7 @@ struct StepExtras {
   bool has_position = false;   // a simulator knows where the base is:
   float x_m = 0.0f;
   float y_m = 0.0f;
-  bool with_spikes = false;    // somebody watches: the step's spike bits too
+  bool with_spikes = false;  // somebody watches: the step's spike bits too
 };
 // fill_frame from the brain's report, then the extras; allocates nothing once `frame` has
 // held a step.

@@ -301,8 +301,8 @@ int main(int argc, char** argv) {
         extras.has_position = true;
         extras.x_m = m.x();
         extras.y_m = m.y();
-        flocke::fill_step_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b,
-                                extras, frame);
+        flocke::fill_step_frame(static_cast<std::uint64_t>(step), m.time_s(), s, command, b, extras,
+                                frame);
         telemetry->add(frame);
       };
     }

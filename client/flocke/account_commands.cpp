@@ -82,9 +82,7 @@ void add_principal_commands(CLI::App& parent, CliContext& ctx, const std::string
     auto* c = noun->add_subcommand("rotate", "a new token; the old one stops working");
     auto name = std::make_shared<std::string>();
     c->add_option("name", *name)->required();
-    c->callback([&ctx, name] {
-      print_token(ctx, *name, ctx.registry().rotate_token(*name));
-    });
+    c->callback([&ctx, name] { print_token(ctx, *name, ctx.registry().rotate_token(*name)); });
   }
   {
     auto* c = noun->add_subcommand("remove", "remove a " + kind + " and its token");

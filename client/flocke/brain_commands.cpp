@@ -141,9 +141,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("name", *name)->required();
     c->add_option("tag", *tag, "ref name, such as stable")->required();
     c->add_option("version", *target)->capture_default_str();
-    c->callback([&ctx, name, tag, target] {
-      print_ref(ctx, ctx.registry().tag(*name, *tag, *target));
-    });
+    c->callback(
+        [&ctx, name, tag, target] { print_ref(ctx, ctx.registry().tag(*name, *tag, *target)); });
   }
   {
     auto* c = brain->add_subcommand("rollback", "move a ref back to an earlier version (undoable)");
@@ -157,8 +156,8 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     c->add_option("--ref", *ref)->capture_default_str();
     c->add_option("--why", *why, "recorded in the ref log");
     c->callback([&ctx, name, target, ref, why] {
-      print_ref(ctx, ctx.registry().rollback(*name, target->empty() ? *ref + "~1" : *target, *ref,
-                                             *why));
+      print_ref(
+          ctx, ctx.registry().rollback(*name, target->empty() ? *ref + "~1" : *target, *ref, *why));
     });
   }
   {
@@ -167,9 +166,7 @@ void add_brain_commands(CLI::App& app, CliContext& ctx) {
     auto ref = std::make_shared<std::string>("head");
     c->add_option("name", *name)->required();
     c->add_option("--ref", *ref)->capture_default_str();
-    c->callback([&ctx, name, ref] {
-      print_ref(ctx, ctx.registry().undo(*name, *ref));
-    });
+    c->callback([&ctx, name, ref] { print_ref(ctx, ctx.registry().undo(*name, *ref)); });
   }
   {
     auto* c = brain->add_subcommand("reflog", "a ref's moves, newest first");

@@ -132,9 +132,7 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     auto* c = job->add_subcommand("show", "one job");
     auto id = std::make_shared<std::int64_t>(0);
     c->add_option("id", *id)->required();
-    c->callback([&ctx, id] {
-      print_job(ctx, ctx.registry().job(*id));
-    });
+    c->callback([&ctx, id] { print_job(ctx, ctx.registry().job(*id)); });
   }
   {
     auto* c = job->add_subcommand("watch", "follow a job's progress until it ends");
@@ -150,9 +148,7 @@ void add_job_commands(CLI::App& app, CliContext& ctx) {
     auto* c = job->add_subcommand("cancel", "stop a queued or running job (it leaves no version)");
     auto id = std::make_shared<std::int64_t>(0);
     c->add_option("id", *id)->required();
-    c->callback([&ctx, id] {
-      print_job(ctx, ctx.registry().cancel_job(*id));
-    });
+    c->callback([&ctx, id] { print_job(ctx, ctx.registry().cancel_job(*id)); });
   }
 }
 

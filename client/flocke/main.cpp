@@ -28,8 +28,9 @@ int main(int argc, char** argv) {
   CLI::App app{"flocke: brains, versions, sessions, jobs and robots on a flocke-server"};
   app.require_subcommand(1);
   app.fallthrough();  // global options may follow the verb (flocke brain list --json)
-  app.add_option("--server", ctx.server,
-                 std::string("HOST:PORT [$FLOCKE_SERVER, else ") + flocke::wire::kDefaultServer + "]");
+  app.add_option(
+      "--server", ctx.server,
+      std::string("HOST:PORT [$FLOCKE_SERVER, else ") + flocke::wire::kDefaultServer + "]");
   app.add_option("--token", ctx.token,
                  "access token [$FLOCKE_TOKEN, else ./flocke-data/admin.token]");
   app.add_option("--data", ctx.data_dir, "the local server's data folder, for its admin.token")

@@ -61,8 +61,7 @@ bool replay_session(CliContext& ctx, std::int64_t id) {
   const bool progress = isatty(STDERR_FILENO) && session.frame_count() >= kReplayProgressFrames;
   client::SessionReplayer replayer(brain);
   const auto show_progress = [&] {
-    fmt::print(stderr, "\rreplayed {} of {} steps", replayer.report().steps,
-               session.frame_count());
+    fmt::print(stderr, "\rreplayed {} of {} steps", replayer.report().steps, session.frame_count());
   };
   try {
     ctx.registry().every_frame(
@@ -157,9 +156,7 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
     auto* c = session->add_subcommand("show", "one session");
     auto id = std::make_shared<std::int64_t>(0);
     c->add_option("id", *id)->required();
-    c->callback([&ctx, id] {
-      print_session(ctx, ctx.registry().session(*id));
-    });
+    c->callback([&ctx, id] { print_session(ctx, ctx.registry().session(*id)); });
   }
   {
     auto* c = session->add_subcommand("export", "a session's frames as CSV (one line per frame)");
@@ -254,8 +251,8 @@ void add_session_commands(CLI::App& app, CliContext& ctx) {
       const auto batches = read_frame_file(*file);
       // Streamed as a robot streams (SessionStream's window and retries), its spool a
       // folder of its own that goes with the session's end.
-      const auto spool = std::filesystem::temp_directory_path() /
-                         fmt::format("flocke-upload-{}", ::getpid());
+      const auto spool =
+          std::filesystem::temp_directory_path() / fmt::format("flocke-upload-{}", ::getpid());
       client::SessionOptions o;
       o.connect = ctx.connect_options();
       o.brain = *brain;

@@ -19,7 +19,8 @@ namespace {
 constexpr std::string_view kTemporaryInfix = ".tmp.";
 
 Error io_error(const std::string& what, const std::filesystem::path& path, int error) {
-  return Error(ErrorKind::kIo, "cannot " + what + " " + path.string() + ": " + std::strerror(error));
+  return Error(ErrorKind::kIo,
+               "cannot " + what + " " + path.string() + ": " + std::strerror(error));
 }
 
 void write_all(int fd, std::string_view bytes, const std::filesystem::path& path) {
@@ -86,7 +87,8 @@ class StandardEnv final : public Env {
     if (fd < 0) {
       const int error = errno;
       std::error_code ec;
-      const auto folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+      const auto folder =
+          path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
       if (error == ENOENT && !std::filesystem::is_directory(folder, ec))
         throw Error(ErrorKind::kNotFound,
                     "cannot write " + path.string() + ": no folder " + folder.string());

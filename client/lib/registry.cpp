@@ -15,7 +15,8 @@ std::string kind_name(const google::protobuf::Message& message, int kind) {
 // The answer's `Reply`, or Error(kProtocol) naming what came instead of it to `request`.
 template <class Reply>
 Reply answer_of(const proto::Request& request, const proto::Response& response,
-                bool (proto::Response::*has)() const, const Reply& (proto::Response::*get)() const) {
+                bool (proto::Response::*has)() const,
+                const Reply& (proto::Response::*get)() const) {
   if (!(response.*has)()) {
     throw Error(ErrorKind::kProtocol, "the server answered " +
                                           kind_name(response, response.kind_case()) + " to " +
@@ -178,7 +179,8 @@ proto::SessionStarted Registry::start_session(const NewSession& session) {
   s->set_spec(session.spec);
   s->set_with_state(session.with_state);
   s->set_fresh(session.fresh);
-  return ask(*connection_, r, &proto::Response::has_session_started, &proto::Response::session_started);
+  return ask(*connection_, r, &proto::Response::has_session_started,
+             &proto::Response::session_started);
 }
 
 namespace {
@@ -242,8 +244,7 @@ proto::Session Registry::stop_session(std::int64_t session_id, const std::string
 std::string Registry::export_csv(std::int64_t session_id) {
   proto::Request r;
   r.mutable_export_session()->set_session_id(session_id);
-  return ask(*connection_, r, &proto::Response::has_csv, &proto::Response::csv)
-      .csv();
+  return ask(*connection_, r, &proto::Response::has_csv, &proto::Response::csv).csv();
 }
 
 proto::FrameBatch Registry::read_frames(std::int64_t session_id, std::uint64_t from_sequence,
@@ -287,7 +288,8 @@ proto::ReplayVerdict Registry::replay(std::int64_t session_id) {
 proto::Session Registry::watch_session(std::int64_t session_id, EventHandler on_event) {
   proto::Request r;
   r.mutable_watch_session()->set_session_id(session_id);
-  return answer_of(r, connection_->send_watch(r, std::move(on_event)).get(), &proto::Response::has_session, &proto::Response::session);
+  return answer_of(r, connection_->send_watch(r, std::move(on_event)).get(),
+                   &proto::Response::has_session, &proto::Response::session);
 }
 
 proto::Job Registry::submit_job(const JobSpec& job) {
@@ -325,7 +327,8 @@ proto::Job Registry::cancel_job(std::int64_t job_id) {
 proto::Job Registry::watch_job(std::int64_t job_id, EventHandler on_event) {
   proto::Request r;
   r.mutable_watch_job()->set_job_id(job_id);
-  return answer_of(r, connection_->send_watch(r, std::move(on_event)).get(), &proto::Response::has_job, &proto::Response::job);
+  return answer_of(r, connection_->send_watch(r, std::move(on_event)).get(),
+                   &proto::Response::has_job, &proto::Response::job);
 }
 
 std::string Registry::add_principal(const std::string& name, const std::string& kind,
@@ -335,8 +338,7 @@ std::string Registry::add_principal(const std::string& name, const std::string& 
   a->set_name(name);
   a->set_kind(kind);
   a->set_role(role);
-  return ask(*connection_, r, &proto::Response::has_token, &proto::Response::token)
-      .token();
+  return ask(*connection_, r, &proto::Response::has_token, &proto::Response::token).token();
 }
 
 proto::PrincipalList Registry::principals() {
@@ -368,8 +370,7 @@ void Registry::revoke(const std::string& name, const std::string& brain) {
 std::string Registry::rotate_token(const std::string& name) {
   proto::Request r;
   r.mutable_rotate_token()->set_name(name);
-  return ask(*connection_, r, &proto::Response::has_token, &proto::Response::token)
-      .token();
+  return ask(*connection_, r, &proto::Response::has_token, &proto::Response::token).token();
 }
 
 void Registry::remove_principal(const std::string& name) {

@@ -477,7 +477,8 @@ std::unique_ptr<SessionStream> SessionStream::recover(const SessionOptions& opti
     }
   }
   stream->next_sequence_ = log.next_sequence;
-  if (end) stream->sender_->end = Sender::End{std::move(end->state), end->summary_json, end->aborted};
+  if (end)
+    stream->sender_->end = Sender::End{std::move(end->state), end->summary_json, end->aborted};
   stream->sender_->run();
   return stream;
 }

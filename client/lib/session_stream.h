@@ -40,7 +40,7 @@ struct SessionOptions {
   // "": pushes go to head on the start version, or, if head moved on meanwhile, to the
   // branch <robot>/<session id>. Set: every push moves this branch and never head.
   std::string push_branch;
-  bool fresh = false;  // the robot runs a fresh brain: no start version, nothing to pull
+  bool fresh = false;           // the robot runs a fresh brain: no start version, nothing to pull
   Env* env = &Env::standard();  // the spool's files (a power-cut one in tests)
 };
 

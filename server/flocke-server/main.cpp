@@ -36,8 +36,9 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_file, "TOML file of settings (flags override it)")
       ->check(CLI::ExistingFile);
   app.add_option("--data", data, "folder of the store and admin.token [./flocke-data]");
-  app.add_option("--listen", listen,
-                 std::string("address of the wire, HOST:PORT [") + flocke::wire::kDefaultServer + "]");
+  app.add_option(
+      "--listen", listen,
+      std::string("address of the wire, HOST:PORT [") + flocke::wire::kDefaultServer + "]");
   app.add_option("--http", http,
                  "address of the dashboard, its API, /healthz and /metrics, HOST:PORT or off [" +
                      std::string(flocke::wire::kDefaultHost) + ":" +

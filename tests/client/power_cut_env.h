@@ -54,7 +54,9 @@ class PowerCutEnv final : public client::Env {
     note("quick " + path.string());
     if (dying) die();
   }
-  std::string read_file(const std::filesystem::path& path) override { return real().read_file(path); }
+  std::string read_file(const std::filesystem::path& path) override {
+    return real().read_file(path);
+  }
   std::unique_ptr<client::AppendFile> open_append(const std::filesystem::path& path) override {
     return std::make_unique<CountedAppend>(*this, path, real().open_append(path));
   }
@@ -75,7 +77,7 @@ class PowerCutEnv final : public client::Env {
   // After the process that wrote died: the power loss, as the journal says, `seed` picking
   // each file's fate. Returns the synced length of each appended file.
   static std::map<std::string, std::uint64_t> power_on(const std::filesystem::path& journal,
-                                                      std::uint64_t seed) {
+                                                       std::uint64_t seed) {
     std::map<std::string, std::uint64_t> synced;
     std::set<std::string> quick;
     std::ifstream in(journal);
@@ -91,8 +93,10 @@ class PowerCutEnv final : public client::Env {
       if (ec || size <= length) continue;
       const std::uint64_t kept = length + random() % (size - length + 1);
       switch (random() % 3) {
-        case 0: std::filesystem::resize_file(path, length); break;  // the rest never reached the disk
-        case 1: std::filesystem::resize_file(path, kept); break;    // a part did
+        case 0:
+          std::filesystem::resize_file(path, length);
+          break;                                                  // the rest never reached the disk
+        case 1: std::filesystem::resize_file(path, kept); break;  // a part did
         default: {  // the length did, the data after `kept` did not: zeros
           std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
           f.seekp(static_cast<std::streamoff>(kept));
@@ -114,7 +118,8 @@ class PowerCutEnv final : public client::Env {
  private:
   class CountedAppend final : public client::AppendFile {
    public:
-    CountedAppend(PowerCutEnv& env, std::filesystem::path path, std::unique_ptr<client::AppendFile> real)
+    CountedAppend(PowerCutEnv& env, std::filesystem::path path,
+                  std::unique_ptr<client::AppendFile> real)
         : env_(env), path_(std::move(path)), real_(std::move(real)) {
       env_.note("append " + path_.string());
     }

@@ -105,8 +105,8 @@ class SpoolPowerLoss : public ::testing::Test {
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
         note_told();
       }
-      const auto end = stream->finish(save_brain_state(Brain(BrainConfig{})), "{}",
-                                      std::chrono::seconds(20));
+      const auto end =
+          stream->finish(save_brain_state(Brain(BrainConfig{})), "{}", std::chrono::seconds(20));
       env.note("ended " + std::to_string(end.frames_stored));
     } catch (const std::exception& e) {
       env.note(std::string("error ") + (std::strchr(e.what(), ' ') ? "-" : e.what()));
@@ -137,7 +137,8 @@ TEST_F(SpoolPowerLoss, EveryFrameTheRobotWasToldIsSafeIsDeliveredOnceAfterACutAt
     int status = 0;
     ::waitpid(child, &status, 0);
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
-        << "the robot failed before write " << cut_at << ":\n" << Env::standard().read_file(journal);
+        << "the robot failed before write " << cut_at << ":\n"
+        << Env::standard().read_file(journal);
     const std::string notes = Env::standard().read_file(journal);
     if (notes.find("cut ") == std::string::npos) break;  // the whole session ran: all cuts done
     ++cuts;
@@ -148,9 +149,12 @@ TEST_F(SpoolPowerLoss, EveryFrameTheRobotWasToldIsSafeIsDeliveredOnceAfterACutAt
     std::uint64_t told = 0;  // frames 0 .. told-1 were promised safe by the stream's stats
     std::istringstream lines(notes);
     for (std::string kind; lines >> kind;) {
-      if (kind == "session") lines >> session;
-      else if (kind == "told") lines >> told;
-      else lines.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+      if (kind == "session")
+        lines >> session;
+      else if (kind == "told")
+        lines >> told;
+      else
+        lines.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
     }
     const auto synced = PowerCutEnv::power_on(journal, cut_at);
     std::set<std::uint64_t> safe;
@@ -188,16 +192,18 @@ TEST_F(SpoolPowerLoss, EveryFrameTheRobotWasToldIsSafeIsDeliveredOnceAfterACutAt
     EXPECT_EQ(unique.size(), stored.size()) << "cut " << cut_at << ": a frame stored twice";
     EXPECT_EQ(static_cast<std::int64_t>(stored.size()), s.frame_count());
     for (const std::uint64_t f : safe)
-      EXPECT_TRUE(unique.count(f)) << "cut " << cut_at << ": frame " << f << " was safe and is lost";
+      EXPECT_TRUE(unique.count(f))
+          << "cut " << cut_at << ": frame " << f << " was safe and is lost";
     if (ended) {
       EXPECT_EQ(stored.size(), kFrames) << "cut " << cut_at;
     }
     frames_checked += safe.size();
   }
-  std::printf("power cuts: %d (one at each write of a whole session), frames checked %llu, "
-              "recovered: %d with nothing to do, %d finished from the spooled end, %d abandoned\n",
-              cuts, static_cast<unsigned long long>(frames_checked), recovered_by[0],
-              recovered_by[1], recovered_by[2]);
+  std::printf(
+      "power cuts: %d (one at each write of a whole session), frames checked %llu, "
+      "recovered: %d with nothing to do, %d finished from the spooled end, %d abandoned\n",
+      cuts, static_cast<unsigned long long>(frames_checked), recovered_by[0], recovered_by[1],
+      recovered_by[2]);
   EXPECT_GT(cuts, 2 * static_cast<int>(kFrames / kFramesPerBatch)) << "fewer writes than batches";
 }
 

@@ -19,9 +19,9 @@ BrainStepReport report(float actor_part, float command, float dopamine = 0.0f) {
 TEST(StepFigures, TheActorShareIsTheActorsPartOfEveryStepsCommandNotAMeanOfRatios) {
   StepFigures f;
   Sensors s;
-  f.add(s, report(0.0f, 0.1f), false);  // a step of the CPG alone, a small command
-  f.add(s, report(0.9f, 0.9f), false);  // a step of the actor alone, a large one
-  EXPECT_NEAR(f.actor_share(), 0.9, 1e-6);  // the mean of the ratios would be 0.5
+  f.add(s, report(0.0f, 0.1f), false);          // a step of the CPG alone, a small command
+  f.add(s, report(0.9f, 0.9f), false);          // a step of the actor alone, a large one
+  EXPECT_NEAR(f.actor_share(), 0.9, 1e-6);      // the mean of the ratios would be 0.5
   EXPECT_EQ(StepFigures().actor_share(), 0.0);  // no command yet: no share
 }
 
